@@ -1,0 +1,51 @@
+//! Command-line parsing and dispatch. Each subcommand lives in its own file and returns
+//! `anyhow::Result`; errors are printed once, here.
+
+mod validate;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Exit code for invalid input files (scene, condition, script, log).
+pub const EXIT_INVALID_INPUT: u8 = 2;
+
+#[derive(Parser)]
+#[command(name = "virtuesim", version, about = "Simulate and render the virtue-ethics HRI study (TCVE mapped onto a POMDP)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Check a scene file and print a summary (exit 2 with every problem found if it is invalid).
+    Validate(validate::Args),
+}
+
+/// An error that has already been reported in full, with the exit code to use.
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+pub struct Reported {
+    pub message: String,
+    pub code: u8,
+}
+
+pub fn run() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Validate(args) => validate::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            if let Some(reported) = error.downcast_ref::<Reported>() {
+                eprintln!("{}", reported.message);
+                ExitCode::from(reported.code)
+            } else {
+                eprintln!("error: {error:#}");
+                ExitCode::FAILURE
+            }
+        }
+    }
+}

@@ -1,0 +1,12 @@
+//! virtuesim: value-configurable robot behaviour for human–robot interaction studies.
+//!
+//! The seed paper maps Target-Centered Virtue Ethics onto a POMDP: values live only in the
+//! reward. The crate follows the pipeline of a run (see the README's architecture picture):
+//!
+//! `scene` (assets + validation) → `world` (Rapier) → `task` + `virtue` → `pomdp` →
+//! `episode` → `render` + `video`. `kinematics` and `rng` are leaves used by several stages.
+
+pub mod kinematics;
+pub mod rng;
+pub mod scene;
+pub mod world;

@@ -1,0 +1,19 @@
+//! Scene assets: the file format researchers edit, its parser and its validator.
+//!
+//! A [`Scene`] only exists once its file parsed and passed every check; everything downstream
+//! (the world, the task model, the renderer) can rely on its ids and numbers being sound.
+
+mod error;
+mod format;
+pub mod geometry;
+mod load;
+mod model;
+mod parse;
+mod summary;
+mod validate;
+
+pub use error::{Diagnostic, Location, SceneError, render_diagnostics};
+pub use format::*;
+pub use model::Scene;
+pub use summary::summary;
+pub use validate::{SHOULDER_OFFSET, human_can_reach, shoulders};
