@@ -116,3 +116,21 @@ impl ArmModel {
         self.solve_top_down(point, 0.0, &seed).is_some() || self.solve_top_down(point, std::f32::consts::FRAC_PI_2, &seed).is_some()
     }
 }
+
+impl ArmModel {
+    /// Like [`ArmModel::solve_top_down`] for exactly this yaw (no half-turn alternative):
+    /// used when following a path, where the grasp must not flip between samples.
+    pub fn solve_top_down_exact(&self, point: Vec3, yaw: f32, seed: &[f32]) -> Option<Vec<f32>> {
+        let target = Pose3::from_parts(point, top_down_rotation(yaw));
+        let solution = solve_pose(&self.tree, self.base, self.tool, target, seed, &IkOptions::default());
+        solution.converged.then_some(solution.q)
+    }
+
+    /// Yaw of the tool about the vertical for joint values `q` (meaningful when pointing down).
+    pub fn tool_yaw(&self, q: &[f32]) -> f32 {
+        let pose = self.tool_pose(q);
+        // For a top-down tool, R = Rz(yaw)·Rx(π): its local +X maps to (cos yaw, sin yaw, 0).
+        let x = pose.rotation * Vec3::X;
+        x.y.atan2(x.x)
+    }
+}

@@ -1,1 +1,24 @@
-//! placeholder
+//! The Rapier world: tables, items, a kinematic arm and a simulated human, with the macro
+//! actions that move them and the queries the POMDP observes.
+
+mod actions;
+mod arm;
+mod groups;
+mod hash;
+mod human;
+mod human_exec;
+mod placement;
+mod queries;
+mod robot_exec;
+pub mod trajectory;
+#[allow(clippy::module_inception)]
+mod world;
+
+pub use actions::{ActionFailure, ActionStatus, GazeTarget, HumanAction, RobotAction};
+pub use arm::ArmBodies;
+pub use human::{HumanBodies, HumanPose, Side};
+pub use human_exec::offered_item;
+pub use placement::AreaZone;
+pub use queries::WorldObservation;
+pub use robot_exec::place_point;
+pub use world::{Holder, ItemBody, Visual, World, WorldError};

@@ -1,0 +1,287 @@
+//! The physical world of one episode: Rapier bodies for the floor, tables, items, the arm and
+//! the human, stepped at the scene's fixed rate.
+
+use std::sync::Arc;
+
+use glam::{Quat, Vec2, Vec3};
+use rapier3d::glamx::Pose3;
+use rapier3d::prelude::*;
+
+use crate::scene::geometry::{TABLE_TOP_THICKNESS, area_frame, item_shape, item_start_pose, linear_rgba, table_frame};
+use crate::scene::Scene;
+
+use super::actions::{ActionStatus, HumanAction, RobotAction};
+use super::arm::ArmBodies;
+use super::groups;
+use super::human::{HumanBodies, Side};
+use super::human_exec::HumanRun;
+use super::placement::AreaZone;
+use super::robot_exec::RobotRun;
+
+/// Who holds an item.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Holder {
+    Gripper,
+    Hand(Side),
+}
+
+/// One item's body.
+#[derive(Clone, Debug)]
+pub struct ItemBody {
+    pub body: RigidBodyHandle,
+    pub collider: ColliderHandle,
+    /// The grasp joint while someone holds it.
+    pub held: Option<(Holder, ImpulseJointHandle)>,
+}
+
+/// A collider to draw, in a fixed order, with its colour.
+#[derive(Clone, Copy, Debug)]
+pub struct Visual {
+    pub collider: ColliderHandle,
+    pub colour: [f32; 4],
+    pub casts_shadow: bool,
+}
+
+/// Why a world could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum WorldError {
+    #[error("cannot build the robot: {0}")]
+    Robot(String),
+}
+
+/// The simulated world.
+pub struct World {
+    pub scene: Arc<Scene>,
+    pub physics: PhysicsWorld,
+    pub items: Vec<ItemBody>,
+    pub zones: Vec<AreaZone>,
+    pub arm: ArmBodies,
+    pub human: HumanBodies,
+    pub visuals: Vec<Visual>,
+    /// Steps taken since the start.
+    pub steps: u64,
+    pub(super) robot_run: Option<RobotRun>,
+    pub(super) human_run: Option<HumanRun>,
+    /// Where the human's head is turning to.
+    pub(super) gaze_point: Option<Vec3>,
+}
+
+impl World {
+    /// Builds the world of a validated scene, in a fixed insertion order (floor, tables, items,
+    /// arm, human) so that body handles and therefore the simulation are reproducible.
+    pub fn new(scene: Arc<Scene>) -> Result<World, WorldError> {
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vec3::new(0.0, 0.0, -9.81);
+        physics.integration_parameters.dt = scene.dt();
+        let mut visuals = Vec::new();
+        let f = &scene.file;
+
+        let ground = physics.bodies.insert(RigidBodyBuilder::fixed().build());
+        let floor = ColliderBuilder::cuboid(f.floor.size.0 * 0.5, f.floor.size.1 * 0.5, 0.05)
+            .translation(Vec3::new(0.0, 0.0, -0.05))
+            .collision_groups(groups::static_geometry())
+            .build();
+        let floor = physics.colliders.insert_with_parent(floor, ground, &mut physics.bodies);
+        visuals.push(Visual { collider: floor, colour: linear_rgba(f.floor.colour), casts_shadow: false });
+
+        for table in &f.tables {
+            let body = physics.bodies.insert(RigidBodyBuilder::fixed().pose(table_frame(table)).build());
+            let (lx, ly, h) = table.size;
+            let top = ColliderBuilder::cuboid(lx * 0.5, ly * 0.5, TABLE_TOP_THICKNESS * 0.5)
+                .translation(Vec3::new(0.0, 0.0, h - TABLE_TOP_THICKNESS * 0.5))
+                .friction(0.8)
+                .collision_groups(groups::static_geometry())
+                .build();
+            let colour = linear_rgba(table.colour);
+            visuals.push(Visual { collider: physics.colliders.insert_with_parent(top, body, &mut physics.bodies), colour, casts_shadow: true });
+            let leg_h = (h - TABLE_TOP_THICKNESS) * 0.5;
+            for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+                let leg = ColliderBuilder::cuboid(0.025, 0.025, leg_h)
+                    .translation(Vec3::new(sx * (lx * 0.5 - 0.05), sy * (ly * 0.5 - 0.05), leg_h))
+                    .collision_groups(groups::static_geometry())
+                    .build();
+                let darker = [colour[0] * 0.6, colour[1] * 0.6, colour[2] * 0.6, 1.0];
+                visuals.push(Visual { collider: physics.colliders.insert_with_parent(leg, body, &mut physics.bodies), colour: darker, casts_shadow: true });
+            }
+        }
+        let zones = f
+            .areas
+            .iter()
+            .map(|a| AreaZone { frame: area_frame(a, scene.area_table(a)), half_size: Vec2::new(a.size.0, a.size.1) * 0.5 })
+            .collect();
+
+        let mut items = Vec::with_capacity(f.items.len());
+        for item in &f.items {
+            let area = scene.area(&item.area).ok_or_else(|| WorldError::Robot(format!("unknown area {}", item.area)))?;
+            let pose = item_start_pose(item, area, scene.area_table(area));
+            let (shape, local) = item_shape(&item.shape);
+            // Small, light items touched by the arm need CCD so they never tunnel through a table.
+            let body = physics.bodies.insert(RigidBodyBuilder::dynamic().pose(pose).ccd_enabled(true).angular_damping(0.5).linear_damping(0.1).build());
+            let volume = shape.mass_properties(1.0).mass();
+            let collider = ColliderBuilder::new(shape)
+                .position(local)
+                .density(item.mass / volume.max(1e-9))
+                .friction(0.9)
+                .collision_groups(groups::items())
+                .build();
+            let collider = physics.colliders.insert_with_parent(collider, body, &mut physics.bodies);
+            visuals.push(Visual { collider, colour: linear_rgba(item.colour), casts_shadow: true });
+            items.push(ItemBody { body, collider, held: None });
+        }
+
+        let (arm, arm_visuals) = ArmBodies::insert(&scene, &mut physics.bodies, &mut physics.colliders).map_err(WorldError::Robot)?;
+        visuals.extend(arm_visuals.into_iter().map(|(collider, colour)| Visual { collider, colour, casts_shadow: true }));
+        let start = f.human.work_positions.iter().find(|w| w.id == f.human.start).unwrap_or(&f.human.work_positions[0]);
+        let (human, human_visuals) = HumanBodies::insert(&f.human, Vec2::new(start.at.0, start.at.1), start.facing_deg.to_radians(), &mut physics.bodies, &mut physics.colliders);
+        visuals.extend(human_visuals.into_iter().map(|(collider, colour)| Visual { collider, colour, casts_shadow: true }));
+
+        let mut world = World { scene, physics, items, zones, arm, human, visuals, steps: 0, robot_run: None, human_run: None, gaze_point: None };
+        world.arm.update(0.0, 0.0, &mut world.physics.bodies);
+        // Settle contacts so that t = 0 starts from rest.
+        Ok(world)
+    }
+
+    /// Seconds per step.
+    pub fn dt(&self) -> f32 {
+        self.physics.integration_parameters.dt
+    }
+
+    /// Simulated time since the start, seconds (exact multiple of the step).
+    pub fn time(&self) -> f64 {
+        self.steps as f64 / self.scene.file.timing.physics_hz as f64
+    }
+
+    /// Starts a robot macro action, replacing any running one.
+    ///
+    /// Hazard: a replaced action is abandoned where it is (an item it held stays held).
+    pub fn start_robot(&mut self, action: RobotAction) {
+        self.robot_run = Some(RobotRun::plan(self, action));
+    }
+
+    /// Starts a human macro action, replacing any running one.
+    pub fn start_human(&mut self, action: HumanAction) {
+        self.human_run = Some(HumanRun::start(self, action));
+    }
+
+    /// The robot's current macro action and its status (`None` when idle).
+    pub fn robot_status(&self) -> Option<(&RobotAction, &ActionStatus)> {
+        self.robot_run.as_ref().map(|r| (&r.action, &r.status))
+    }
+
+    pub fn human_status(&self) -> Option<(&HumanAction, &ActionStatus)> {
+        self.human_run.as_ref().map(|r| (&r.action, &r.status))
+    }
+
+    /// One fixed physics step: advance both agents' actions, pose the kinematic bodies,
+    /// step Rapier.
+    pub fn step(&mut self) {
+        let dt = self.dt();
+        if let Some(mut run) = self.robot_run.take() {
+            run.tick(self, dt);
+            self.robot_run = Some(run);
+        }
+        if let Some(mut run) = self.human_run.take() {
+            run.tick(self, dt);
+            self.human_run = Some(run);
+        }
+        let finger_speed = self.scene.file.robot.finger_speed;
+        self.arm.update(dt, finger_speed, &mut self.physics.bodies);
+        self.update_gaze(dt);
+        self.human.place(&mut self.physics.bodies, false);
+        self.physics.step();
+        self.steps += 1;
+    }
+
+    /// Steps until both agents' actions are done or `max_seconds` pass; returns the steps taken.
+    pub fn run_until_idle(&mut self, max_seconds: f32) -> u64 {
+        let limit = (max_seconds / self.dt()).ceil() as u64;
+        let mut n = 0;
+        while n < limit {
+            let robot_busy = self.robot_run.as_ref().is_some_and(|r| !r.status.is_done());
+            let human_busy = self.human_run.as_ref().is_some_and(|r| !r.status.is_done());
+            if !robot_busy && !human_busy {
+                break;
+            }
+            self.step();
+            n += 1;
+        }
+        n
+    }
+
+    /// World pose of an item's body.
+    pub fn item_pose(&self, item: usize) -> Pose3 {
+        self.items.get(item).and_then(|i| self.physics.bodies.get(i.body)).map(|b| *b.position()).unwrap_or(Pose3::IDENTITY)
+    }
+
+    /// Yaw of an item about +Z.
+    pub fn item_yaw(&self, item: usize) -> f32 {
+        let x = self.item_pose(item).rotation * Vec3::X;
+        x.y.atan2(x.x)
+    }
+
+    /// Attaches an item to a holder with a fixed joint at their current relative pose.
+    pub(super) fn attach(&mut self, item: usize, holder: Holder) {
+        let holder_body = match holder {
+            Holder::Gripper => self.arm.hand_body,
+            Holder::Hand(side) => self.human.hands[side as usize],
+        };
+        let Some(item_body) = self.items.get(item).map(|i| i.body) else { return };
+        let (Some(h), Some(b)) = (self.physics.bodies.get(holder_body), self.physics.bodies.get(item_body)) else { return };
+        // Use the holder's *next* pose: kinematic bodies move there during this step.
+        let frame = h.next_position().inverse() * *b.position();
+        let joint = FixedJointBuilder::new().local_frame1(frame).local_frame2(Pose3::IDENTITY).contacts_enabled(false);
+        let handle = self.physics.impulse_joints.insert(holder_body, item_body, joint, true);
+        if let Some(old) = self.items[item].held.replace((holder, handle)) {
+            self.physics.impulse_joints.remove(old.1, true);
+        }
+    }
+
+    /// Releases an item from whoever holds it.
+    pub(super) fn detach(&mut self, item: usize) {
+        if let Some((_, joint)) = self.items.get_mut(item).and_then(|i| i.held.take()) {
+            self.physics.impulse_joints.remove(joint, true);
+        }
+    }
+
+    /// The hand-over point: above the shared area, towards the human's side.
+    pub fn handover_point(&self) -> Vec3 {
+        let shared = self.scene.area_of(crate::scene::Owner::Shared, crate::scene::Role::Resource).unwrap_or(0);
+        let zone = self.zones[shared];
+        zone.frame.translation + Vec3::new(0.0, 0.0, 0.28) + Vec3::Y * (zone.half_size.y * 0.6)
+    }
+
+    fn update_gaze(&mut self, dt: f32) {
+        let Some(target) = self.gaze_point else { return };
+        let eyes = self.human.eyes();
+        let d = target - eyes;
+        let flat = Vec2::new(d.x, d.y);
+        let spec = &self.scene.file.human;
+        let desired_world_yaw = flat.y.atan2(flat.x);
+        let desired_pitch = (-d.z).atan2(flat.length().max(1e-4));
+        let max_head = spec.head.max_yaw_deg.to_radians();
+        let rate = spec.head.turn_speed_deg.to_radians() * dt;
+        let body_rate = spec.turn_speed_deg.to_radians() * dt;
+        let mut rel = super::trajectory::wrap_angle(desired_world_yaw - self.human.pose.facing);
+        // Beyond the head's range, the body turns (only while standing still and not reaching).
+        let walking = self.human_run.as_ref().is_some_and(|r| r.is_walking());
+        if rel.abs() > max_head && !walking {
+            let turn = (rel - rel.signum() * max_head).clamp(-body_rate, body_rate);
+            self.human.pose.facing += turn;
+            rel -= turn;
+        }
+        let rel = rel.clamp(-max_head, max_head);
+        let pose = &mut self.human.pose;
+        pose.head_yaw += (rel - pose.head_yaw).clamp(-rate, rate);
+        pose.head_pitch += (desired_pitch.clamp(-0.6, 1.1) - pose.head_pitch).clamp(-rate, rate);
+    }
+
+    /// Points the human's gaze at a world point (the head turns there over the next steps).
+    pub fn look_at_point(&mut self, point: Vec3) {
+        self.gaze_point = Some(point);
+    }
+
+    /// Rotation helper: a quaternion turning +X to face `yaw`.
+    pub fn yaw_rotation(yaw: f32) -> Quat {
+        Quat::from_rotation_z(yaw)
+    }
+}

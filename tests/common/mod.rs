@@ -1,0 +1,27 @@
+//! Small helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use virtuesim::scene::Scene;
+
+/// Path of a file relative to the crate root.
+pub fn repo_path(relative: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(relative)
+}
+
+/// The default scene, loaded and validated.
+pub fn default_scene() -> Arc<Scene> {
+    let path = repo_path("assets/scenes/toolkit.ron");
+    Arc::new(Scene::load(&path).unwrap_or_else(|e| panic!("default scene must load: {e}")))
+}
+
+/// Index of the item with this id in the default scene.
+pub fn item(scene: &Scene, id: &str) -> usize {
+    scene.item_index(id).unwrap_or_else(|| panic!("no item {id}"))
+}
+
+pub fn area(scene: &Scene, id: &str) -> usize {
+    scene.area_index(id).unwrap_or_else(|| panic!("no area {id}"))
+}
