@@ -6,6 +6,7 @@
 //! `scene` (assets + validation) → `world` (Rapier) → `task` + `virtue` → `pomdp` →
 //! `episode` → `render` + `video`. `kinematics` and `rng` are leaves used by several stages.
 
+pub mod bench;
 pub mod kinematics;
 pub mod rng;
 pub mod scene;

@@ -110,3 +110,38 @@ fn unreachable_and_invalid_actions_fail_with_a_named_reason() {
     world.step();
     assert!(matches!(world.human_status(), Some((_, ActionStatus::Failed(virtuesim::world::ActionFailure::Invalid(_))))));
 }
+
+#[test]
+fn the_scripted_demo_routine_completes_every_action() {
+    let scene = default_scene();
+    let mut world = World::new(scene.clone()).expect("world");
+    let mut driver = virtuesim::world::DemoDriver::for_scene(&scene);
+    let mut failures = Vec::new();
+    let mut last_robot = None;
+    let mut last_human = None;
+    for _ in 0..(90.0 / world.dt()) as usize {
+        driver.drive(&mut world);
+        world.step();
+        for (last, status) in [(&mut last_robot, world.robot_status().map(|(a, s)| (format!("{a:?}"), s.clone()))), (&mut last_human, world.human_status().map(|(a, s)| (format!("{a:?}"), s.clone())))] {
+            if let Some((action, ActionStatus::Failed(f))) = &status {
+                if last.as_ref() != Some(action) {
+                    failures.push(format!("{action}: {f}"));
+                }
+            }
+            *last = status.map(|(a, _)| a);
+        }
+        if driver.finished(&world) {
+            break;
+        }
+    }
+    assert!(failures.is_empty(), "failed actions: {failures:?}");
+    assert!(driver.finished(&world), "the routine finished within 90 s (at {:.1} s)", world.time());
+    for _ in 0..120 {
+        world.step();
+    }
+    let robot_kit: Vec<&str> = world.kit_contents(Agent::Robot).iter().map(|&i| scene.file.items[i].id.as_str()).collect();
+    let human_kit: Vec<&str> = world.kit_contents(Agent::Human).iter().map(|&i| scene.file.items[i].id.as_str()).collect();
+    assert_eq!(robot_kit, ["hex_key_1", "bolt_1", "wrench_1"], "robot kit");
+    assert_eq!(human_kit, ["screwdriver_1", "bolt_3", "bolt_4"], "human kit (scene order)");
+    eprintln!("demo finished at {:.1} s simulated", world.time());
+}

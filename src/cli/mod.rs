@@ -1,6 +1,7 @@
 //! Command-line parsing and dispatch. Each subcommand lives in its own file and returns
 //! `anyhow::Result`; errors are printed once, here.
 
+mod bench;
 mod validate;
 
 use std::process::ExitCode;
@@ -21,6 +22,8 @@ struct Cli {
 enum Command {
     /// Check a scene file and print a summary (exit 2 with every problem found if it is invalid).
     Validate(validate::Args),
+    /// Print speed figures (physics, ...); `--json` for one JSON object on stdout.
+    Bench(bench::Args),
 }
 
 /// An error that has already been reported in full, with the exit code to use.
@@ -35,6 +38,7 @@ pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Validate(args) => validate::run(args),
+        Command::Bench(args) => bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -388,7 +388,17 @@ fn check_reachability(c: &mut Checker, scene: &SceneFile, arm: Option<&ArmModel>
         let Some(area) = scene.areas.iter().find(|a| a.id == item.area) else { continue };
         let Some(table) = scene.tables.iter().find(|t| t.id == area.table) else { continue };
         let point = item_start_pose(item, area, table).translation;
-        if !arm.can_reach_top_down(point) && !human_can_reach(&scene.human, point) {
+        let (robot_reaches, human_reaches) = (arm.can_reach_top_down(point), human_can_reach(&scene.human, point));
+        if area.owner == Owner::Shared && !(robot_reaches && human_reaches) {
+            let who = if robot_reaches { "the human" } else { "the arm" };
+            c.err(
+                format!("items[{i}].at"),
+                format!("item \"{}\" lies in the shared area but {who} cannot reach it", item.id),
+                "everything in a shared area must be within reach of both agents: move it towards the area's middle",
+            );
+            continue;
+        }
+        if !robot_reaches && !human_reaches {
             c.err(
                 format!("items[{i}].at"),
                 format!("no agent can ever reach item \"{}\" at ({:.2}, {:.2}, {:.2}): it is outside the arm's workspace and the human's reach", item.id, point.x, point.y, point.z),

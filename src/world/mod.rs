@@ -3,6 +3,7 @@
 
 mod actions;
 mod arm;
+mod demo;
 mod groups;
 mod hash;
 mod human;
@@ -16,9 +17,10 @@ mod world;
 
 pub use actions::{ActionFailure, ActionStatus, GazeTarget, HumanAction, RobotAction};
 pub use arm::ArmBodies;
+pub use demo::DemoDriver;
 pub use human::{HumanBodies, HumanPose, Side};
 pub use human_exec::offered_item;
 pub use placement::AreaZone;
 pub use queries::WorldObservation;
 pub use robot_exec::place_point;
-pub use world::{Holder, ItemBody, Visual, World, WorldError};
+pub use world::{Holder, ItemBody, StepProfile, Visual, World, WorldError};

@@ -49,6 +49,14 @@ pub enum WorldError {
     Robot(String),
 }
 
+/// Wall time spent stepping, split into Rapier's own step and the whole world step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepProfile {
+    pub steps: u64,
+    pub total: std::time::Duration,
+    pub rapier: std::time::Duration,
+}
+
 /// The simulated world.
 pub struct World {
     pub scene: Arc<Scene>,
@@ -175,6 +183,19 @@ impl World {
     /// One fixed physics step: advance both agents' actions, pose the kinematic bodies,
     /// step Rapier.
     pub fn step(&mut self) {
+        self.step_inner(None);
+    }
+
+    /// [`World::step`], adding the wall time of the whole step and of Rapier's own step to
+    /// `profile` (the benchmark's way to measure what this layer costs over bare Rapier).
+    pub fn step_profiled(&mut self, profile: &mut StepProfile) {
+        let start = std::time::Instant::now();
+        self.step_inner(Some(profile));
+        profile.total += start.elapsed();
+        profile.steps += 1;
+    }
+
+    fn step_inner(&mut self, profile: Option<&mut StepProfile>) {
         let dt = self.dt();
         if let Some(mut run) = self.robot_run.take() {
             run.tick(self, dt);
@@ -188,7 +209,14 @@ impl World {
         self.arm.update(dt, finger_speed, &mut self.physics.bodies);
         self.update_gaze(dt);
         self.human.place(&mut self.physics.bodies, false);
-        self.physics.step();
+        match profile {
+            Some(p) => {
+                let start = std::time::Instant::now();
+                self.physics.step();
+                p.rapier += start.elapsed();
+            }
+            None => self.physics.step(),
+        }
         self.steps += 1;
     }
 
