@@ -4,10 +4,15 @@
 //! reward. The crate follows the pipeline of a run (see the README's architecture picture):
 //!
 //! `scene` (assets + validation) → `world` (Rapier) → `task` + `virtue` → `pomdp` →
-//! `episode` → `render` + `video`. `kinematics` and `rng` are leaves used by several stages.
+//! `episode` → `render` + `video`. `kinematics` and `rng` are leaves used by several stages;
+//! `bench` prints the speed figures.
 
 pub mod bench;
+pub mod episode;
 pub mod kinematics;
+pub mod pomdp;
+pub mod render;
 pub mod rng;
 pub mod scene;
+pub mod video;
 pub mod world;

@@ -2,6 +2,8 @@
 //! `anyhow::Result`; errors are printed once, here.
 
 mod bench;
+mod preview;
+mod render;
 mod validate;
 
 use std::process::ExitCode;
@@ -22,6 +24,10 @@ struct Cli {
 enum Command {
     /// Check a scene file and print a summary (exit 2 with every problem found if it is invalid).
     Validate(validate::Args),
+    /// Render the default scene's video (until issue 6: the scripted demo) into videos/<scene>/.
+    Render(render::Args),
+    /// Render a still PNG of a scene's initial state from each of its cameras.
+    Preview(preview::Args),
     /// Print speed figures (physics, ...); `--json` for one JSON object on stdout.
     Bench(bench::Args),
 }
@@ -39,6 +45,8 @@ pub fn run() -> ExitCode {
     let result = match cli.command {
         Command::Validate(args) => validate::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Render(args) => render::run(args),
+        Command::Preview(args) => preview::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

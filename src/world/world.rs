@@ -145,7 +145,10 @@ impl World {
 
         let mut world = World { scene, physics, items, zones, arm, human, visuals, steps: 0, robot_run: None, human_run: None, gaze_point: None };
         world.arm.update(0.0, 0.0, &mut world.physics.bodies);
-        // Settle contacts so that t = 0 starts from rest.
+        // Colliders follow their bodies only during a step; bodies placed after their colliders
+        // were attached (the human) must push their poses now, or a still frame of t = 0 would
+        // draw them at the origin.
+        world.physics.bodies.propagate_modified_body_positions_to_colliders(&mut world.physics.colliders);
         Ok(world)
     }
 

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs what virtuesim needs on a fresh Debian/Ubuntu machine: the system packages
+# (ffmpeg, espeak-ng, the software Vulkan driver, fonts) and, if missing, a Rust toolchain.
+# Safe to run again: it only installs what is not there yet.
+set -euo pipefail
+
+packages=(ffmpeg espeak-ng mesa-vulkan-drivers libvulkan1 libegl1 libegl-mesa0 fonts-dejavu-core ca-certificates curl pkg-config gcc)
+missing=()
+for p in "${packages[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+    sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    echo "setup: installing ${missing[*]}" >&2
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+fi
+
+if ! command -v cargo >/dev/null 2>&1; then
+    if [ -x "$HOME/.cargo/bin/cargo" ]; then
+        export PATH="$HOME/.cargo/bin:$PATH"
+    else
+        echo "setup: installing the Rust toolchain with rustup" >&2
+        curl --proto '=https' --tlsv1.2 -sSf https://sh.rustup.rs | sh -s -- -y --profile minimal >&2
+        export PATH="$HOME/.cargo/bin:$PATH"
+    fi
+fi
+for tool in ffmpeg ffprobe espeak-ng cargo; do
+    command -v "$tool" >/dev/null 2>&1 || { echo "setup: $tool is still missing after installation" >&2; exit 1; }
+done

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The test command of the README: sets the machine up, checks the dependency graph, runs every test.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/setup.sh
+export PATH="$HOME/.cargo/bin:$PATH"
+
+# Exactly one version of the crates whose types must interoperate.
+dups=$(cargo tree -d -e normal --depth 0 --prefix none 2>/dev/null | grep -E '^(glam|parry3d|nalgebra|wgpu|rapier3d) v' | sort -u || true)
+if [ -n "$dups" ]; then
+    echo "error: two versions of a core crate are linked (they do not interoperate):" >&2
+    echo "$dups" >&2
+    exit 1
+fi
+echo "dependency check: one version each of glam, parry3d, nalgebra, wgpu, rapier3d"
+
+cargo test --all-targets "$@"
+cargo test --doc

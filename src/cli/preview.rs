@@ -1,0 +1,67 @@
+//! `virtuesim preview SCENE`: a still PNG of the scene's initial state from each camera, so a
+//! researcher editing a scene sees the result at once; `--watch` re-renders on every save.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant, SystemTime};
+
+use virtuesim::render::world_view::frame_scene;
+use virtuesim::render::{RenderOptions, Renderer, save_png};
+use virtuesim::world::World;
+
+use super::validate::load_scene;
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[arg(default_value = "assets/scenes/toolkit.ron")]
+    scene: PathBuf,
+    /// Output folder (default: videos/preview/).
+    #[arg(long, default_value = "videos/preview")]
+    out: PathBuf,
+    /// Re-render whenever the scene file changes (Ctrl-C to stop).
+    #[arg(long)]
+    watch: bool,
+    /// Hide the area labels.
+    #[arg(long)]
+    no_labels: bool,
+}
+
+fn render_once(path: &Path, out: &Path, labels: bool) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let scene = Arc::new(load_scene(path)?);
+    let world = World::new(scene.clone())?;
+    std::fs::create_dir_all(out)?;
+    for camera in &scene.file.cameras {
+        let (w, h) = camera.resolution;
+        let mut renderer = Renderer::new(w, h, RenderOptions::default())?;
+        let image = renderer.render_to_image(&frame_scene(&world, camera, labels))?;
+        let file = out.join(format!("{}_{}.png", scene.file.name, camera.id));
+        save_png(&image, &file)?;
+        eprintln!("wrote {} ({w}x{h}, {})", file.display(), renderer.adapter_summary());
+    }
+    eprintln!("preview took {:.2} s", started.elapsed().as_secs_f64());
+    Ok(())
+}
+
+fn modified(path: &Path) -> Option<SystemTime> {
+    std::fs::metadata(path).and_then(|m| m.modified()).ok()
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if !args.watch {
+        return render_once(&args.scene, &args.out, !args.no_labels);
+    }
+    let mut last = None;
+    loop {
+        let now = modified(&args.scene);
+        if now != last {
+            last = now;
+            // In watch mode a broken scene is reported and watching goes on.
+            if let Err(e) = render_once(&args.scene, &args.out, !args.no_labels) {
+                eprintln!("{e:#}");
+            }
+            eprintln!("watching {} for changes (Ctrl-C to stop)", args.scene.display());
+        }
+        std::thread::sleep(Duration::from_millis(300));
+    }
+}

@@ -1,0 +1,10 @@
+//! Episodes: the loop that joins the world, the agents' decisions and the renderer.
+//!
+//! For now this holds the scripted demo (both agents follow [`DemoDriver`]'s fixed routine);
+//! the planner-driven episode with logs and replay (issues 6 and 7) will sit beside it.
+//!
+//! [`DemoDriver`]: crate::world::DemoDriver
+
+mod demo;
+
+pub use demo::{DemoOutput, DemoTimeline, SpokenLine, render_demo, simulate_demo};

@@ -1,0 +1,61 @@
+//! What a decision reports about itself: serialisable for logs.
+
+use serde::{Serialize, Serializer};
+use std::fmt::Debug;
+
+fn debug_string<A: Debug, S: Serializer>(a: &A, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&format!("{a:?}"))
+}
+
+/// Statistics of one root action. `action` serialises as its `Debug` text.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(bound(serialize = "A: Debug"))]
+pub struct ActionStats<A> {
+    #[serde(serialize_with = "debug_string")]
+    pub action: A,
+    /// Simulations that tried this action at the root.
+    pub visits: u32,
+    /// Estimated discounted return Q(b, a) (mean over visits; 0 if never visited).
+    pub value: f64,
+    /// `value` split by reward component (same order as `Diagnostics::component_names`);
+    /// sums to `value` up to rounding.
+    pub components: Vec<f64>,
+}
+
+/// Diagnostics of one planning call.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(bound(serialize = "A: Debug"))]
+pub struct Diagnostics<A> {
+    /// "pomcp", "pft-dpw", "playback", ...
+    pub planner: String,
+    pub component_names: Vec<String>,
+    /// Root actions in the order the problem listed them.
+    pub actions: Vec<ActionStats<A>>,
+    /// Index into `actions` of the chosen action.
+    pub chosen: usize,
+    /// Simulations run in this call.
+    pub simulations: u64,
+    /// Belief nodes in the tree after planning (reused ones included).
+    pub tree_nodes: usize,
+    /// Belief nodes carried over from the previous call by tree reuse.
+    pub reused_nodes: usize,
+    /// Deepest belief node below the root (root = 0).
+    pub max_depth: usize,
+    /// Exploration constant used.
+    pub exploration: f64,
+    pub wall_time_ms: f64,
+}
+
+impl<A> Diagnostics<A> {
+    /// Stats of the chosen action, if any.
+    pub fn chosen_stats(&self) -> Option<&ActionStats<A>> {
+        self.actions.get(self.chosen)
+    }
+
+    /// Value of component `name` for each root action (in `actions` order), or `None` if the
+    /// problem has no component of that name.
+    pub fn component_values(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.component_names.iter().position(|n| n == name)?;
+        Some(self.actions.iter().map(|a| a.components.get(i).copied().unwrap_or(0.0)).collect())
+    }
+}

@@ -1,0 +1,63 @@
+//! Online planners: POMCP and PFT-DPW, and what they share.
+
+pub mod pft_dpw;
+pub mod pomcp;
+pub mod rollout;
+
+use crate::pomdp::error::PomdpError;
+use crate::pomdp::model::Pomdp;
+use crate::pomdp::reward::BeliefReward;
+use std::time::{Duration, Instant};
+
+/// How much search one decision gets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Budget {
+    /// A fixed number of simulations: deterministic given the seed.
+    Simulations(u64),
+    /// Search until this much wall time has passed (checked every 16 simulations; at least
+    /// one simulation runs). Hazard: the number of simulations, hence the decision, then
+    /// depends on machine load: not reproducible.
+    WallTime(Duration),
+}
+
+impl Budget {
+    pub(crate) fn validate(&self) -> Result<(), PomdpError> {
+        match self {
+            Budget::Simulations(0) => Err(PomdpError::InvalidConfig("Budget::Simulations(0)".into())),
+            _ => Ok(()),
+        }
+    }
+
+    #[inline]
+    pub(crate) fn exhausted(&self, done: u64, start: Instant) -> bool {
+        match *self {
+            Budget::Simulations(n) => done >= n,
+            Budget::WallTime(d) => done > 0 && done % 16 == 0 && start.elapsed() >= d,
+        }
+    }
+}
+
+/// Default exploration constant: `c = (max − min)` of the problem's one-step reward range
+/// plus the belief reward's range (Silver & Veness 2010 use the range of returns seen;
+/// the one-step span is a cheap, problem-scaled stand-in). Falls back to 1 when the range is
+/// empty or not finite.
+pub fn auto_exploration<P: Pomdp>(
+    problem: &P,
+    belief_reward: Option<&dyn BeliefReward<P::State, P::Action>>,
+) -> f64 {
+    let (lo, hi) = problem.reward_range();
+    let mut c = hi - lo;
+    if let Some((blo, bhi)) = belief_reward.and_then(|b| b.reward_range()) {
+        c += bhi - blo;
+    }
+    if c.is_finite() && c > 0.0 { c } else { 1.0 }
+}
+
+/// Default search depth: the smallest `d` with `γ^d < epsilon` (capped to 1..=1000; 100 for
+/// γ = 1).
+pub fn horizon_depth(gamma: f64, epsilon: f64) -> usize {
+    if !(gamma > 0.0 && gamma < 1.0) || !(epsilon > 0.0 && epsilon < 1.0) {
+        return 100;
+    }
+    ((epsilon.ln() / gamma.ln()).ceil() as usize).clamp(1, 1000)
+}

@@ -1,0 +1,496 @@
+//! PFT-DPW (Sunberg & Kochenderfer 2018): MCTS over particle beliefs with double progressive
+//! widening. Every node holds a weighted particle belief, so belief rewards are exact per node.
+
+use crate::pomdp::belief::{CumulativeSampler, WeightedParticles, systematic_indices};
+use crate::pomdp::diagnostics::{ActionStats, Diagnostics};
+use crate::pomdp::error::PomdpError;
+use crate::pomdp::model::{Pomdp, component_count};
+use crate::pomdp::planner::rollout::{RolloutPolicy, UniformRollout, rollout};
+use crate::pomdp::planner::{Budget, auto_exploration, horizon_depth};
+use crate::pomdp::policy::{Decision, Policy};
+use crate::pomdp::reward::{BeliefReward, Reward};
+use crate::rng::SimRng;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// PFT-DPW settings. `Default`: 1000 simulations, 20 particles per node, observation
+/// widening `k_o = 4, α_o = 0.5`, no action widening (all legal actions are children).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PftDpwConfig {
+    pub budget: Budget,
+    /// UCB constant. `None`: [`auto_exploration`].
+    pub exploration: Option<f64>,
+    /// `None`: [`horizon_depth`]`(γ, horizon_epsilon)`.
+    pub max_depth: Option<usize>,
+    pub horizon_epsilon: f64,
+    /// Particles `m` per non-root node (the root keeps the whole belief given to `decide`;
+    /// its children are generated from an `m`-particle systematic resample of it).
+    pub particles_per_node: usize,
+    /// A new belief child is generated while `children ≤ k_o · N(b,a)^α_o`; otherwise an
+    /// existing child is revisited in proportion to how often it was generated.
+    pub k_observation: f64,
+    pub alpha_observation: f64,
+    /// `Some((k_a, α_a))`: add the next legal action (in the problem's order) while
+    /// `tried ≤ k_a · N(b)^α_a`. `None`: all legal actions from the start.
+    pub action_widening: Option<(f64, f64)>,
+    /// Resample a child belief (systematic) when its ESS falls below this fraction of its size.
+    pub resample_below_ess_fraction: f64,
+}
+
+impl Default for PftDpwConfig {
+    fn default() -> Self {
+        Self {
+            budget: Budget::Simulations(1000),
+            exploration: None,
+            max_depth: None,
+            horizon_epsilon: 0.01,
+            particles_per_node: 20,
+            k_observation: 4.0,
+            alpha_observation: 0.5,
+            action_widening: None,
+            resample_below_ess_fraction: 0.5,
+        }
+    }
+}
+
+impl PftDpwConfig {
+    pub fn with_simulations(n: u64) -> Self {
+        Self { budget: Budget::Simulations(n), ..Self::default() }
+    }
+}
+
+struct BNode<S> {
+    belief: WeightedParticles<S>,
+    sampler: Option<CumulativeSampler>,
+    visits: u32,
+    first: u32,
+    /// Action nodes allocated (all legal actions).
+    n_total: u32,
+    /// Action nodes selectable so far (action widening); `n_total` without widening.
+    n: u32,
+    expanded: bool,
+    terminal: bool,
+    depth: u32,
+}
+
+struct Child<O> {
+    obs: O,
+    node: u32,
+    /// Weighted mean state reward of the transition (b, a) → child.
+    reward: Reward,
+    /// Fraction of the weight still alive (not terminal) after the transition.
+    live: f64,
+    count: u32,
+}
+
+struct ANode<A, O> {
+    action: A,
+    visits: u32,
+    q: f64,
+    parts: Reward,
+    /// Belief reward of this action in the parent belief; `None` until first tried.
+    rho: Option<Reward>,
+    children: Vec<Child<O>>,
+    child_count: u32,
+}
+
+/// The PFT-DPW planner. Builds a fresh tree every decision (no tree reuse: child beliefs
+/// are the planner's own small samples, not the filter's posterior).
+///
+/// Hazards: without `observation_likelihood`, child beliefs weight particles by whether they
+/// produced exactly the sampled observation (0/1), which collapses quickly with many
+/// observations. A child in which every particle terminated (or none explains the
+/// observation) is a leaf worth 0. Legal actions come from the node's first particle of
+/// positive weight. The returned action is the root action of highest mean value.
+pub struct Pftdpw<P: Pomdp, R = UniformRollout> {
+    problem: P,
+    config: PftDpwConfig,
+    rollout: R,
+    belief_reward: Option<Arc<dyn BeliefReward<P::State, P::Action>>>,
+    b: Vec<BNode<P::State>>,
+    a: Vec<ANode<P::Action, P::Observation>>,
+    n_comp: usize,
+    buf: Vec<P::Action>,
+    scratch_idx: Vec<usize>,
+    c: f64,
+    max_depth: usize,
+    gamma: f64,
+}
+
+impl<P: Pomdp> Pftdpw<P, UniformRollout> {
+    /// PFT-DPW with uniformly random rollouts.
+    pub fn new(problem: P, config: PftDpwConfig) -> Result<Self, PomdpError> {
+        Self::with_rollout(problem, config, UniformRollout)
+    }
+}
+
+impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action>> Pftdpw<P, R> {
+    /// PFT-DPW with a custom rollout policy. Errors on an invalid configuration.
+    pub fn with_rollout(problem: P, config: PftDpwConfig, rollout: R) -> Result<Self, PomdpError> {
+        config.budget.validate()?;
+        let bad = |m: String| Err(PomdpError::InvalidConfig(m));
+        if let Some(c) = config.exploration {
+            if !(c.is_finite() && c >= 0.0) {
+                return bad(format!("exploration constant {c}"));
+            }
+        }
+        if config.particles_per_node == 0 {
+            return bad("particles_per_node 0".into());
+        }
+        if !(config.k_observation > 0.0 && config.alpha_observation >= 0.0) {
+            return bad("observation widening needs k_o > 0 and α_o ≥ 0".into());
+        }
+        if let Some((k, al)) = config.action_widening {
+            if !(k > 0.0 && al >= 0.0) {
+                return bad("action widening needs k_a > 0 and α_a ≥ 0".into());
+            }
+        }
+        if config.max_depth == Some(0) {
+            return bad("max_depth 0".into());
+        }
+        let gamma = problem.discount();
+        if !(gamma > 0.0 && gamma <= 1.0) {
+            return bad(format!("discount {gamma} not in (0, 1]"));
+        }
+        Ok(Self {
+            n_comp: component_count(&problem),
+            problem,
+            config,
+            rollout,
+            belief_reward: None,
+            b: Vec::new(),
+            a: Vec::new(),
+            buf: Vec::new(),
+            scratch_idx: Vec::new(),
+            c: 1.0,
+            max_depth: 1,
+            gamma,
+        })
+    }
+
+    /// Adds a belief-dependent reward, evaluated exactly on each node's particle belief.
+    pub fn with_belief_reward(mut self, br: Arc<dyn BeliefReward<P::State, P::Action>>) -> Self {
+        self.belief_reward = Some(br);
+        self
+    }
+
+    pub fn problem(&self) -> &P {
+        &self.problem
+    }
+
+    pub fn config(&self) -> &PftDpwConfig {
+        &self.config
+    }
+
+    /// Changes the budget for later decisions.
+    pub fn set_budget(&mut self, budget: Budget) -> Result<(), PomdpError> {
+        budget.validate()?;
+        self.config.budget = budget;
+        Ok(())
+    }
+
+    fn new_node(&mut self, belief: WeightedParticles<P::State>, depth: u32, terminal: bool) -> u32 {
+        let sampler = CumulativeSampler::new(belief.weights());
+        let terminal = terminal || sampler.is_none();
+        self.b.push(BNode {
+            belief,
+            sampler,
+            visits: 0,
+            first: 0,
+            n_total: 0,
+            n: 0,
+            expanded: false,
+            terminal,
+            depth,
+        });
+        (self.b.len() - 1) as u32
+    }
+
+    fn expand(&mut self, node: u32) {
+        let bn = &self.b[node as usize];
+        let i = bn.belief.weights().iter().position(|w| *w > 0.0 && w.is_finite()).unwrap_or(0);
+        self.buf.clear();
+        if let Some(s) = bn.belief.particles().get(i) {
+            self.problem.legal_actions(s, &mut self.buf);
+        }
+        let first = self.a.len() as u32;
+        for a in self.buf.drain(..) {
+            self.a.push(ANode {
+                action: a,
+                visits: 0,
+                q: 0.0,
+                parts: Reward::zero(self.n_comp),
+                rho: None,
+                children: Vec::new(),
+                child_count: 0,
+            });
+        }
+        let total = self.a.len() as u32 - first;
+        let bn = &mut self.b[node as usize];
+        bn.first = first;
+        bn.n_total = total;
+        bn.n = if self.config.action_widening.is_some() { total.min(1) } else { total };
+        bn.expanded = true;
+    }
+
+    fn select(&mut self, node: u32) -> u32 {
+        let bn = &mut self.b[node as usize];
+        if let Some((k, al)) = self.config.action_widening {
+            if bn.n < bn.n_total && (bn.n as f64) <= k * (bn.visits as f64).powf(al) {
+                bn.n += 1;
+            }
+        }
+        let logn = (bn.visits.max(1) as f64).ln();
+        let mut best = bn.first;
+        let mut best_u = f64::NEG_INFINITY;
+        for ai in bn.first..bn.first + bn.n {
+            let an = &self.a[ai as usize];
+            if an.visits == 0 {
+                return ai;
+            }
+            let u = an.q + self.c * (logn / an.visits as f64).sqrt();
+            if u > best_u {
+                best_u = u;
+                best = ai;
+            }
+        }
+        best
+    }
+
+    /// G_PF(m): propagates (a resample of) the node's belief through `ai`'s action, with the
+    /// observation generated by one of its particles. Returns the child index in `ai`.
+    fn generate(&mut self, node: u32, ai: u32, rng: &mut SimRng) -> Option<usize> {
+        let m = self.config.particles_per_node;
+        let bn = &self.b[node as usize];
+        let sampler = bn.sampler.as_ref()?;
+        // Indices (and prior weights) of the particles to propagate.
+        let uniform = bn.belief.len() > m;
+        self.scratch_idx.clear();
+        if uniform {
+            self.scratch_idx.extend(systematic_indices(bn.belief.weights(), m, rng)?);
+        } else {
+            self.scratch_idx.extend(0..bn.belief.len());
+        }
+        let gen_pos = if uniform {
+            rng.below(self.scratch_idx.len())
+        } else {
+            let j = sampler.draw(rng);
+            self.scratch_idx.iter().position(|i| *i == j).unwrap_or(0)
+        };
+        let action = &self.a[ai as usize].action;
+        let gen_state = &bn.belief.particles()[self.scratch_idx[gen_pos]];
+        let generated = self.problem.step(gen_state, action, rng);
+        // Seen this observation already: revisit that child.
+        if let Some(ci) = self.a[ai as usize].children.iter().position(|c| c.obs == generated.observation) {
+            return Some(ci);
+        }
+        let o = generated.observation.clone();
+        let mut child = WeightedParticles::default();
+        let mut r = Reward::zero(self.n_comp);
+        let (mut total_w, mut term_w) = (0.0, 0.0);
+        let mut generated = Some(generated);
+        for (pos, &i) in self.scratch_idx.iter().enumerate() {
+            let w = if uniform { 1.0 } else { bn.belief.weights()[i] };
+            if !(w > 0.0 && w.is_finite()) {
+                continue;
+            }
+            let s = &bn.belief.particles()[i];
+            let st = if pos == gen_pos {
+                match generated.take() {
+                    Some(g) => g,
+                    None => self.problem.step(s, action, rng),
+                }
+            } else {
+                self.problem.step(s, action, rng)
+            };
+            r.add_scaled(&st.reward, w);
+            total_w += w;
+            if st.terminal {
+                term_w += w;
+                continue;
+            }
+            let z = match self.problem.observation_likelihood(s, action, &st.next_state, &o) {
+                Some(z) => z,
+                None => f64::from(u8::from(st.observation == o)),
+            };
+            let z = if z.is_finite() && z > 0.0 { z } else { 0.0 };
+            child.push(st.next_state, w * z);
+        }
+        if !(total_w > 0.0) {
+            return None;
+        }
+        let r = r.scaled(1.0 / total_w);
+        let live = (total_w - term_w) / total_w;
+        let threshold = self.config.resample_below_ess_fraction * child.len() as f64;
+        if child.has_mass() && child.ess() < threshold {
+            if let Ok(rs) = child.resample(child.len(), rng) {
+                child = rs;
+            }
+        } else {
+            child.normalise();
+        }
+        let depth = bn.depth + 1;
+        let terminal = live <= 0.0;
+        let node_id = self.new_node(child, depth, terminal);
+        let an = &mut self.a[ai as usize];
+        an.children.push(Child { obs: o, node: node_id, reward: r, live, count: 0 });
+        Some(an.children.len() - 1)
+    }
+
+    fn simulate(&mut self, node: u32, depth: usize, rng: &mut SimRng) -> Reward {
+        let zero = Reward::zero(self.n_comp);
+        if depth >= self.max_depth || self.b[node as usize].terminal {
+            return zero;
+        }
+        if !self.b[node as usize].expanded {
+            self.expand(node);
+        }
+        if self.b[node as usize].n_total == 0 {
+            return zero;
+        }
+        let ai = self.select(node);
+        if self.a[ai as usize].rho.is_none() {
+            let rho = match &self.belief_reward {
+                Some(br) => br.belief_reward(&self.b[node as usize].belief, &self.a[ai as usize].action),
+                None => zero,
+            };
+            self.a[ai as usize].rho = Some(rho);
+        }
+        let an = &self.a[ai as usize];
+        let n_children = an.children.len();
+        let widen = n_children == 0
+            || (n_children as f64)
+                <= self.config.k_observation * (an.visits as f64).powf(self.config.alpha_observation);
+        let before = self.b.len();
+        let ci = if widen {
+            self.generate(node, ai, rng)
+        } else {
+            let counts: Vec<f64> = an.children.iter().map(|c| c.count as f64).collect();
+            rng.weighted_index(&counts)
+        };
+        let mut ret = self.a[ai as usize].rho.unwrap_or(zero);
+        if let Some(ci) = ci {
+            let created = self.b.len() > before;
+            let child = &mut self.a[ai as usize].children[ci];
+            child.count += 1;
+            self.a[ai as usize].child_count += 1;
+            let child = &self.a[ai as usize].children[ci];
+            let (cnode, live, reward) = (child.node, child.live, child.reward);
+            ret.add_scaled(&reward, 1.0);
+            let future = if self.b[cnode as usize].terminal {
+                zero
+            } else if created {
+                let bn = &self.b[cnode as usize];
+                match bn.sampler.as_ref() {
+                    Some(sm) => {
+                        let s = bn.belief.particles()[sm.draw(rng)].clone();
+                        rollout(
+                            &self.problem,
+                            &mut self.rollout,
+                            &s,
+                            depth + 1,
+                            self.max_depth,
+                            self.n_comp,
+                            &mut self.buf,
+                            rng,
+                        )
+                    }
+                    None => zero,
+                }
+            } else {
+                self.simulate(cnode, depth + 1, rng)
+            };
+            ret.add_scaled(&future, self.gamma * live);
+        }
+        self.b[node as usize].visits += 1;
+        let an = &mut self.a[ai as usize];
+        an.visits += 1;
+        let step = 1.0 / an.visits as f64;
+        an.q += (ret.total() - an.q) * step;
+        an.parts.move_towards(&ret, step);
+        ret
+    }
+
+    /// Plans from `belief` (the root node holds all of it) and returns the best root action.
+    ///
+    /// Errors: [`PomdpError::EmptyBelief`] without mass, [`PomdpError::NoLegalActions`].
+    pub fn plan(
+        &mut self,
+        belief: &WeightedParticles<P::State>,
+        rng: &mut SimRng,
+    ) -> Result<Decision<P::Action>, PomdpError> {
+        let start = Instant::now();
+        if !belief.has_mass() {
+            return Err(PomdpError::EmptyBelief);
+        }
+        self.c = self
+            .config
+            .exploration
+            .unwrap_or_else(|| auto_exploration(&self.problem, self.belief_reward.as_deref()));
+        self.max_depth = self
+            .config
+            .max_depth
+            .unwrap_or_else(|| horizon_depth(self.gamma, self.config.horizon_epsilon));
+        self.b.clear();
+        self.a.clear();
+        let root = self.new_node(belief.clone(), 0, false);
+        self.expand(root);
+        let (first, n_total) = (self.b[0].first, self.b[0].n_total);
+        if n_total == 0 {
+            return Err(PomdpError::NoLegalActions);
+        }
+        let mut sims = 0u64;
+        while !self.config.budget.exhausted(sims, start) {
+            self.simulate(root, 0, rng);
+            sims += 1;
+        }
+        let mut chosen = 0usize;
+        let mut best = f64::NEG_INFINITY;
+        let mut actions = Vec::with_capacity(n_total as usize);
+        for (i, ai) in (first..first + n_total).enumerate() {
+            let an = &self.a[ai as usize];
+            if an.visits > 0 && an.q > best {
+                best = an.q;
+                chosen = i;
+            }
+            actions.push(ActionStats {
+                action: an.action.clone(),
+                visits: an.visits,
+                value: an.q,
+                components: an.parts.components()[..self.n_comp.min(an.parts.len())].to_vec(),
+            });
+        }
+        let diagnostics = Diagnostics {
+            planner: "pft-dpw".into(),
+            component_names: self.problem.reward_component_names().iter().map(|s| s.to_string()).collect(),
+            chosen,
+            simulations: sims,
+            tree_nodes: self.b.len(),
+            reused_nodes: 0,
+            max_depth: self.b.iter().map(|b| b.depth as usize).max().unwrap_or(0),
+            exploration: self.c,
+            wall_time_ms: start.elapsed().as_secs_f64() * 1e3,
+            actions,
+        };
+        Ok(Decision { action: diagnostics.actions[chosen].action.clone(), diagnostics: Some(diagnostics) })
+    }
+}
+
+impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action>> Policy<P> for Pftdpw<P, R> {
+    fn decide(
+        &mut self,
+        belief: &WeightedParticles<P::State>,
+        rng: &mut SimRng,
+    ) -> Result<Decision<P::Action>, PomdpError> {
+        self.plan(belief, rng)
+    }
+
+    fn reset(&mut self) {
+        self.b.clear();
+        self.a.clear();
+    }
+
+    fn name(&self) -> String {
+        "pft-dpw".into()
+    }
+}

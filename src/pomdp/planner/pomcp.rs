@@ -1,0 +1,507 @@
+//! POMCP (Silver & Veness 2010): PO-UCT over action–observation histories, states sampled
+//! from the root belief, values estimated by rollouts.
+
+use crate::pomdp::belief::{CumulativeSampler, WeightedParticles};
+use crate::pomdp::diagnostics::{ActionStats, Diagnostics};
+use crate::pomdp::error::PomdpError;
+use crate::pomdp::model::{Pomdp, component_count};
+use crate::pomdp::planner::rollout::{RolloutPolicy, UniformRollout, rollout};
+use crate::pomdp::planner::{Budget, auto_exploration, horizon_depth};
+use crate::pomdp::policy::{Decision, Policy};
+use crate::pomdp::reward::{BeliefReward, Reward};
+use crate::rng::SimRng;
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// POMCP settings. `Default` gives 1000 simulations, automatic exploration constant and
+/// depth, and tree reuse.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PomcpConfig {
+    pub budget: Budget,
+    /// UCB constant `c` in `Q + c·sqrt(ln N(h) / N(ha))`. `None`: [`auto_exploration`]
+    /// (reward range span).
+    pub exploration: Option<f64>,
+    /// Depth (tree + rollout) of a simulation. `None`: [`horizon_depth`]`(γ, horizon_epsilon)`.
+    pub max_depth: Option<usize>,
+    /// Used when `max_depth` is `None`: simulate until `γ^d < horizon_epsilon`.
+    pub horizon_epsilon: f64,
+    /// Keep the subtree of the taken action and received observation between decisions
+    /// (its statistics; root states are always drawn from the belief given to `decide`).
+    pub tree_reuse: bool,
+    /// Cap on the states stored per node for belief rewards (only stored when a belief
+    /// reward is set).
+    pub max_node_particles: usize,
+}
+
+impl Default for PomcpConfig {
+    fn default() -> Self {
+        Self {
+            budget: Budget::Simulations(1000),
+            exploration: None,
+            max_depth: None,
+            horizon_epsilon: 0.01,
+            tree_reuse: true,
+            max_node_particles: 4096,
+        }
+    }
+}
+
+impl PomcpConfig {
+    pub fn with_simulations(n: u64) -> Self {
+        Self { budget: Budget::Simulations(n), ..Self::default() }
+    }
+}
+
+struct VNode<S> {
+    visits: u32,
+    first: u32,
+    n: u32,
+    expanded: bool,
+    depth: u32,
+    particles: Vec<S>,
+}
+
+struct QNode<A, O> {
+    action: A,
+    visits: u32,
+    q: f64,
+    parts: Reward,
+    children: Vec<(O, u32)>,
+    rho: Reward,
+    /// Bag size when `rho` was last evaluated; 0: never; `usize::MAX`: frozen (root).
+    rho_at: usize,
+}
+
+/// Children per action node above which observation lookup goes through a hash map.
+const LINEAR_LOOKUP: usize = 16;
+
+struct Tree<P: Pomdp> {
+    v: Vec<VNode<P::State>>,
+    q: Vec<QNode<P::Action, P::Observation>>,
+    index: HashMap<(u32, P::Observation), u32>,
+}
+
+impl<P: Pomdp> Tree<P> {
+    fn new() -> Self {
+        Self { v: Vec::new(), q: Vec::new(), index: HashMap::new() }
+    }
+
+    fn clear(&mut self) {
+        self.v.clear();
+        self.q.clear();
+        self.index.clear();
+    }
+
+    fn new_node(&mut self, depth: u32) -> u32 {
+        self.v.push(VNode { visits: 0, first: 0, n: 0, expanded: false, depth, particles: Vec::new() });
+        (self.v.len() - 1) as u32
+    }
+
+    fn child(&self, qi: u32, o: &P::Observation) -> Option<u32> {
+        let ch = &self.q[qi as usize].children;
+        if ch.len() <= LINEAR_LOOKUP {
+            ch.iter().find(|(co, _)| co == o).map(|(_, c)| *c)
+        } else {
+            self.index.get(&(qi, o.clone())).copied()
+        }
+    }
+
+    fn add_child(&mut self, qi: u32, o: P::Observation, c: u32) {
+        let ch = &mut self.q[qi as usize].children;
+        ch.push((o, c));
+        if ch.len() == LINEAR_LOOKUP + 1 {
+            for (co, cc) in ch.iter() {
+                self.index.insert((qi, co.clone()), *cc);
+            }
+        } else if ch.len() > LINEAR_LOOKUP + 1 {
+            if let Some((co, cc)) = ch.last() {
+                self.index.insert((qi, co.clone()), *cc);
+            }
+        }
+    }
+
+    /// Keeps only the subtree under `root`, renumbered with `root` as node 0.
+    fn keep_subtree(&mut self, root: u32) {
+        let old_v = std::mem::take(&mut self.v);
+        let old_q = std::mem::take(&mut self.q);
+        self.index.clear();
+        let mut order = vec![root];
+        let mut i = 0;
+        while i < order.len() {
+            let vn = &old_v[order[i] as usize];
+            if vn.expanded {
+                for qi in vn.first..vn.first + vn.n {
+                    order.extend(old_q[qi as usize].children.iter().map(|(_, c)| *c));
+                }
+            }
+            i += 1;
+        }
+        let mut remap = vec![u32::MAX; old_v.len()];
+        for (new, old) in order.iter().enumerate() {
+            remap[*old as usize] = new as u32;
+        }
+        let base_depth = old_v[root as usize].depth;
+        let mut old_v: Vec<Option<VNode<P::State>>> = old_v.into_iter().map(Some).collect();
+        let mut old_q: Vec<Option<QNode<P::Action, P::Observation>>> =
+            old_q.into_iter().map(Some).collect();
+        for old in &order {
+            let Some(mut vn) = old_v[*old as usize].take() else { continue };
+            let (first, n) = (vn.first, vn.n);
+            vn.first = self.q.len() as u32;
+            vn.depth -= base_depth;
+            for qi in first..first + n {
+                if let Some(mut qn) = old_q[qi as usize].take() {
+                    for (_, c) in &mut qn.children {
+                        *c = remap[*c as usize];
+                    }
+                    let new_qi = self.q.len() as u32;
+                    if qn.children.len() > LINEAR_LOOKUP {
+                        for (co, cc) in &qn.children {
+                            self.index.insert((new_qi, co.clone()), *cc);
+                        }
+                    }
+                    self.q.push(qn);
+                }
+            }
+            self.v.push(vn);
+        }
+    }
+}
+
+/// The POMCP planner. Owns its problem (clone it, or implement [`Pomdp`] for a cheap handle).
+///
+/// Hazards: with [`Budget::WallTime`] decisions are not reproducible. Legal actions of a
+/// node are those of the first state that reached it (see [`Pomdp::legal_actions`]). The
+/// returned action is the root action of highest mean value among those visited.
+pub struct Pomcp<P: Pomdp, R = UniformRollout> {
+    problem: P,
+    config: PomcpConfig,
+    rollout: R,
+    belief_reward: Option<Arc<dyn BeliefReward<P::State, P::Action>>>,
+    tree: Tree<P>,
+    next_root: Option<u32>,
+    has_tree: bool,
+    n_comp: usize,
+    buf: Vec<P::Action>,
+    // Per-decision constants.
+    c: f64,
+    max_depth: usize,
+    gamma: f64,
+}
+
+impl<P: Pomdp> Pomcp<P, UniformRollout> {
+    /// POMCP with uniformly random rollouts.
+    pub fn new(problem: P, config: PomcpConfig) -> Result<Self, PomdpError> {
+        Self::with_rollout(problem, config, UniformRollout)
+    }
+}
+
+impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action>> Pomcp<P, R> {
+    /// POMCP with a custom rollout policy. Errors on an invalid configuration.
+    pub fn with_rollout(problem: P, config: PomcpConfig, rollout: R) -> Result<Self, PomdpError> {
+        config.budget.validate()?;
+        if let Some(c) = config.exploration {
+            if !(c.is_finite() && c >= 0.0) {
+                return Err(PomdpError::InvalidConfig(format!("exploration constant {c}")));
+            }
+        }
+        if config.max_depth == Some(0) {
+            return Err(PomdpError::InvalidConfig("max_depth 0".into()));
+        }
+        let n_comp = component_count(&problem);
+        let gamma = problem.discount();
+        if !(gamma > 0.0 && gamma <= 1.0) {
+            return Err(PomdpError::InvalidConfig(format!("discount {gamma} not in (0, 1]")));
+        }
+        Ok(Self {
+            problem,
+            config,
+            rollout,
+            belief_reward: None,
+            tree: Tree::new(),
+            next_root: None,
+            has_tree: false,
+            n_comp,
+            buf: Vec::new(),
+            c: 1.0,
+            max_depth: 1,
+            gamma,
+        })
+    }
+
+    /// Adds a belief-dependent reward term (see [`BeliefReward`] for how POMCP approximates it).
+    pub fn with_belief_reward(mut self, br: Arc<dyn BeliefReward<P::State, P::Action>>) -> Self {
+        self.belief_reward = Some(br);
+        self
+    }
+
+    pub fn problem(&self) -> &P {
+        &self.problem
+    }
+
+    pub fn config(&self) -> &PomcpConfig {
+        &self.config
+    }
+
+    /// Changes the budget for later decisions.
+    pub fn set_budget(&mut self, budget: Budget) -> Result<(), PomdpError> {
+        budget.validate()?;
+        self.config.budget = budget;
+        Ok(())
+    }
+
+    /// Belief nodes currently in the tree.
+    pub fn tree_size(&self) -> usize {
+        self.tree.v.len()
+    }
+
+    fn expand(&mut self, node: u32, s: &P::State) {
+        self.buf.clear();
+        self.problem.legal_actions(s, &mut self.buf);
+        let first = self.tree.q.len() as u32;
+        for a in self.buf.drain(..) {
+            self.tree.q.push(QNode {
+                action: a,
+                visits: 0,
+                q: 0.0,
+                parts: Reward::zero(self.n_comp),
+                children: Vec::new(),
+                rho: Reward::zero(self.n_comp),
+                rho_at: 0,
+            });
+        }
+        let v = &mut self.tree.v[node as usize];
+        v.first = first;
+        v.n = self.tree.q.len() as u32 - first;
+        v.expanded = true;
+    }
+
+    #[inline]
+    fn select(&self, node: u32) -> u32 {
+        let v = &self.tree.v[node as usize];
+        let logn = (v.visits.max(1) as f64).ln();
+        let mut best = v.first;
+        let mut best_u = f64::NEG_INFINITY;
+        for qi in v.first..v.first + v.n {
+            let q = &self.tree.q[qi as usize];
+            if q.visits == 0 {
+                return qi;
+            }
+            let u = q.q + self.c * (logn / q.visits as f64).sqrt();
+            if u > best_u {
+                best_u = u;
+                best = qi;
+            }
+        }
+        best
+    }
+
+    fn node_rho(&mut self, node: u32, qi: u32, s: &P::State) -> Reward {
+        let Some(br) = self.belief_reward.as_ref() else { return Reward::zero(self.n_comp) };
+        let qn = &self.tree.q[qi as usize];
+        let bag = &self.tree.v[node as usize].particles;
+        if qn.rho_at == usize::MAX || (qn.rho_at > 0 && bag.len() < 2 * qn.rho_at) {
+            return qn.rho;
+        }
+        let belief = if bag.is_empty() {
+            WeightedParticles::uniform(vec![s.clone()])
+        } else {
+            WeightedParticles::uniform(bag.clone())
+        };
+        let rho = br.belief_reward(&belief, &qn.action);
+        let qn = &mut self.tree.q[qi as usize];
+        qn.rho = rho;
+        qn.rho_at = belief.len();
+        rho
+    }
+
+    fn simulate(&mut self, s: P::State, node: u32, depth: usize, rng: &mut SimRng) -> Reward {
+        if depth >= self.max_depth {
+            return Reward::zero(self.n_comp);
+        }
+        if !self.tree.v[node as usize].expanded {
+            self.expand(node, &s);
+        }
+        if self.tree.v[node as usize].n == 0 {
+            return Reward::zero(self.n_comp);
+        }
+        let qi = self.select(node);
+        let st = self.problem.step(&s, &self.tree.q[qi as usize].action, rng);
+        let mut ret = st.reward;
+        if self.belief_reward.is_some() {
+            let rho = self.node_rho(node, qi, &s);
+            ret.add_scaled(&rho, 1.0);
+        }
+        if !st.terminal {
+            let store = self.belief_reward.is_some();
+            let future = match self.tree.child(qi, &st.observation) {
+                Some(c) => {
+                    let bag = &mut self.tree.v[c as usize].particles;
+                    if store && bag.len() < self.config.max_node_particles {
+                        bag.push(st.next_state.clone());
+                    }
+                    self.simulate(st.next_state, c, depth + 1, rng)
+                }
+                None => {
+                    let c = self.tree.new_node(depth as u32 + 1);
+                    if store {
+                        self.tree.v[c as usize].particles.push(st.next_state.clone());
+                    }
+                    self.tree.add_child(qi, st.observation, c);
+                    rollout(
+                        &self.problem,
+                        &mut self.rollout,
+                        &st.next_state,
+                        depth + 1,
+                        self.max_depth,
+                        self.n_comp,
+                        &mut self.buf,
+                        rng,
+                    )
+                }
+            };
+            ret.add_scaled(&future, self.gamma);
+        }
+        self.tree.v[node as usize].visits += 1;
+        let qn = &mut self.tree.q[qi as usize];
+        qn.visits += 1;
+        let step = 1.0 / qn.visits as f64;
+        qn.q += (ret.total() - qn.q) * step;
+        qn.parts.move_towards(&ret, step);
+        ret
+    }
+
+    /// Plans from `belief` and returns the best root action with diagnostics.
+    ///
+    /// Errors: [`PomdpError::EmptyBelief`] without mass, [`PomdpError::NoLegalActions`] if the
+    /// sampled root state has none.
+    pub fn plan(
+        &mut self,
+        belief: &WeightedParticles<P::State>,
+        rng: &mut SimRng,
+    ) -> Result<Decision<P::Action>, PomdpError> {
+        let start = Instant::now();
+        let sampler = CumulativeSampler::new(belief.weights()).ok_or(PomdpError::EmptyBelief)?;
+        self.c = self
+            .config
+            .exploration
+            .unwrap_or_else(|| auto_exploration(&self.problem, self.belief_reward.as_deref()));
+        self.max_depth = self
+            .config
+            .max_depth
+            .unwrap_or_else(|| horizon_depth(self.gamma, self.config.horizon_epsilon));
+
+        match (self.config.tree_reuse && self.has_tree, self.next_root.take()) {
+            (true, Some(r)) => self.tree.keep_subtree(r),
+            _ => self.tree.clear(),
+        }
+        if self.tree.v.is_empty() {
+            self.tree.new_node(0);
+        }
+        let reused = self.tree.v.len() - 1;
+        self.tree.v[0].particles.clear();
+        self.has_tree = true;
+        if !self.tree.v[0].expanded {
+            let s = belief.particles()[sampler.draw(rng)].clone();
+            self.expand(0, &s);
+        }
+        let (first, n) = (self.tree.v[0].first, self.tree.v[0].n);
+        if n == 0 {
+            self.has_tree = false;
+            return Err(PomdpError::NoLegalActions);
+        }
+        if let Some(br) = self.belief_reward.clone() {
+            for qi in first..first + n {
+                let qn = &mut self.tree.q[qi as usize];
+                qn.rho = br.belief_reward(belief, &qn.action);
+                qn.rho_at = usize::MAX;
+            }
+        }
+
+        let mut sims = 0u64;
+        while !self.config.budget.exhausted(sims, start) {
+            let s = belief.particles()[sampler.draw(rng)].clone();
+            self.simulate(s, 0, 0, rng);
+            sims += 1;
+        }
+
+        let mut chosen = 0usize;
+        let mut best = f64::NEG_INFINITY;
+        let mut actions = Vec::with_capacity(n as usize);
+        for (i, qi) in (first..first + n).enumerate() {
+            let qn = &self.tree.q[qi as usize];
+            if qn.visits > 0 && qn.q > best {
+                best = qn.q;
+                chosen = i;
+            }
+            actions.push(ActionStats {
+                action: qn.action.clone(),
+                visits: qn.visits,
+                value: qn.q,
+                components: qn.parts.components()[..self.n_comp.min(qn.parts.len())].to_vec(),
+            });
+        }
+        let diagnostics = Diagnostics {
+            planner: "pomcp".into(),
+            component_names: self.problem.reward_component_names().iter().map(|s| s.to_string()).collect(),
+            chosen,
+            simulations: sims,
+            tree_nodes: self.tree.v.len(),
+            reused_nodes: reused,
+            max_depth: self.tree.v.iter().map(|v| v.depth as usize).max().unwrap_or(0),
+            exploration: self.c,
+            wall_time_ms: start.elapsed().as_secs_f64() * 1e3,
+            actions,
+        };
+        Ok(Decision { action: diagnostics.actions[chosen].action.clone(), diagnostics: Some(diagnostics) })
+    }
+
+    /// Moves the root to the node reached by `action` then `observation` (used by the next
+    /// `plan` if tree reuse is on). An unseen branch discards the tree.
+    pub fn advance(&mut self, action: &P::Action, observation: &P::Observation) {
+        self.next_root = None;
+        if !self.has_tree || self.tree.v.is_empty() {
+            return;
+        }
+        let root = &self.tree.v[0];
+        if !root.expanded {
+            return;
+        }
+        for qi in root.first..root.first + root.n {
+            if self.tree.q[qi as usize].action == *action {
+                self.next_root = self.tree.child(qi, observation);
+                return;
+            }
+        }
+    }
+
+    /// Drops the tree.
+    pub fn clear(&mut self) {
+        self.tree.clear();
+        self.has_tree = false;
+        self.next_root = None;
+    }
+}
+
+impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action>> Policy<P> for Pomcp<P, R> {
+    fn decide(
+        &mut self,
+        belief: &WeightedParticles<P::State>,
+        rng: &mut SimRng,
+    ) -> Result<Decision<P::Action>, PomdpError> {
+        self.plan(belief, rng)
+    }
+
+    fn update(&mut self, action: &P::Action, observation: &P::Observation) {
+        self.advance(action, observation);
+    }
+
+    fn reset(&mut self) {
+        self.clear();
+    }
+
+    fn name(&self) -> String {
+        "pomcp".into()
+    }
+}

@@ -1,0 +1,60 @@
+//! Rollout policies: how a planner estimates the value of a leaf.
+
+use crate::pomdp::model::Pomdp;
+use crate::pomdp::reward::Reward;
+use crate::rng::SimRng;
+
+/// Picks actions past the tree's leaves. Sees the sampled (full) state: a policy that uses
+/// hidden parts of it estimates values as if the agent knew them (optimistic leaves).
+pub trait RolloutPolicy<S, A> {
+    /// An action from `legal` (never empty) for `state`.
+    fn rollout_action(&mut self, state: &S, legal: &[A], rng: &mut SimRng) -> A;
+}
+
+/// Uniformly random legal actions (the default).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct UniformRollout;
+
+impl<S, A: Clone> RolloutPolicy<S, A> for UniformRollout {
+    #[inline]
+    fn rollout_action(&mut self, _state: &S, legal: &[A], rng: &mut SimRng) -> A {
+        legal[rng.below(legal.len())].clone()
+    }
+}
+
+/// Discounted return of a rollout from `state` at tree depth `depth` up to `max_depth`,
+/// split by component. Stops at a terminal step or a state without legal actions.
+pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action> + ?Sized>(
+    problem: &P,
+    policy: &mut R,
+    state: &P::State,
+    depth: usize,
+    max_depth: usize,
+    n_components: usize,
+    buf: &mut Vec<P::Action>,
+    rng: &mut SimRng,
+) -> Reward {
+    let mut ret = Reward::zero(n_components);
+    if depth >= max_depth {
+        return ret;
+    }
+    let gamma = problem.discount();
+    let mut disc = 1.0;
+    let mut s = state.clone();
+    for _ in depth..max_depth {
+        buf.clear();
+        problem.legal_actions(&s, buf);
+        if buf.is_empty() {
+            break;
+        }
+        let a = policy.rollout_action(&s, buf, rng);
+        let st = problem.step(&s, &a, rng);
+        ret.add_scaled(&st.reward, disc);
+        if st.terminal {
+            break;
+        }
+        s = st.next_state;
+        disc *= gamma;
+    }
+    ret
+}

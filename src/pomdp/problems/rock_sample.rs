@@ -1,0 +1,269 @@
+//! RockSample(n, k) (Smith & Simmons 2004).
+//!
+//! An n×n grid, k rocks at known positions, each good with probability 0.5 independently.
+//! The rover starts at `start`; sampling a good rock pays 10 (and the rock turns bad),
+//! sampling a bad one costs 10; moving east off the grid pays 10 and ends the episode.
+//! `Check(i)` reports rock i's quality correctly with probability `0.5·(1 + 2^(−d/20))`,
+//! `d` the Euclidean distance to it. γ = 0.95.
+//!
+//! Legal actions depend on the (observable) position only: moves off the north, south and
+//! west edges are not offered (and are no-ops with 0 reward if taken anyway), `Sample` is
+//! offered on rock squares only (taken elsewhere it is a 0-reward no-op).
+//!
+//! Rewards have two components: `"sample"` and `"exit"`.
+
+use crate::pomdp::model::{Pomdp, Step};
+use crate::pomdp::planner::rollout::RolloutPolicy;
+use crate::pomdp::reward::Reward;
+use crate::rng::SimRng;
+use serde::Serialize;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub struct RockState {
+    pub x: u8,
+    pub y: u8,
+    /// Bit i set: rock i is good.
+    pub good: u16,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub enum RockAction {
+    North,
+    South,
+    East,
+    West,
+    Sample,
+    Check(u8),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub enum RockObservation {
+    Nothing,
+    Good,
+    Bad,
+}
+
+/// A RockSample instance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RockSample {
+    pub size: u8,
+    pub rocks: Vec<(u8, u8)>,
+    pub start: (u8, u8),
+    pub half_efficiency_distance: f64,
+    pub discount: f64,
+    /// `rock_at[y * size + x]`: index of the rock on that square, or -1.
+    rock_at: Vec<i8>,
+}
+
+impl RockSample {
+    /// A custom instance. Hazard: rocks past the 16th, rocks off the grid and duplicates
+    /// (after the first on a square) are silently dropped; `size` is clamped to 1..=32.
+    pub fn new(size: u8, rocks: &[(u8, u8)], start: (u8, u8)) -> Self {
+        let size = size.clamp(1, 32);
+        let mut rock_at = vec![-1i8; size as usize * size as usize];
+        let mut kept = Vec::new();
+        for &(x, y) in rocks {
+            if x < size && y < size && kept.len() < 16 {
+                let cell = &mut rock_at[y as usize * size as usize + x as usize];
+                if *cell < 0 {
+                    *cell = kept.len() as i8;
+                    kept.push((x, y));
+                }
+            }
+        }
+        let start = (start.0.min(size - 1), start.1.min(size - 1));
+        Self { size, rocks: kept, start, half_efficiency_distance: 20.0, discount: 0.95, rock_at }
+    }
+
+    /// The standard RockSample(7,8).
+    pub fn rs_7_8() -> Self {
+        Self::new(7, &[(2, 0), (0, 1), (3, 1), (6, 3), (2, 4), (3, 4), (5, 5), (1, 6)], (0, 3))
+    }
+
+    /// A small RockSample(4,4) for fast tests.
+    pub fn rs_4_4() -> Self {
+        Self::new(4, &[(3, 1), (2, 1), (1, 3), (1, 0)], (0, 1))
+    }
+
+    /// Index of the rock at `(x, y)`, if any.
+    #[inline]
+    pub fn rock_at(&self, x: u8, y: u8) -> Option<usize> {
+        if x >= self.size || y >= self.size {
+            return None;
+        }
+        let r = self.rock_at[y as usize * self.size as usize + x as usize];
+        (r >= 0).then_some(r as usize)
+    }
+
+    /// Probability that `Check(rock)` from `(x, y)` reports the truth.
+    #[inline]
+    pub fn check_accuracy(&self, x: u8, y: u8, rock: usize) -> f64 {
+        let Some(&(rx, ry)) = self.rocks.get(rock) else { return 0.5 };
+        let d = ((x as f64 - rx as f64).powi(2) + (y as f64 - ry as f64).powi(2)).sqrt();
+        0.5 * (1.0 + (-d / self.half_efficiency_distance).exp2())
+    }
+
+    /// Discounted return of walking east to the exit right away from `start`.
+    pub fn exit_immediately_return(&self) -> f64 {
+        10.0 * self.discount.powi((self.size - self.start.0) as i32 - 1)
+    }
+}
+
+impl Pomdp for RockSample {
+    type State = RockState;
+    type Action = RockAction;
+    type Observation = RockObservation;
+
+    fn initial_state(&self, rng: &mut SimRng) -> RockState {
+        let mut good = 0u16;
+        for i in 0..self.rocks.len() {
+            if rng.chance(0.5) {
+                good |= 1 << i;
+            }
+        }
+        RockState { x: self.start.0, y: self.start.1, good }
+    }
+
+    #[inline]
+    fn step(&self, s: &RockState, a: &RockAction, rng: &mut SimRng) -> Step<RockState, RockObservation> {
+        let mut n = *s;
+        let mut r = Reward::zero(2);
+        let mut terminal = false;
+        let mut o = RockObservation::Nothing;
+        match a {
+            RockAction::North => n.y = (n.y + 1).min(self.size - 1),
+            RockAction::South => n.y = n.y.saturating_sub(1),
+            RockAction::West => n.x = n.x.saturating_sub(1),
+            RockAction::East => {
+                if n.x + 1 >= self.size {
+                    r = r.with(1, 10.0);
+                    terminal = true;
+                } else {
+                    n.x += 1;
+                }
+            }
+            RockAction::Sample => {
+                if let Some(i) = self.rock_at(s.x, s.y) {
+                    if s.good & (1 << i) != 0 {
+                        r = r.with(0, 10.0);
+                        n.good &= !(1 << i);
+                    } else {
+                        r = r.with(0, -10.0);
+                    }
+                }
+            }
+            RockAction::Check(i) => {
+                let i = *i as usize;
+                if i < self.rocks.len() {
+                    let truth = s.good & (1 << i) != 0;
+                    let correct = rng.chance(self.check_accuracy(s.x, s.y, i));
+                    o = if truth == correct { RockObservation::Good } else { RockObservation::Bad };
+                }
+            }
+        }
+        Step { next_state: n, observation: o, reward: r, terminal }
+    }
+
+    fn legal_actions(&self, s: &RockState, out: &mut Vec<RockAction>) {
+        if s.y + 1 < self.size {
+            out.push(RockAction::North);
+        }
+        if s.y > 0 {
+            out.push(RockAction::South);
+        }
+        out.push(RockAction::East);
+        if s.x > 0 {
+            out.push(RockAction::West);
+        }
+        if self.rock_at(s.x, s.y).is_some() {
+            out.push(RockAction::Sample);
+        }
+        out.extend((0..self.rocks.len() as u8).map(RockAction::Check));
+    }
+
+    fn discount(&self) -> f64 {
+        self.discount
+    }
+
+    fn reward_range(&self) -> (f64, f64) {
+        (-10.0, 10.0)
+    }
+
+    fn reward_component_names(&self) -> &[&'static str] {
+        &["sample", "exit"]
+    }
+
+    fn observation_likelihood(&self, s: &RockState, a: &RockAction, next: &RockState, o: &RockObservation) -> Option<f64> {
+        Some(match a {
+            RockAction::Check(i) if (*i as usize) < self.rocks.len() => {
+                let i = *i as usize;
+                let p = self.check_accuracy(s.x, s.y, i);
+                let truth = next.good & (1 << i) != 0;
+                match o {
+                    RockObservation::Good => if truth { p } else { 1.0 - p },
+                    RockObservation::Bad => if truth { 1.0 - p } else { p },
+                    RockObservation::Nothing => 0.0,
+                }
+            }
+            _ => f64::from(u8::from(*o == RockObservation::Nothing)),
+        })
+    }
+}
+
+/// Rollout heuristics for RockSample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RockRolloutMode {
+    /// Walk east to the exit (a lower bound on the value; no hidden information used).
+    Exit,
+    /// Sample good rocks of the rollout's sampled state on the way (nearest first), then
+    /// exit. Uses the hidden rock qualities of the sampled particle, so leaf values are
+    /// those of an agent that knows them (optimistic, QMDP-like).
+    GreedyKnown,
+}
+
+/// The RockSample rollout policy (pass to `Pomcp::with_rollout` / `Pftdpw::with_rollout`).
+#[derive(Clone, Debug)]
+pub struct RockSampleRollout {
+    pub problem: RockSample,
+    pub mode: RockRolloutMode,
+}
+
+impl RockSampleRollout {
+    pub fn new(problem: RockSample, mode: RockRolloutMode) -> Self {
+        Self { problem, mode }
+    }
+}
+
+impl RolloutPolicy<RockState, RockAction> for RockSampleRollout {
+    fn rollout_action(&mut self, s: &RockState, _legal: &[RockAction], _rng: &mut SimRng) -> RockAction {
+        if self.mode == RockRolloutMode::GreedyKnown {
+            if let Some(i) = self.problem.rock_at(s.x, s.y) {
+                if s.good & (1 << i) != 0 {
+                    return RockAction::Sample;
+                }
+            }
+            // Nearest good rock (Manhattan), if it is worth the detour.
+            let mut best: Option<(u32, u8, u8)> = None;
+            for (i, &(rx, ry)) in self.problem.rocks.iter().enumerate() {
+                if s.good & (1 << i) != 0 {
+                    let d = (rx as i32 - s.x as i32).unsigned_abs() + (ry as i32 - s.y as i32).unsigned_abs();
+                    if best.is_none_or(|b| d < b.0) {
+                        best = Some((d, rx, ry));
+                    }
+                }
+            }
+            if let Some((_, rx, ry)) = best {
+                return if rx > s.x {
+                    RockAction::East
+                } else if rx < s.x {
+                    RockAction::West
+                } else if ry > s.y {
+                    RockAction::North
+                } else {
+                    RockAction::South
+                };
+            }
+        }
+        RockAction::East
+    }
+}

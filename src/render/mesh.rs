@@ -1,0 +1,217 @@
+//! Unit meshes built once and drawn instanced: box, cylinder, sphere, open tube.
+//!
+//! Local frames follow parry: cylinders (and the tube of a capsule) extend along local Y.
+//! Every mesh is unit-sized (half extent 1, radius 1, half height 1) and scaled per instance.
+
+use bytemuck::{Pod, Zeroable};
+use std::f32::consts::{PI, TAU};
+
+/// One vertex: position and outward normal in the unit mesh's local frame.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Vertex {
+    pub position: [f32; 3],
+    pub normal: [f32; 3],
+}
+
+/// Which unit mesh an instance uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum MeshKind {
+    Cube,
+    Cylinder,
+    Sphere,
+    /// Cylinder side without caps (the straight part of a capsule).
+    Tube,
+}
+
+impl MeshKind {
+    pub const ALL: [MeshKind; 4] = [
+        MeshKind::Cube,
+        MeshKind::Cylinder,
+        MeshKind::Sphere,
+        MeshKind::Tube,
+    ];
+}
+
+/// A mesh's place inside the shared vertex and index buffers.
+#[derive(Clone, Copy, Debug)]
+pub struct MeshRange {
+    pub first_index: u32,
+    pub index_count: u32,
+    pub base_vertex: i32,
+}
+
+/// All unit meshes packed into one vertex and one index array.
+pub struct MeshSet {
+    pub vertices: Vec<Vertex>,
+    pub indices: Vec<u32>,
+    pub ranges: [MeshRange; 4],
+}
+
+const SEGMENTS: u32 = 40;
+const RINGS: u32 = 20;
+
+impl MeshSet {
+    pub fn build() -> Self {
+        let mut set = MeshSet {
+            vertices: Vec::new(),
+            indices: Vec::new(),
+            ranges: [MeshRange {
+                first_index: 0,
+                index_count: 0,
+                base_vertex: 0,
+            }; 4],
+        };
+        for (slot, kind) in MeshKind::ALL.iter().enumerate() {
+            let (v, i) = match kind {
+                MeshKind::Cube => cube(),
+                MeshKind::Cylinder => cylinder(true),
+                MeshKind::Sphere => sphere(),
+                MeshKind::Tube => cylinder(false),
+            };
+            set.ranges[slot] = MeshRange {
+                first_index: set.indices.len() as u32,
+                index_count: i.len() as u32,
+                base_vertex: set.vertices.len() as i32,
+            };
+            set.vertices.extend(v);
+            set.indices.extend(i);
+        }
+        set
+    }
+
+    pub fn range(&self, kind: MeshKind) -> MeshRange {
+        self.ranges[kind as usize]
+    }
+}
+
+fn cube() -> (Vec<Vertex>, Vec<u32>) {
+    let mut v = Vec::new();
+    let mut idx = Vec::new();
+    // (normal, u axis, v axis) with u x v = normal, so quads wind counter-clockwise.
+    let faces: [([f32; 3], [f32; 3], [f32; 3]); 6] = [
+        ([1., 0., 0.], [0., 1., 0.], [0., 0., 1.]),
+        ([-1., 0., 0.], [0., 0., 1.], [0., 1., 0.]),
+        ([0., 1., 0.], [0., 0., 1.], [1., 0., 0.]),
+        ([0., -1., 0.], [1., 0., 0.], [0., 0., 1.]),
+        ([0., 0., 1.], [1., 0., 0.], [0., 1., 0.]),
+        ([0., 0., -1.], [0., 1., 0.], [1., 0., 0.]),
+    ];
+    for (n, u, w) in faces {
+        let base = v.len() as u32;
+        for (su, sv) in [(-1., -1.), (1., -1.), (1., 1.), (-1., 1.)] {
+            let p = [
+                n[0] + su * u[0] + sv * w[0],
+                n[1] + su * u[1] + sv * w[1],
+                n[2] + su * u[2] + sv * w[2],
+            ];
+            v.push(Vertex {
+                position: p,
+                normal: n,
+            });
+        }
+        idx.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+    }
+    (v, idx)
+}
+
+/// Cylinder of radius 1 from y = -1 to y = 1, with or without caps.
+fn cylinder(caps: bool) -> (Vec<Vertex>, Vec<u32>) {
+    let mut v = Vec::new();
+    let mut idx = Vec::new();
+    for s in 0..=SEGMENTS {
+        let a = TAU * s as f32 / SEGMENTS as f32;
+        let (x, z) = (a.cos(), -a.sin());
+        v.push(Vertex {
+            position: [x, -1., z],
+            normal: [x, 0., z],
+        });
+        v.push(Vertex {
+            position: [x, 1., z],
+            normal: [x, 0., z],
+        });
+    }
+    for s in 0..SEGMENTS {
+        let b = 2 * s;
+        idx.extend([b, b + 2, b + 3, b, b + 3, b + 1]);
+    }
+    if caps {
+        for (y, ny) in [(1.0f32, 1.0f32), (-1.0, -1.0)] {
+            let centre = v.len() as u32;
+            v.push(Vertex {
+                position: [0., y, 0.],
+                normal: [0., ny, 0.],
+            });
+            for s in 0..=SEGMENTS {
+                let a = TAU * s as f32 / SEGMENTS as f32;
+                v.push(Vertex {
+                    position: [a.cos(), y, -a.sin()],
+                    normal: [0., ny, 0.],
+                });
+            }
+            for s in 0..SEGMENTS {
+                let (p, q) = (centre + 1 + s, centre + 2 + s);
+                if ny > 0. {
+                    idx.extend([centre, p, q]);
+                } else {
+                    idx.extend([centre, q, p]);
+                }
+            }
+        }
+    }
+    (v, idx)
+}
+
+/// UV sphere of radius 1, poles on local Y.
+fn sphere() -> (Vec<Vertex>, Vec<u32>) {
+    let mut v = Vec::new();
+    let mut idx = Vec::new();
+    for r in 0..=RINGS {
+        let phi = PI * r as f32 / RINGS as f32;
+        let (y, ring) = (phi.cos(), phi.sin());
+        for s in 0..=SEGMENTS {
+            let a = TAU * s as f32 / SEGMENTS as f32;
+            let p = [ring * a.cos(), y, -ring * a.sin()];
+            v.push(Vertex {
+                position: p,
+                normal: p,
+            });
+        }
+    }
+    let row = SEGMENTS + 1;
+    for r in 0..RINGS {
+        for s in 0..SEGMENTS {
+            let a = r * row + s;
+            let b = a + row;
+            idx.extend([a, b, b + 1, a, b + 1, a + 1]);
+        }
+    }
+    (v, idx)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every triangle must wind counter-clockwise seen from outside (normal · face normal > 0).
+    #[test]
+    fn meshes_wind_outwards() {
+        let set = MeshSet::build();
+        for kind in MeshKind::ALL {
+            let r = set.range(kind);
+            let tris =
+                &set.indices[r.first_index as usize..(r.first_index + r.index_count) as usize];
+            for t in tris.chunks(3) {
+                let p = |i: u32| {
+                    glam::Vec3::from(set.vertices[(r.base_vertex as u32 + i) as usize].position)
+                };
+                let n =
+                    glam::Vec3::from(set.vertices[(r.base_vertex as u32 + t[0]) as usize].normal);
+                let face = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
+                if face.length() > 1e-6 {
+                    assert!(face.dot(n) > 0.0, "{kind:?} triangle {t:?} winds inwards");
+                }
+            }
+        }
+    }
+}

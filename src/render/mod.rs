@@ -1,0 +1,27 @@
+//! Offscreen rendering of [`frame::FrameScene`]s with wgpu (GPU, or lavapipe / llvmpipe).
+
+mod camera;
+mod canvas;
+pub mod demo;
+pub mod error;
+pub mod frame;
+mod globals;
+mod gpu;
+mod instances;
+mod mesh;
+mod options;
+mod overlay;
+mod pipelines;
+mod png;
+mod readback;
+mod renderer;
+mod text;
+pub mod world_view;
+
+pub use camera::project;
+pub use error::RenderError;
+pub use frame::{CameraView, DrawItem, FrameScene, Lighting, Primitive, TextAnchor, TextItem};
+pub use gpu::adapter_summary;
+pub use options::RenderOptions;
+pub use png::save_png;
+pub use renderer::Renderer;

@@ -1,0 +1,557 @@
+//! The headless renderer: one render path shared by tests, previews and videos.
+
+use super::camera::view_proj;
+use super::error::RenderError;
+use super::frame::FrameScene;
+use super::globals::{PostGlobals, SceneGlobals};
+use super::gpu::{Gpu, adapter_summary};
+use super::instances::{Batch, Instance, InstanceLists};
+use super::mesh::MeshSet;
+use super::options::RenderOptions;
+use super::overlay::OverlayPainter;
+use super::pipelines::{COLOUR_FORMAT, DEPTH_FORMAT, LIT_FORMAT, Pipelines};
+use super::readback::{Readback, SYNC_SLOT};
+use std::sync::{Arc, Mutex};
+use wgpu::util::DeviceExt;
+
+/// Draws [`FrameScene`]s into `width` x `height` RGBA8 sRGB images.
+///
+/// Hazard: one renderer owns one wgpu device; create it once and reuse it for all frames
+/// (creating devices per frame leaks driver threads on some software drivers).
+pub struct Renderer {
+    gpu: Gpu,
+    width: u32,
+    height: u32,
+    options: RenderOptions,
+    pipelines: Pipelines,
+    meshes: MeshSet,
+    vertex_buf: wgpu::Buffer,
+    index_buf: wgpu::Buffer,
+    instance_buf: wgpu::Buffer,
+    instance_cap: usize,
+    globals_buf: wgpu::Buffer,
+    post_buf: wgpu::Buffer,
+    scene_bg: wgpu::BindGroup,
+    shadow_bg: wgpu::BindGroup,
+    post_bg: wgpu::BindGroup,
+    shadow_view: wgpu::TextureView,
+    depth_view: wgpu::TextureView,
+    colour_view: wgpu::TextureView,
+    output: wgpu::Texture,
+    output_view: wgpu::TextureView,
+    overlay_tex: wgpu::Texture,
+    lists: InstanceLists,
+    overlay: OverlayPainter,
+    readback: Readback,
+    /// Next pipelined slot (0 or 1) and whether the other one holds an unread frame.
+    pipe_next: usize,
+    errors: Arc<Mutex<Vec<String>>>,
+}
+
+fn texture(
+    device: &wgpu::Device,
+    label: &str,
+    (w, h): (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
+fn linear_to_srgb(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+fn instance_buffer(device: &wgpu::Device, cap: usize) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("instances"),
+        size: (cap * std::mem::size_of::<Instance>()) as u64,
+        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+impl Renderer {
+    /// Opens the best adapter and builds all GPU resources for `width` x `height` images.
+    ///
+    /// Fails with [`RenderError::InvalidSize`] for zero or odd sizes (H.264 yuv420p needs even
+    /// sizes) and [`RenderError::NoAdapter`] when neither a GPU nor a software driver is present.
+    pub fn new(width: u32, height: u32, options: RenderOptions) -> Result<Self, RenderError> {
+        if width == 0 || height == 0 || width % 2 != 0 || height % 2 != 0 {
+            return Err(RenderError::InvalidSize {
+                width,
+                height,
+                max: 8192,
+            });
+        }
+        let gpu = Gpu::new()?;
+        let max = gpu.device.limits().max_texture_dimension_2d;
+        let shadow_size = options.shadow_map_size.clamp(256, max);
+        if width > max || height > max {
+            return Err(RenderError::InvalidSize { width, height, max });
+        }
+        let options = RenderOptions {
+            shadow_map_size: shadow_size,
+            ..options
+        };
+        let errors = Arc::new(Mutex::new(Vec::new()));
+        {
+            let errors = errors.clone();
+            gpu.device
+                .on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+                    if let Ok(mut v) = errors.lock() {
+                        v.push(e.to_string());
+                    }
+                }));
+        }
+        let device = &gpu.device;
+        let pipelines = Pipelines::new(device);
+        let meshes = MeshSet::build();
+        let vertex_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("unit mesh vertices"),
+            contents: bytemuck::cast_slice(&meshes.vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let index_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("unit mesh indices"),
+            contents: bytemuck::cast_slice(&meshes.indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        let instance_cap = 256;
+        let instance_buf = instance_buffer(device, instance_cap);
+        let uniform = |label, size: usize| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let globals_buf = uniform("scene globals", std::mem::size_of::<SceneGlobals>());
+        let post_buf = uniform("post globals", std::mem::size_of::<PostGlobals>());
+        use wgpu::TextureUsages as U;
+        let size = (width, height);
+        let shadow_tex = texture(
+            device,
+            "shadow map",
+            (shadow_size, shadow_size),
+            DEPTH_FORMAT,
+            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING,
+        );
+        let depth_tex = texture(device, "depth", size, DEPTH_FORMAT, U::RENDER_ATTACHMENT);
+        let colour_tex = texture(
+            device,
+            "lit colour",
+            size,
+            LIT_FORMAT,
+            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING,
+        );
+        let output = texture(
+            device,
+            "output",
+            size,
+            COLOUR_FORMAT,
+            U::RENDER_ATTACHMENT | U::COPY_SRC,
+        );
+        let overlay_tex = texture(
+            device,
+            "text overlay",
+            size,
+            COLOUR_FORMAT,
+            U::TEXTURE_BINDING | U::COPY_DST,
+        );
+        let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
+        let shadow_view = view(&shadow_tex);
+        let colour_view = view(&colour_tex);
+        let overlay_view = view(&overlay_tex);
+        let compare = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow compare"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let linear = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("linear clamp"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let scene_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("scene"),
+            layout: &pipelines.scene_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: globals_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&shadow_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&compare),
+                },
+            ],
+        });
+        let shadow_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shadow"),
+            layout: &pipelines.shadow_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals_buf.as_entire_binding(),
+            }],
+        });
+        let post_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("post"),
+            layout: &pipelines.post_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&colour_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&overlay_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&linear),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: post_buf.as_entire_binding(),
+                },
+            ],
+        });
+        let readback = Readback::new(device, width, height);
+        let output_view = view(&output);
+        let depth_view = view(&depth_tex);
+        let overlay = OverlayPainter::new(width, height)?;
+        Ok(Self {
+            width,
+            height,
+            options,
+            pipelines,
+            meshes,
+            vertex_buf,
+            index_buf,
+            instance_buf,
+            instance_cap,
+            globals_buf,
+            post_buf,
+            scene_bg,
+            shadow_bg,
+            post_bg,
+            shadow_view,
+            depth_view,
+            colour_view,
+            output,
+            output_view,
+            overlay_tex,
+            lists: InstanceLists::default(),
+            overlay,
+            readback,
+            pipe_next: 0,
+            errors,
+            gpu,
+        })
+    }
+
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    pub fn options(&self) -> &RenderOptions {
+        &self.options
+    }
+
+    /// The colour format `render` writes (targets passed to it must have this format).
+    pub fn output_format(&self) -> wgpu::TextureFormat {
+        COLOUR_FORMAT
+    }
+
+    /// The adapter in use, for logs: e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu, ...)`.
+    pub fn adapter_summary(&self) -> String {
+        adapter_summary(&self.gpu.info)
+    }
+
+    pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
+        &self.gpu.info
+    }
+
+    /// The device, for callers that create their own targets for [`Renderer::render`].
+    pub fn device(&self) -> &wgpu::Device {
+        &self.gpu.device
+    }
+
+    fn take_gpu_error(&self) -> Result<(), RenderError> {
+        let mut v = self
+            .errors
+            .lock()
+            .map_err(|_| RenderError::Gpu("error log poisoned".into()))?;
+        if v.is_empty() {
+            Ok(())
+        } else {
+            Err(RenderError::Gpu(std::mem::take(&mut *v).join("; ")))
+        }
+    }
+
+    /// Uploads the frame's data and records all passes into `target`.
+    fn encode(&mut self, scene: &FrameScene, target: &wgpu::TextureView) -> wgpu::CommandEncoder {
+        let device = &self.gpu.device;
+        let queue = &self.gpu.queue;
+        let aspect = self.width as f32 / self.height as f32;
+        self.lists.rebuild(&scene.items, scene.camera.eye);
+        if self.lists.instances.len() > self.instance_cap {
+            self.instance_cap = self.lists.instances.len().next_power_of_two();
+            self.instance_buf = instance_buffer(device, self.instance_cap);
+        }
+        if !self.lists.instances.is_empty() {
+            queue.write_buffer(
+                &self.instance_buf,
+                0,
+                bytemuck::cast_slice(&self.lists.instances),
+            );
+        }
+        let globals = SceneGlobals::new(
+            scene,
+            aspect,
+            self.options.shadow_map_size,
+            self.options.shadows,
+        );
+        queue.write_buffer(&self.globals_buf, 0, bytemuck::bytes_of(&globals));
+        if self
+            .overlay
+            .update(&scene.texts, &view_proj(&scene.camera, aspect))
+        {
+            queue.write_texture(
+                self.overlay_tex.as_image_copy(),
+                &self.overlay.canvas.pixels,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.width * 4),
+                    rows_per_image: Some(self.height),
+                },
+                wgpu::Extent3d {
+                    width: self.width,
+                    height: self.height,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
+        let post = PostGlobals {
+            params: [
+                1.0 / self.width as f32,
+                1.0 / self.height as f32,
+                if self.options.anti_aliasing { 1.0 } else { 0.0 },
+                if self.overlay.has_content { 1.0 } else { 0.0 },
+            ],
+        };
+        queue.write_buffer(&self.post_buf, 0, bytemuck::bytes_of(&post));
+
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("frame"),
+        });
+        let meshes = &self.meshes;
+        let draw = |pass: &mut wgpu::RenderPass, b: &Batch| {
+            let r = meshes.range(b.mesh);
+            pass.draw_indexed(
+                r.first_index..r.first_index + r.index_count,
+                r.base_vertex,
+                b.first..b.first + b.count,
+            );
+        };
+        if self.options.shadows {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("shadow"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.shadow_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            {
+                pass.set_pipeline(&self.pipelines.shadow);
+                pass.set_bind_group(0, &self.shadow_bg, &[]);
+                pass.set_vertex_buffer(0, self.vertex_buf.slice(..));
+                pass.set_vertex_buffer(1, self.instance_buf.slice(..));
+                pass.set_index_buffer(self.index_buf.slice(..), wgpu::IndexFormat::Uint32);
+                for b in &self.lists.opaque[..self.lists.opaque_casters] {
+                    draw(&mut pass, b);
+                }
+                for b in &self.lists.translucent_casters {
+                    draw(&mut pass, b);
+                }
+            }
+        }
+        {
+            // The lit target holds sRGB-encoded values: encode the linear clear colour.
+            let c = scene.clear_colour.map(linear_to_srgb);
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("lit"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.colour_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: c.x as f64,
+                            g: c.y as f64,
+                            b: c.z as f64,
+                            a: 1.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &self.scene_bg, &[]);
+            pass.set_vertex_buffer(0, self.vertex_buf.slice(..));
+            pass.set_vertex_buffer(1, self.instance_buf.slice(..));
+            pass.set_index_buffer(self.index_buf.slice(..), wgpu::IndexFormat::Uint32);
+            pass.set_pipeline(&self.pipelines.opaque);
+            for b in &self.lists.opaque {
+                draw(&mut pass, b);
+            }
+            if !self.lists.translucent.is_empty() {
+                pass.set_pipeline(&self.pipelines.translucent);
+                for b in &self.lists.translucent {
+                    draw(&mut pass, b);
+                }
+            }
+        }
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("post"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipelines.post);
+            pass.set_bind_group(0, &self.post_bg, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        encoder
+    }
+
+    /// Renders `scene` into `target` and submits the work; does not wait for it.
+    ///
+    /// `target` must be a view of a texture of this renderer's size and of
+    /// [`Renderer::output_format`] (`Rgba8Unorm`, receiving sRGB-encoded bytes: display it as
+    /// sRGB), created on [`Renderer::device`] with `RENDER_ATTACHMENT` usage.
+    pub fn render(
+        &mut self,
+        scene: &FrameScene,
+        target: &wgpu::TextureView,
+    ) -> Result<(), RenderError> {
+        let encoder = self.encode(scene, target);
+        self.gpu.queue.submit([encoder.finish()]);
+        self.take_gpu_error()
+    }
+
+    /// Renders `scene` and reads it back: RGBA8, sRGB-encoded, row 0 at the top.
+    pub fn render_to_image(&mut self, scene: &FrameScene) -> Result<image::RgbaImage, RenderError> {
+        let mut pixels = Vec::new();
+        self.render_slot(scene, SYNC_SLOT)?;
+        self.readback
+            .finish(&self.gpu.device, SYNC_SLOT, &mut pixels)?;
+        self.take_gpu_error()?;
+        image::RgbaImage::from_raw(self.width, self.height, pixels)
+            .ok_or_else(|| RenderError::Map("read-back size mismatch".into()))
+    }
+
+    fn render_slot(&mut self, scene: &FrameScene, slot: usize) -> Result<(), RenderError> {
+        let view = self.output_view.clone();
+        let mut encoder = self.encode(scene, &view);
+        self.readback.encode_copy(&mut encoder, &self.output, slot);
+        let index = self.gpu.queue.submit([encoder.finish()]);
+        self.readback.start_map(slot, index);
+        self.take_gpu_error()
+    }
+
+    /// Pipelined render for video: submits `scene` (frame N) and, while it renders, waits for
+    /// and copies out the *previous* frame (N-1) into `out` (tightly packed RGBA8 sRGB).
+    ///
+    /// Returns `true` when `out` was filled (false on the first call). After the last frame
+    /// call [`Renderer::finish_pipelined`] to get it. Hazard: frames come out one call late.
+    pub fn render_pipelined(
+        &mut self,
+        scene: &FrameScene,
+        out: &mut Vec<u8>,
+    ) -> Result<bool, RenderError> {
+        let slot = self.pipe_next;
+        let other = slot ^ 1;
+        if self.readback.is_pending(slot) {
+            // Cannot happen with alternating use, but never overwrite an unread frame.
+            self.readback.finish(&self.gpu.device, slot, out)?;
+        }
+        self.render_slot(scene, slot)?;
+        self.pipe_next = other;
+        if self.readback.is_pending(other) {
+            self.readback.finish(&self.gpu.device, other, out)?;
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
+    /// Reads the last frame still in flight from [`Renderer::render_pipelined`], if any.
+    pub fn finish_pipelined(&mut self, out: &mut Vec<u8>) -> Result<bool, RenderError> {
+        let last = self.pipe_next ^ 1;
+        if self.readback.is_pending(last) {
+            self.readback.finish(&self.gpu.device, last, out)?;
+            return Ok(true);
+        }
+        Ok(false)
+    }
+}
