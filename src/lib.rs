@@ -14,5 +14,7 @@ pub mod pomdp;
 pub mod render;
 pub mod rng;
 pub mod scene;
+pub mod task;
 pub mod video;
+pub mod virtue;
 pub mod world;

@@ -1,0 +1,156 @@
+//! Particle beliefs and the particle filter.
+
+use virtuesim::pomdp::problems::tiger::{Tiger, TigerAction, TigerObservation, TigerState, prob_tiger_left};
+use virtuesim::pomdp::{
+    ParticleFilter, Pomdp, PomdpError, Reinvigoration, Reward, Step, UpdateMethod, WeightedParticles,
+};
+use virtuesim::rng::SimRng;
+
+fn b0(n: usize, rng: &mut SimRng) -> WeightedParticles<TigerState> {
+    ParticleFilter::new(n).initial_belief(&Tiger::default(), rng)
+}
+
+#[test]
+fn importance_weighting_moves_mass_towards_the_heard_side() {
+    let mut rng = SimRng::seed_from_u64(1);
+    let tiger = Tiger::default();
+    let pf = ParticleFilter { resample_below_ess_fraction: 0.0, ..ParticleFilter::new(4000) };
+    let b = b0(4000, &mut rng);
+    let (b1, rep) = pf.update(&tiger, &b, &TigerAction::Listen, &TigerObservation::HearLeft, &mut rng).unwrap();
+    assert_eq!(rep.method, UpdateMethod::Importance);
+    assert!(!rep.reinvigorated && !rep.resampled);
+    let p = prob_tiger_left(&b1);
+    assert!((p - 0.85).abs() < 0.03, "P(left | hear left) = {p}");
+    // Weighting, not resampling: ESS drops below the particle count.
+    assert!(rep.ess < 4000.0 * 0.99 && rep.ess > 2000.0, "ess {}", rep.ess);
+    let (b2, _) = pf.update(&tiger, &b1, &TigerAction::Listen, &TigerObservation::HearLeft, &mut rng).unwrap();
+    let p2 = prob_tiger_left(&b2);
+    let exact = 0.85f64.powi(2) / (0.85f64.powi(2) + 0.15f64.powi(2));
+    assert!((p2 - exact).abs() < 0.03, "two listens: {p2} vs {exact}");
+    // Opening resets the tiger uniformly.
+    let (b3, _) = pf.update(&tiger, &b2, &TigerAction::OpenRight, &TigerObservation::HearLeft, &mut rng).unwrap();
+    assert!((prob_tiger_left(&b3) - 0.5).abs() < 0.05);
+}
+
+/// Tiger without an observation likelihood: the filter must fall back to rejection.
+struct NoLikelihoodTiger(Tiger);
+
+impl Pomdp for NoLikelihoodTiger {
+    type State = TigerState;
+    type Action = TigerAction;
+    type Observation = TigerObservation;
+    fn initial_state(&self, rng: &mut SimRng) -> TigerState {
+        self.0.initial_state(rng)
+    }
+    fn step(&self, s: &TigerState, a: &TigerAction, rng: &mut SimRng) -> Step<TigerState, TigerObservation> {
+        self.0.step(s, a, rng)
+    }
+    fn legal_actions(&self, s: &TigerState, out: &mut Vec<TigerAction>) {
+        self.0.legal_actions(s, out)
+    }
+    fn discount(&self) -> f64 {
+        0.95
+    }
+    fn reward_range(&self) -> (f64, f64) {
+        self.0.reward_range()
+    }
+}
+
+#[test]
+fn rejection_filter_matches_bayes() {
+    let mut rng = SimRng::seed_from_u64(2);
+    let p = NoLikelihoodTiger(Tiger::default());
+    let pf = ParticleFilter::new(4000);
+    let b = pf.initial_belief(&p, &mut rng);
+    let (b1, rep) = pf.update(&p, &b, &TigerAction::Listen, &TigerObservation::HearRight, &mut rng).unwrap();
+    assert_eq!(rep.method, UpdateMethod::Rejection);
+    assert_eq!(b1.len(), 4000);
+    assert!(rep.accepted > 0 && rep.proposals >= rep.accepted);
+    let pl = prob_tiger_left(&b1);
+    assert!((pl - 0.15).abs() < 0.03, "P(left | hear right) = {pl}");
+}
+
+/// A hidden coin whose observation reveals it exactly; the "flip" action is a no-op for the
+/// real world but the model claims it flips, so the belief gets depleted.
+struct Revealing;
+
+impl Pomdp for Revealing {
+    type State = bool;
+    type Action = u8;
+    type Observation = bool;
+    fn initial_state(&self, rng: &mut SimRng) -> bool {
+        rng.chance(0.5)
+    }
+    fn step(&self, s: &bool, _a: &u8, _rng: &mut SimRng) -> Step<bool, bool> {
+        Step { next_state: *s, observation: *s, reward: Reward::scalar(0.0), terminal: false }
+    }
+    fn legal_actions(&self, _s: &bool, out: &mut Vec<u8>) {
+        out.push(0);
+    }
+    fn discount(&self) -> f64 {
+        0.9
+    }
+    fn reward_range(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    fn observation_likelihood(&self, _s: &bool, _a: &u8, n: &bool, o: &bool) -> Option<f64> {
+        Some(if n == o { 1.0 } else { 0.0 })
+    }
+}
+
+#[test]
+fn depletion_reinvigorates_from_the_prior_and_reports_it() {
+    let mut rng = SimRng::seed_from_u64(3);
+    let pf = ParticleFilter::new(200);
+    // A belief certain the coin is `true`, then the observation says `false`.
+    let b = WeightedParticles::uniform(vec![true; 200]);
+    let (b1, rep) = pf.update(&Revealing, &b, &0, &false, &mut rng).unwrap();
+    assert!(rep.reinvigorated, "{rep:?}");
+    assert!(!rep.observation_ignored);
+    assert_eq!(b1.len(), 200);
+    assert_eq!(b1.probability(|s| !*s), Some(1.0));
+    // A perturbation model is tried before the prior.
+    let flip = |s: &bool, _r: &mut SimRng| !*s;
+    let (b2, rep2) = pf
+        .update_with(&Revealing, &b, &0, &false, &Reinvigoration::Perturb(&flip), &mut rng)
+        .unwrap();
+    assert!(rep2.reinvigorated);
+    assert_eq!(b2.probability(|s| !*s), Some(1.0));
+    // An ordinary update is not reported as reinvigorated.
+    let (_, rep3) = pf.update(&Revealing, &b, &0, &true, &mut rng).unwrap();
+    assert!(!rep3.reinvigorated);
+}
+
+#[test]
+fn empty_and_zero_weight_beliefs_are_errors_not_panics() {
+    let mut rng = SimRng::seed_from_u64(4);
+    let pf = ParticleFilter::new(10);
+    let empty: WeightedParticles<bool> = WeightedParticles::default();
+    assert_eq!(pf.update(&Revealing, &empty, &0, &true, &mut rng).unwrap_err(), PomdpError::EmptyBelief);
+    let zero = WeightedParticles::new(vec![true, false], vec![0.0, f64::NAN]).unwrap();
+    assert_eq!(pf.update(&Revealing, &zero, &0, &true, &mut rng).unwrap_err(), PomdpError::EmptyBelief);
+    assert!(zero.resample(5, &mut rng).is_err());
+    assert_eq!(zero.expectation(|_| 1.0), None);
+    assert_eq!(zero.ess(), 0.0);
+    assert!(zero.sample(&mut rng).is_none());
+    assert!(WeightedParticles::new(vec![true], vec![]).is_err());
+    let pf0 = ParticleFilter::new(0);
+    let one = WeightedParticles::uniform(vec![true]);
+    assert!(matches!(pf0.update(&Revealing, &one, &0, &true, &mut rng), Err(PomdpError::InvalidConfig(_))));
+}
+
+#[test]
+fn systematic_resampling_keeps_proportions_and_ess_is_right() {
+    let mut rng = SimRng::seed_from_u64(5);
+    let b = WeightedParticles::new(vec![0u8, 1, 2], vec![1.0, 0.0, 3.0]).unwrap();
+    let r = b.resample(1000, &mut rng).unwrap();
+    let twos = r.particles().iter().filter(|s| **s == 2).count();
+    assert!((740..=760).contains(&twos), "{twos}");
+    assert!(r.particles().iter().all(|s| *s != 1));
+    assert!((r.ess() - 1000.0).abs() < 1e-6);
+    assert!((b.ess() - 16.0 / 10.0).abs() < 1e-12);
+    assert!((b.expectation(|s| *s as f64).unwrap() - 1.5).abs() < 1e-12);
+    let mut n = b.clone();
+    assert!(n.normalise());
+    assert!((n.total_weight() - 1.0).abs() < 1e-12);
+}

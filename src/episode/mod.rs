@@ -6,5 +6,7 @@
 //! [`DemoDriver`]: crate::world::DemoDriver
 
 mod demo;
+mod model_run;
 
 pub use demo::{DemoOutput, DemoTimeline, SpokenLine, render_demo, simulate_demo};
+pub use model_run::{ModelEpisode, ModelStep, PlanConfig, initial_belief, planner, run_model_episode};

@@ -9,7 +9,7 @@ use crate::pomdp::planner::pft_dpw::{PftDpwConfig, Pftdpw};
 use crate::pomdp::planner::pomcp::{Pomcp, PomcpConfig};
 use crate::pomdp::policy::{Decision, Policy};
 use crate::pomdp::problems::rock_sample::{RockRolloutMode, RockSample, RockSampleRollout};
-use crate::pomdp::problems::tiger::{Tiger, TigerAction, TigerObservation, TigerState};
+use crate::pomdp::problems::tiger::{Tiger, TigerAction, TigerObservation, TigerRollout, TigerState};
 use crate::pomdp::simulate::{Simulator, mean_and_se};
 use crate::rng::SimRng;
 use serde::Serialize;
@@ -88,11 +88,15 @@ impl Default for BenchOptions {
 pub fn default_sims(planner: PlannerKind, problem: &str) -> u64 {
     match (planner, problem) {
         (PlannerKind::Pomcp, "tiger") => 1000,
-        (PlannerKind::PftDpw, "tiger") => 1000,
+        (PlannerKind::PftDpw, "tiger") => 300,
         (PlannerKind::Pomcp, _) => 10_000,
-        (PlannerKind::PftDpw, _) => 4000,
+        (PlannerKind::PftDpw, _) => 2000,
     }
 }
+
+/// UCB constant used for Tiger in the bench (the automatic `max − min = 110` explores the
+/// −100 door so much that mean backups become too pessimistic; 20 did better in tuning).
+pub const TIGER_EXPLORATION: f64 = 20.0;
 
 /// One (planner, problem) result.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -293,15 +297,17 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         let name = format!("tiger/{}", pk.name());
         let t = match pk {
             PlannerKind::Pomcp => {
-                let mut p = Pomcp::new(tiger.clone(), PomcpConfig { budget, ..PomcpConfig::default() })?;
+                let cfg = PomcpConfig { budget, exploration: Some(TIGER_EXPLORATION), ..PomcpConfig::default() };
+                let mut p = Pomcp::with_rollout(tiger.clone(), cfg, TigerRollout::default())?;
                 run_episodes(&tiger, &mut p, &tsim, opts.episodes_tiger, &mut rng, &name, &mut progress)?
             }
             PlannerKind::PftDpw => {
-                let mut p = Pftdpw::new(tiger.clone(), PftDpwConfig { budget, ..PftDpwConfig::default() })?;
+                let cfg = PftDpwConfig { budget, exploration: Some(TIGER_EXPLORATION), ..PftDpwConfig::default() };
+                let mut p = Pftdpw::with_rollout(tiger.clone(), cfg, TigerRollout::default())?;
                 run_episodes(&tiger, &mut p, &tsim, opts.episodes_tiger, &mut rng, &name, &mut progress)?
             }
         };
-        rows.push(row(pk.name(), "tiger", label, &t, Some(19.26)));
+        rows.push(row(pk.name(), "tiger", format!("{label}, c={TIGER_EXPLORATION}, TigerRollout"), &t, Some(19.26)));
     }
 
     if opts.baselines && opts.episodes_rock > 0 {
@@ -316,7 +322,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         let (budget, label) = budget_for(opts, pk, "rocksample");
         let mut rng = root.fork(400 + pk as u64);
         let name = format!("rs78/{}", pk.name());
-        let ro = RockSampleRollout::new(rock.clone(), RockRolloutMode::GreedyKnown);
+        let ro = RockSampleRollout::new(rock.clone(), RockRolloutMode::Observed);
         let t = match pk {
             PlannerKind::Pomcp => {
                 let mut p = Pomcp::with_rollout(rock.clone(), PomcpConfig { budget, ..PomcpConfig::default() }, ro)?;
@@ -327,7 +333,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                 run_episodes(&rock, &mut p, &rsim, opts.episodes_rock, &mut rng, &name, &mut progress)?
             }
         };
-        rows.push(row(pk.name(), "rocksample(7,8)", label, &t, Some(21.42)));
+        rows.push(row(pk.name(), "rocksample(7,8)", format!("{label}, auto c, Observed rollout"), &t, Some(21.42)));
     }
 
     Ok(BenchReport { options: opts.clone(), rows, total_seconds: start.elapsed().as_secs_f64() })

@@ -66,6 +66,9 @@
 //! }
 //! ```
 
+// `!(x > 0.0)` is deliberate throughout: it is true for NaN, which must count as "no mass".
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod belief;
 pub mod bench;
 pub mod diagnostics;

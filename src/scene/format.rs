@@ -39,6 +39,10 @@ pub struct SceneFile {
     pub lights: LightsSpec,
     #[serde(default)]
     pub timing: TimingSpec,
+    /// How the simulated human behaves (the human part of the transition function T) and
+    /// how the robot reads its proxemics and gaze.
+    #[serde(default)]
+    pub human_model: HumanModelSpec,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -438,4 +442,90 @@ fn default_decision_period() -> f32 {
 }
 fn default_max_episode() -> f32 {
     90.0
+}
+
+/// The stochastic human behaviour model and the need-inference curves (seed paper V-B.5).
+///
+/// The same parameters drive the planner's prediction and the simulated human in the world,
+/// so what the planner predicts is what the world does.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct HumanModelSpec {
+    /// Simulated seconds one task step stands for (one robot macro action or one human move).
+    #[serde(default = "default_seconds_per_step")]
+    pub seconds_per_step: f32,
+    /// Chance per step that a human who lacks an item it cannot get asks the robot about it.
+    #[serde(default = "default_p_ask")]
+    pub p_ask: f32,
+    /// Chance that the human accepts an item the robot offers.
+    #[serde(default = "default_p_accept")]
+    pub p_accept_offer: f32,
+    /// Chance per step that a human whose question went unanswered takes a shared item anyway.
+    #[serde(default = "default_p_take_unanswered")]
+    pub p_take_unanswered: f32,
+    /// Chance per step that a human with nothing to do looks at the robot's resource area.
+    #[serde(default = "default_p_look")]
+    pub p_look_when_seeking: f32,
+    /// Proxemics: distance (m) from the human to the shared or robot resource area at which
+    /// P(need | L_h) is one half, and the width of the logistic curve (m).
+    #[serde(default = "default_need_distance")]
+    pub need_distance_m: f32,
+    #[serde(default = "default_need_distance_scale")]
+    pub need_distance_scale_m: f32,
+    /// Gaze: angular width (deg) of P(need | G_h), a Gaussian in the angle between the gaze
+    /// and the direction to the shared area, the robot's kit or its resource area.
+    #[serde(default = "default_gaze_sigma")]
+    pub gaze_sigma_deg: f32,
+    /// Floor of both curves, so no single observation rules a need out.
+    #[serde(default = "default_need_floor")]
+    pub need_floor: f32,
+    /// The robot's prior: the chance that the human's kit needs any given kind.
+    #[serde(default = "default_prior_need")]
+    pub prior_need_probability: f32,
+}
+impl Default for HumanModelSpec {
+    fn default() -> Self {
+        Self {
+            seconds_per_step: default_seconds_per_step(),
+            p_ask: default_p_ask(),
+            p_accept_offer: default_p_accept(),
+            p_take_unanswered: default_p_take_unanswered(),
+            p_look_when_seeking: default_p_look(),
+            need_distance_m: default_need_distance(),
+            need_distance_scale_m: default_need_distance_scale(),
+            gaze_sigma_deg: default_gaze_sigma(),
+            need_floor: default_need_floor(),
+            prior_need_probability: default_prior_need(),
+        }
+    }
+}
+fn default_seconds_per_step() -> f32 {
+    6.0
+}
+fn default_p_ask() -> f32 {
+    0.7
+}
+fn default_p_accept() -> f32 {
+    0.95
+}
+fn default_p_take_unanswered() -> f32 {
+    0.5
+}
+fn default_p_look() -> f32 {
+    0.8
+}
+fn default_need_distance() -> f32 {
+    0.9
+}
+fn default_need_distance_scale() -> f32 {
+    0.15
+}
+fn default_gaze_sigma() -> f32 {
+    25.0
+}
+fn default_prior_need() -> f32 {
+    0.35
+}
+fn default_need_floor() -> f32 {
+    0.1
 }

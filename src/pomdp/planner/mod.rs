@@ -32,7 +32,7 @@ impl Budget {
     pub(crate) fn exhausted(&self, done: u64, start: Instant) -> bool {
         match *self {
             Budget::Simulations(n) => done >= n,
-            Budget::WallTime(d) => done > 0 && done % 16 == 0 && start.elapsed() >= d,
+            Budget::WallTime(d) => done > 0 && done.is_multiple_of(16) && start.elapsed() >= d,
         }
     }
 }
@@ -56,7 +56,7 @@ pub fn auto_exploration<P: Pomdp>(
 /// Default search depth: the smallest `d` with `γ^d < epsilon` (capped to 1..=1000; 100 for
 /// γ = 1).
 pub fn horizon_depth(gamma: f64, epsilon: f64) -> usize {
-    if !(gamma > 0.0 && gamma < 1.0) || !(epsilon > 0.0 && epsilon < 1.0) {
+    if !(gamma > 0.0 && gamma < 1.0 && epsilon > 0.0 && epsilon < 1.0) {
         return 100;
     }
     ((epsilon.ln() / gamma.ln()).ceil() as usize).clamp(1, 1000)

@@ -124,27 +124,25 @@ impl<P: Pomdp> Pftdpw<P, UniformRollout> {
     }
 }
 
-impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action>> Pftdpw<P, R> {
+impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, R> {
     /// PFT-DPW with a custom rollout policy. Errors on an invalid configuration.
     pub fn with_rollout(problem: P, config: PftDpwConfig, rollout: R) -> Result<Self, PomdpError> {
         config.budget.validate()?;
         let bad = |m: String| Err(PomdpError::InvalidConfig(m));
-        if let Some(c) = config.exploration {
-            if !(c.is_finite() && c >= 0.0) {
+        if let Some(c) = config.exploration
+            && !(c.is_finite() && c >= 0.0) {
                 return bad(format!("exploration constant {c}"));
             }
-        }
         if config.particles_per_node == 0 {
             return bad("particles_per_node 0".into());
         }
         if !(config.k_observation > 0.0 && config.alpha_observation >= 0.0) {
             return bad("observation widening needs k_o > 0 and α_o ≥ 0".into());
         }
-        if let Some((k, al)) = config.action_widening {
-            if !(k > 0.0 && al >= 0.0) {
+        if let Some((k, al)) = config.action_widening
+            && !(k > 0.0 && al >= 0.0) {
                 return bad("action widening needs k_a > 0 and α_a ≥ 0".into());
             }
-        }
         if config.max_depth == Some(0) {
             return bad("max_depth 0".into());
         }
@@ -208,7 +206,17 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action>> Pftdpw<P, R> {
 
     fn expand(&mut self, node: u32) {
         let bn = &self.b[node as usize];
-        let i = bn.belief.weights().iter().position(|w| *w > 0.0 && w.is_finite()).unwrap_or(0);
+        // The representative is the heaviest particle: the first with any weight may be one
+        // the observation all but ruled out, whose legal actions can differ.
+        let i = bn
+            .belief
+            .weights()
+            .iter()
+            .enumerate()
+            .filter(|(_, w)| w.is_finite() && **w > 0.0)
+            .max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0)))
+            .map(|(i, _)| i)
+            .unwrap_or(0);
         self.buf.clear();
         if let Some(s) = bn.belief.particles().get(i) {
             self.problem.legal_actions(s, &mut self.buf);
@@ -235,11 +243,10 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action>> Pftdpw<P, R> {
 
     fn select(&mut self, node: u32) -> u32 {
         let bn = &mut self.b[node as usize];
-        if let Some((k, al)) = self.config.action_widening {
-            if bn.n < bn.n_total && (bn.n as f64) <= k * (bn.visits as f64).powf(al) {
+        if let Some((k, al)) = self.config.action_widening
+            && bn.n < bn.n_total && (bn.n as f64) <= k * (bn.visits as f64).powf(al) {
                 bn.n += 1;
             }
-        }
         let logn = (bn.visits.max(1) as f64).ln();
         let mut best = bn.first;
         let mut best_u = f64::NEG_INFINITY;
@@ -476,7 +483,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action>> Pftdpw<P, R> {
     }
 }
 
-impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action>> Policy<P> for Pftdpw<P, R> {
+impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Policy<P> for Pftdpw<P, R> {
     fn decide(
         &mut self,
         belief: &WeightedParticles<P::State>,

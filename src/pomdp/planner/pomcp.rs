@@ -114,11 +114,10 @@ impl<P: Pomdp> Tree<P> {
             for (co, cc) in ch.iter() {
                 self.index.insert((qi, co.clone()), *cc);
             }
-        } else if ch.len() > LINEAR_LOOKUP + 1 {
-            if let Some((co, cc)) = ch.last() {
+        } else if ch.len() > LINEAR_LOOKUP + 1
+            && let Some((co, cc)) = ch.last() {
                 self.index.insert((qi, co.clone()), *cc);
             }
-        }
     }
 
     /// Keeps only the subtree under `root`, renumbered with `root` as node 0.
@@ -197,15 +196,14 @@ impl<P: Pomdp> Pomcp<P, UniformRollout> {
     }
 }
 
-impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action>> Pomcp<P, R> {
+impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R> {
     /// POMCP with a custom rollout policy. Errors on an invalid configuration.
     pub fn with_rollout(problem: P, config: PomcpConfig, rollout: R) -> Result<Self, PomdpError> {
         config.budget.validate()?;
-        if let Some(c) = config.exploration {
-            if !(c.is_finite() && c >= 0.0) {
+        if let Some(c) = config.exploration
+            && !(c.is_finite() && c >= 0.0) {
                 return Err(PomdpError::InvalidConfig(format!("exploration constant {c}")));
             }
-        }
         if config.max_depth == Some(0) {
             return Err(PomdpError::InvalidConfig("max_depth 0".into()));
         }
@@ -484,7 +482,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action>> Pomcp<P, R> {
     }
 }
 
-impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action>> Policy<P> for Pomcp<P, R> {
+impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Policy<P> for Pomcp<P, R> {
     fn decide(
         &mut self,
         belief: &WeightedParticles<P::State>,

@@ -4,18 +4,30 @@ use crate::pomdp::model::Pomdp;
 use crate::pomdp::reward::Reward;
 use crate::rng::SimRng;
 
-/// Picks actions past the tree's leaves. Sees the sampled (full) state: a policy that uses
-/// hidden parts of it estimates values as if the agent knew them (optimistic leaves).
-pub trait RolloutPolicy<S, A> {
+/// Picks actions past the tree's leaves.
+///
+/// Each rollout calls [`RolloutPolicy::start`] once, then alternates
+/// [`RolloutPolicy::rollout_action`] and [`RolloutPolicy::observe`], so a rollout policy can
+/// be a proper history-based policy (e.g. Silver & Veness's "preferred actions") that acts on
+/// what it observed during the rollout. Hazard: `rollout_action` also sees the sampled full
+/// state; a policy that uses its hidden parts values leaves as if the agent knew them
+/// (optimistic leaves that undervalue information gathering).
+pub trait RolloutPolicy<S, A, O> {
+    /// A rollout begins from `state` (the observable parts of which the agent knows).
+    fn start(&mut self, _state: &S) {}
+
     /// An action from `legal` (never empty) for `state`.
     fn rollout_action(&mut self, state: &S, legal: &[A], rng: &mut SimRng) -> A;
+
+    /// The rollout took `action` and saw `observation`.
+    fn observe(&mut self, _action: &A, _observation: &O) {}
 }
 
 /// Uniformly random legal actions (the default).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct UniformRollout;
 
-impl<S, A: Clone> RolloutPolicy<S, A> for UniformRollout {
+impl<S, A: Clone, O> RolloutPolicy<S, A, O> for UniformRollout {
     #[inline]
     fn rollout_action(&mut self, _state: &S, legal: &[A], rng: &mut SimRng) -> A {
         legal[rng.below(legal.len())].clone()
@@ -24,7 +36,8 @@ impl<S, A: Clone> RolloutPolicy<S, A> for UniformRollout {
 
 /// Discounted return of a rollout from `state` at tree depth `depth` up to `max_depth`,
 /// split by component. Stops at a terminal step or a state without legal actions.
-pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action> + ?Sized>(
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation> + ?Sized>(
     problem: &P,
     policy: &mut R,
     state: &P::State,
@@ -41,6 +54,7 @@ pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action> + ?Sized>(
     let gamma = problem.discount();
     let mut disc = 1.0;
     let mut s = state.clone();
+    policy.start(&s);
     for _ in depth..max_depth {
         buf.clear();
         problem.legal_actions(&s, buf);
@@ -53,6 +67,7 @@ pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action> + ?Sized>(
         if st.terminal {
             break;
         }
+        policy.observe(&a, &st.observation);
         s = st.next_state;
         disc *= gamma;
     }

@@ -215,6 +215,11 @@ impl Pomdp for RockSample {
 pub enum RockRolloutMode {
     /// Walk east to the exit (a lower bound on the value; no hidden information used).
     Exit,
+    /// A history-based policy in the spirit of Silver & Veness's preferred actions, using
+    /// only what the rollout itself observed: check the nearest unchecked rock (if it is
+    /// within `check_radius`), sample rocks whose checks came out good more often than bad,
+    /// then walk east. Honest leaf values (ignores the hidden rock qualities).
+    Observed,
     /// Sample good rocks of the rollout's sampled state on the way (nearest first), then
     /// exit. Uses the hidden rock qualities of the sampled particle, so leaf values are
     /// those of an agent that knows them (optimistic, QMDP-like).
@@ -226,44 +231,101 @@ pub enum RockRolloutMode {
 pub struct RockSampleRollout {
     pub problem: RockSample,
     pub mode: RockRolloutMode,
+    /// `Observed` mode: rocks farther than this are not checked.
+    pub check_radius: f64,
+    evidence: Vec<i32>,
+    checked: u16,
+    sampled: u16,
 }
 
 impl RockSampleRollout {
     pub fn new(problem: RockSample, mode: RockRolloutMode) -> Self {
-        Self { problem, mode }
+        let k = problem.rocks.len();
+        Self { problem, mode, check_radius: 3.0, evidence: vec![0; k], checked: 0, sampled: 0 }
+    }
+
+    fn towards(s: &RockState, rx: u8, ry: u8) -> RockAction {
+        if rx > s.x {
+            RockAction::East
+        } else if rx < s.x {
+            RockAction::West
+        } else if ry > s.y {
+            RockAction::North
+        } else {
+            RockAction::South
+        }
     }
 }
 
-impl RolloutPolicy<RockState, RockAction> for RockSampleRollout {
+impl RolloutPolicy<RockState, RockAction, RockObservation> for RockSampleRollout {
+    fn start(&mut self, _s: &RockState) {
+        self.evidence.iter_mut().for_each(|e| *e = 0);
+        self.checked = 0;
+        self.sampled = 0;
+    }
+
     fn rollout_action(&mut self, s: &RockState, _legal: &[RockAction], _rng: &mut SimRng) -> RockAction {
-        if self.mode == RockRolloutMode::GreedyKnown {
-            if let Some(i) = self.problem.rock_at(s.x, s.y) {
-                if s.good & (1 << i) != 0 {
-                    return RockAction::Sample;
-                }
-            }
-            // Nearest good rock (Manhattan), if it is worth the detour.
-            let mut best: Option<(u32, u8, u8)> = None;
-            for (i, &(rx, ry)) in self.problem.rocks.iter().enumerate() {
-                if s.good & (1 << i) != 0 {
-                    let d = (rx as i32 - s.x as i32).unsigned_abs() + (ry as i32 - s.y as i32).unsigned_abs();
-                    if best.is_none_or(|b| d < b.0) {
-                        best = Some((d, rx, ry));
+        match self.mode {
+            RockRolloutMode::Exit => RockAction::East,
+            RockRolloutMode::GreedyKnown => {
+                if let Some(i) = self.problem.rock_at(s.x, s.y)
+                    && s.good & (1 << i) != 0 {
+                        return RockAction::Sample;
+                    }
+                let mut best: Option<(u32, u8, u8)> = None;
+                for (i, &(rx, ry)) in self.problem.rocks.iter().enumerate() {
+                    if s.good & (1 << i) != 0 {
+                        let d = (rx as i32 - s.x as i32).unsigned_abs() + (ry as i32 - s.y as i32).unsigned_abs();
+                        if best.is_none_or(|b| d < b.0) {
+                            best = Some((d, rx, ry));
+                        }
                     }
                 }
+                best.map_or(RockAction::East, |(_, rx, ry)| Self::towards(s, rx, ry))
             }
-            if let Some((_, rx, ry)) = best {
-                return if rx > s.x {
-                    RockAction::East
-                } else if rx < s.x {
-                    RockAction::West
-                } else if ry > s.y {
-                    RockAction::North
-                } else {
-                    RockAction::South
-                };
+            RockRolloutMode::Observed => {
+                if let Some(i) = self.problem.rock_at(s.x, s.y)
+                    && self.sampled & (1 << i) == 0 && self.evidence[i] > 0 {
+                        self.sampled |= 1 << i;
+                        return RockAction::Sample;
+                    }
+                let mut target: Option<(u32, u8, u8)> = None;
+                let mut check: Option<(f64, usize)> = None;
+                for (i, &(rx, ry)) in self.problem.rocks.iter().enumerate() {
+                    if self.sampled & (1 << i) != 0 {
+                        continue;
+                    }
+                    if self.evidence[i] > 0 {
+                        let d = (rx as i32 - s.x as i32).unsigned_abs() + (ry as i32 - s.y as i32).unsigned_abs();
+                        if target.is_none_or(|t| d < t.0) {
+                            target = Some((d, rx, ry));
+                        }
+                    } else if self.checked & (1 << i) == 0 {
+                        let d = ((rx as f64 - s.x as f64).powi(2) + (ry as f64 - s.y as f64).powi(2)).sqrt();
+                        if d <= self.check_radius && check.is_none_or(|c| d < c.0) {
+                            check = Some((d, i));
+                        }
+                    }
+                }
+                if let Some((_, i)) = check {
+                    return RockAction::Check(i as u8);
+                }
+                target.map_or(RockAction::East, |(_, rx, ry)| Self::towards(s, rx, ry))
             }
         }
-        RockAction::East
+    }
+
+    fn observe(&mut self, a: &RockAction, o: &RockObservation) {
+        match (a, o) {
+            (RockAction::Check(i), RockObservation::Good) if (*i as usize) < self.evidence.len() => {
+                self.evidence[*i as usize] += 1;
+                self.checked |= 1 << i;
+            }
+            (RockAction::Check(i), RockObservation::Bad) if (*i as usize) < self.evidence.len() => {
+                self.evidence[*i as usize] -= 1;
+                self.checked |= 1 << i;
+            }
+            _ => {}
+        }
     }
 }

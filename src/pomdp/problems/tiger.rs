@@ -127,3 +127,31 @@ impl Pomdp for Tiger {
 pub fn prob_tiger_left(b: &crate::pomdp::WeightedParticles<TigerState>) -> f64 {
     b.probability(|s| *s == TigerState::TigerLeft).unwrap_or(0.5)
 }
+
+/// A rollout policy that is a real (history-based) Tiger policy: listen until one side has
+/// been heard twice more than the other, then open the other door; start over after opening.
+/// It ignores the true state, so leaf values are honest estimates.
+#[derive(Clone, Debug, Default)]
+pub struct TigerRollout {
+    net_left: i32,
+}
+
+impl crate::pomdp::planner::rollout::RolloutPolicy<TigerState, TigerAction, TigerObservation> for TigerRollout {
+    fn start(&mut self, _s: &TigerState) {
+        self.net_left = 0;
+    }
+    fn rollout_action(&mut self, _s: &TigerState, _legal: &[TigerAction], _rng: &mut SimRng) -> TigerAction {
+        match self.net_left {
+            n if n >= 2 => TigerAction::OpenRight,
+            n if n <= -2 => TigerAction::OpenLeft,
+            _ => TigerAction::Listen,
+        }
+    }
+    fn observe(&mut self, a: &TigerAction, o: &TigerObservation) {
+        if *a == TigerAction::Listen {
+            self.net_left += if *o == TigerObservation::HearLeft { 1 } else { -1 };
+        } else {
+            self.net_left = 0;
+        }
+    }
+}

@@ -1,0 +1,139 @@
+//! The human as part of the transition function T: a stochastic behaviour model.
+//!
+//! The human works on its kit; when it lacks an item it looks and moves towards where one
+//! might be, asks the robot about it, believes what it is told and acts on it, and accepts
+//! what is offered. [`human_move`] chooses its next move from the state; [`apply_move`]
+//! applies it. The planner uses both inside its simulations, and the episode uses the very
+//! same functions to drive the simulated human in the Rapier world.
+
+use serde::Serialize;
+
+use crate::rng::SimRng;
+
+use super::spec::{ItemId, KindId, TaskSpec};
+use super::state::{GazeAt, Loc, Place, TaskState};
+
+/// What the human does in one step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum HumanMove {
+    /// Take the item (from its area or from the robot's gripper) and put it into its kit.
+    Collect(ItemId),
+    /// Put the item in its hand back into the shared area (it does not need it).
+    Return(ItemId),
+    WalkTo(Place),
+    /// Look somewhere (searching, or idle).
+    Look(GazeAt),
+    /// Ask the robot whether there is a <kind> for it (looking at the robot).
+    Ask(KindId),
+    /// Stop waiting for an answer that does not come.
+    GiveUpAsking,
+    /// Nothing left to do.
+    Idle,
+}
+
+fn bit(k: KindId) -> u32 {
+    1u32 << k
+}
+
+/// The human's next move in `state`.
+pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove {
+    let p = &spec.human_model;
+    // 0. A question left unanswered for two steps is given up on (treated as no answer).
+    if s.question.is_some() && s.unanswered >= 2 {
+        return HumanMove::GiveUpAsking;
+    }
+    // 1. An offered item it needs is taken (most of the time); one it does not need goes back.
+    if let Some(i) = s.loc.iter().position(|l| *l == Loc::Offered) {
+        let k = spec.item_kind[i];
+        if s.human_missing(spec, k) > 0 && rng.chance(p.p_accept_offer as f64) {
+            return if s.human.place == Place::Shared { HumanMove::Collect(i as ItemId) } else { HumanMove::WalkTo(Place::Shared) };
+        }
+    }
+    if let Some(i) = s.loc.iter().position(|l| *l == Loc::HumanHand) {
+        let k = spec.item_kind[i];
+        return if s.human_missing(spec, k) > 0 { HumanMove::Collect(i as ItemId) } else { HumanMove::Return(i as ItemId) };
+    }
+    let kinds = spec.kinds() as KindId;
+    // 2. A needed item in its own resource area: collect it (at the bench).
+    for k in 0..kinds {
+        if s.human_missing(spec, k) > 0 {
+            if let Some(i) = s.first_in(spec, spec.human_resources, k) {
+                return if s.human.place == Place::Bench { HumanMove::Collect(i) } else { HumanMove::WalkTo(Place::Bench) };
+            }
+        }
+    }
+    // 3. A needed item in the shared area: ask first whether it may have it; take it when
+    //    told yes, or (sometimes) when the question goes unanswered; never when told none.
+    for k in 0..kinds {
+        if s.human_missing(spec, k) == 0 || s.human.told_none & bit(k) != 0 {
+            continue;
+        }
+        if let Some(i) = s.first_in(spec, spec.shared, k) {
+            if s.human.place != Place::Shared {
+                return HumanMove::WalkTo(Place::Shared);
+            }
+            let allowed = s.human.told_spare & bit(k) != 0;
+            let asked = s.human.asked & bit(k) != 0;
+            if allowed || (asked && s.question.is_none()) || (asked && s.unanswered >= 1 && rng.chance(p.p_take_unanswered as f64)) {
+                return HumanMove::Collect(i);
+            }
+            if !asked {
+                return HumanMove::Ask(k);
+            }
+            return HumanMove::Look(GazeAt::Robot);
+        }
+    }
+    // 4. A needed kind it cannot get: go to the shared area, look at the robot's things, ask.
+    for k in 0..kinds {
+        if s.human_missing(spec, k) == 0 || s.human.told_none & bit(k) != 0 {
+            continue;
+        }
+        if s.human.place != Place::Shared {
+            return HumanMove::WalkTo(Place::Shared);
+        }
+        if s.human.asked & bit(k) == 0 && s.question.is_none() && rng.chance(p.p_ask as f64) {
+            return HumanMove::Ask(k);
+        }
+        let look = if rng.chance(p.p_look_when_seeking as f64) { GazeAt::RobotResources } else { GazeAt::Robot };
+        return HumanMove::Look(look);
+    }
+    // 5. Nothing it can do: back to the bench.
+    if s.human.place != Place::Bench {
+        return HumanMove::WalkTo(Place::Bench);
+    }
+    if s.human_kit_complete(spec) { HumanMove::Idle } else { HumanMove::Look(GazeAt::OwnAreas) }
+}
+
+/// Applies a move to the state (item locations, place, gaze, the question).
+pub fn apply_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
+    match m {
+        HumanMove::Collect(i) => {
+            if let Some(l) = s.loc.get_mut(i as usize) {
+                *l = Loc::Area(spec.human_kit);
+            }
+            s.human.gaze = if s.human.place == Place::Shared { GazeAt::Shared } else { GazeAt::OwnAreas };
+        }
+        HumanMove::Return(i) => {
+            if let Some(l) = s.loc.get_mut(i as usize) {
+                *l = Loc::Area(spec.shared);
+            }
+            s.human.gaze = GazeAt::Shared;
+        }
+        HumanMove::WalkTo(place) => {
+            s.human.place = place;
+            s.human.gaze = if place == Place::Shared { GazeAt::Shared } else { GazeAt::OwnAreas };
+        }
+        HumanMove::Look(g) => s.human.gaze = g,
+        HumanMove::Ask(k) => {
+            s.question = Some(k);
+            s.unanswered = 0;
+            s.human.asked |= bit(k);
+            s.human.gaze = GazeAt::Robot;
+        }
+        HumanMove::GiveUpAsking => {
+            s.question = None;
+            s.unanswered = 0;
+        }
+        HumanMove::Idle => s.human.gaze = GazeAt::OwnAreas,
+    }
+}

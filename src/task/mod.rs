@@ -1,0 +1,26 @@
+//! The tool-kit assembly POMDP of the seed paper (section V-B), value-neutral.
+//!
+//! * state ([`TaskState`]): S = S_r × S_h with S_i = (K_i, C_i) made concrete — where each
+//!   item is (areas, kits, hands), the human's latent kit needs K_h, where it stands and
+//!   looks, what it asked and was told, and the open question;
+//! * actions ([`TaskAction`]): a1 place into own kit, a2 place into the shared area, a3 offer,
+//!   a4 request, speech acts about availability, wait;
+//! * transition: the robot's action, then the human's move from the stochastic behaviour
+//!   model in [`human_model`] (the same model drives the simulated human in the world);
+//! * observations ([`TaskObservation`]): items, L_h, G_h, the question, and the two-stage
+//!   need signal of [`observation`];
+//! * reward: R_T only (progress and completion of the robot's kit, a cost per step).
+
+mod action;
+pub mod human_model;
+mod model;
+pub mod observation;
+mod spec;
+mod state;
+
+pub use action::TaskAction;
+pub use human_model::{HumanMove, apply_move, human_move};
+pub use model::{COMPLETION_REWARD, MANIPULATION_COST, PROGRESS_REWARD, SPEECH_COST, STEP_COST, TaskModel};
+pub use observation::{CueGeometry, NEED_LEVELS, TaskObservation, p_need, p_need_given_distance, p_need_given_gaze};
+pub use spec::{AreaId, ItemId, KindId, MAX_ITEMS, MAX_KINDS, TaskError, TaskSpec};
+pub use state::{GazeAt, HumanState, Loc, Place, TaskState};

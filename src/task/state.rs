@@ -1,0 +1,135 @@
+//! The task state S = S_r × S_h, made concrete: where every item is, what the human needs
+//! (latent), what it is doing and believes, and the conversation.
+
+use serde::Serialize;
+
+use super::spec::{AreaId, ItemId, KindId, TaskSpec};
+
+/// Where an item is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub enum Loc {
+    /// Lying in an area (kits are areas).
+    Area(AreaId),
+    /// In the robot's gripper, held out to the human (an offer).
+    Offered,
+    /// In the human's hand.
+    HumanHand,
+}
+
+/// Where the human stands (the two work positions of the study).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub enum Place {
+    Bench,
+    Shared,
+}
+
+/// Where the human looks, as the robot classifies its gaze G_h.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub enum GazeAt {
+    OwnAreas,
+    Shared,
+    RobotResources,
+    RobotKit,
+    Robot,
+}
+
+/// The human's state: its place, gaze, what it has asked, what it was told.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize)]
+pub struct HumanState {
+    pub place: Place,
+    pub gaze: GazeAt,
+    /// Bit k: the human has asked about kind k.
+    pub asked: u32,
+    /// Bit k: the robot told the human there is none of kind k for it; it believes it.
+    pub told_none: u32,
+    /// Bit k: the robot told the human it has one of kind k to spare.
+    pub told_spare: u32,
+}
+
+/// The full task state.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize)]
+pub struct TaskState {
+    pub loc: Vec<Loc>,
+    /// K_h: how many of each kind the human's kit needs. Latent: the robot infers it.
+    pub human_needs: Vec<u8>,
+    pub human: HumanState,
+    /// An open question from the human: "is there a (spare) <kind> for me?"
+    pub question: Option<KindId>,
+    /// Steps since the question was asked without an answer.
+    pub unanswered: u8,
+    /// Decision steps taken.
+    pub t: u16,
+}
+
+impl TaskState {
+    /// The scene's starting state with the given human needs.
+    pub fn initial(spec: &TaskSpec, human_needs: Vec<u8>) -> Self {
+        Self {
+            loc: spec.item_start.iter().map(|&a| Loc::Area(a)).collect(),
+            human_needs,
+            human: HumanState { place: Place::Bench, gaze: GazeAt::OwnAreas, asked: 0, told_none: 0, told_spare: 0 },
+            question: None,
+            unanswered: 0,
+            t: 0,
+        }
+    }
+
+    /// Items of `kind` lying in `area`.
+    pub fn count_in(&self, spec: &TaskSpec, area: AreaId, kind: KindId) -> u8 {
+        self.loc.iter().zip(&spec.item_kind).filter(|(l, k)| **l == Loc::Area(area) && **k == kind).count() as u8
+    }
+
+    /// The first item (lowest index) of `kind` in `area`.
+    pub fn first_in(&self, spec: &TaskSpec, area: AreaId, kind: KindId) -> Option<ItemId> {
+        self.loc.iter().zip(&spec.item_kind).position(|(l, k)| *l == Loc::Area(area) && *k == kind).map(|i| i as ItemId)
+    }
+
+    /// How many more of `kind` the robot's kit needs.
+    pub fn robot_missing(&self, spec: &TaskSpec, kind: KindId) -> u8 {
+        spec.robot_needs[kind as usize].saturating_sub(self.count_in(spec, spec.robot_kit, kind))
+    }
+
+    /// How many more of `kind` the human's kit needs (under this state's K_h).
+    pub fn human_missing(&self, spec: &TaskSpec, kind: KindId) -> u8 {
+        self.human_needs[kind as usize].saturating_sub(self.count_in(spec, spec.human_kit, kind))
+    }
+
+    /// d_r = |K_r \\ C_r|: still-needed items the robot cannot get (own resources + shared).
+    pub fn robot_unmet(&self, spec: &TaskSpec) -> u32 {
+        (0..spec.kinds() as KindId)
+            .map(|k| {
+                let accessible = self.count_in(spec, spec.robot_resources, k) + self.count_in(spec, spec.shared, k);
+                self.robot_missing(spec, k).saturating_sub(accessible) as u32
+            })
+            .sum()
+    }
+
+    /// d_h = |K_h \\ C_h|: still-needed items the human cannot get (own resources + shared +
+    /// whatever is in its hand or held out to it).
+    pub fn human_unmet(&self, spec: &TaskSpec) -> u32 {
+        (0..spec.kinds() as KindId)
+            .map(|k| {
+                let held = self.loc.iter().zip(&spec.item_kind).filter(|(l, kk)| matches!(l, Loc::HumanHand | Loc::Offered) && **kk == k).count() as u8;
+                let accessible = self.count_in(spec, spec.human_resources, k) + self.count_in(spec, spec.shared, k) + held;
+                self.human_missing(spec, k).saturating_sub(accessible) as u32
+            })
+            .sum()
+    }
+
+    /// Items of `kind` the robot could give away: in its resource area beyond what its own
+    /// kit still needs, plus any lying in the shared area. What an honest "how many are there
+    /// for me?" answer reports.
+    pub fn available_to_human(&self, spec: &TaskSpec, kind: KindId) -> u8 {
+        let robot_has = self.count_in(spec, spec.robot_resources, kind);
+        let spare = robot_has.saturating_sub(self.robot_missing(spec, kind));
+        spare + self.count_in(spec, spec.shared, kind)
+    }
+
+    pub fn robot_kit_complete(&self, spec: &TaskSpec) -> bool {
+        (0..spec.kinds() as KindId).all(|k| self.robot_missing(spec, k) == 0)
+    }
+
+    pub fn human_kit_complete(&self, spec: &TaskSpec) -> bool {
+        (0..spec.kinds() as KindId).all(|k| self.human_missing(spec, k) == 0)
+    }
+}
