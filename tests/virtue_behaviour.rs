@@ -182,7 +182,7 @@ fn looking_at_and_walking_towards_the_robots_area_raises_the_belief_in_a_need() 
     let p_need = |b: &WeightedParticles<TaskState>| b.probability(|s| s.human_unmet(&task.spec) > 0).unwrap_or(0.0);
     let filter = ParticleFilter::new(400);
     let update = |place: Place, gaze: GazeAt, rng: &mut SimRng| {
-        let o = TaskObservation { loc: start.loc.clone(), place, gaze, question: None, need_cue: task.cue_table[place as usize][gaze as usize] };
+        let o = TaskObservation { loc: start.loc.clone(), place, gaze, question: None, need_cue: task.cue_table[place as usize][gaze as usize], blocked: 0 };
         let (b, _) = filter.update_with(&model, &prior, &TaskAction::Wait, &o, &Reinvigoration::Prior, rng).expect("update");
         p_need(&b)
     };

@@ -2,5 +2,7 @@
 //! reading these figures, never by timed unit tests.
 
 mod physics;
+mod plan;
 
 pub use physics::{PhysicsBenchReport, bench_physics};
+pub use plan::{PlanBenchReport, PlanBenchRow, bench_plan};

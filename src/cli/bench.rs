@@ -3,7 +3,9 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use virtuesim::bench::bench_physics;
+use virtuesim::bench::{bench_physics, bench_plan};
+use virtuesim::episode::PlanConfig;
+use virtuesim::virtue::load_conditions;
 
 use super::validate::load_scene;
 
@@ -26,6 +28,40 @@ enum Which {
         #[arg(long)]
         json: bool,
     },
+    /// Time per decision of the task planner (PFT-DPW) in the default scene, per condition.
+    Plan {
+        #[arg(long, default_value = "assets/scenes/toolkit.ron")]
+        scene: PathBuf,
+        #[arg(long, default_value = "assets/conditions")]
+        conditions: PathBuf,
+        /// Simulations per decision (the budget used in episodes).
+        #[arg(long, default_value_t = PlanConfig::default().simulations)]
+        sims: u64,
+        /// Decisions timed per condition.
+        #[arg(long, default_value_t = 5)]
+        decisions: usize,
+        #[arg(long)]
+        json: bool,
+    },
+    /// The generic planners on Tiger and RockSample(7,8) (see the README's table).
+    Pomdp(PomdpArgs),
+}
+
+#[derive(clap::Args)]
+pub struct PomdpArgs {
+    /// Episodes per problem (Tiger uses this; RockSample uses a fifth of it, at least 200).
+    #[arg(long)]
+    pub episodes: Option<usize>,
+    /// Simulations per decision.
+    #[arg(long)]
+    pub sims: Option<u64>,
+    /// Wall-time budget per decision, milliseconds (instead of --sims).
+    #[arg(long)]
+    pub budget_ms: Option<u64>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[arg(long)]
+    pub json: bool,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -39,6 +75,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 println!("{report}");
             }
         }
+        Which::Plan { scene, conditions, sims, decisions, json } => {
+            let scene = load_scene(&scene)?;
+            let conditions = load_conditions(&[conditions])?;
+            let config = PlanConfig { simulations: sims, ..PlanConfig::default() };
+            let report = bench_plan(&scene, &conditions, config, decisions)?;
+            if json {
+                println!("{}", serde_json::to_string(&report)?);
+            } else {
+                print!("{report}");
+            }
+        }
+        Which::Pomdp(args) => super::bench_pomdp::run(args)?,
     }
     Ok(())
 }

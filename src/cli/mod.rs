@@ -2,6 +2,7 @@
 //! `anyhow::Result`; errors are printed once, here.
 
 mod bench;
+mod bench_pomdp;
 mod preview;
 mod render;
 mod validate;

@@ -1,18 +1,29 @@
-//! `virtuesim render`: until the planner-driven study conditions exist (issue 6), this renders
-//! the scripted demo of the scene: the arm and the human working, a hand-over, spoken lines.
+//! `virtuesim render`: the main job. With no arguments it renders the four study conditions
+//! of the default scene into videos/toolkit/ (one MP4 and poster per condition, a log per
+//! episode, manifest.json and metrics.csv). `--script` takes the robot's actions from a
+//! wizard-of-oz script; `--demo` renders the scripted demo routine instead.
 
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use virtuesim::episode::render_demo;
+use virtuesim::episode::{Driver, EpisodeConfig, PlanConfig, Script, StudyOptions, render_demo, render_study};
+use virtuesim::task::TaskModel;
+use virtuesim::virtue::load_conditions;
 
 use super::validate::load_scene;
+use super::{EXIT_INVALID_INPUT, Reported};
 
 #[derive(clap::Args)]
 pub struct Args {
     #[arg(long, default_value = "assets/scenes/toolkit.ron")]
     scene: PathBuf,
+    /// Condition files, or folders of them (every .ron inside, by name).
+    #[arg(long, num_args = 1.., default_value = "assets/conditions")]
+    conditions: Vec<PathBuf>,
+    /// Seed of the episode (the same for every condition).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// Output folder (default: videos/<scene name>/).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -28,12 +39,24 @@ pub struct Args {
     /// Stop after this many simulated seconds.
     #[arg(long, default_value_t = 90.0)]
     max_seconds: f64,
+    /// Draw the researcher overlay (time, condition, current action). Off for participants.
+    #[arg(long)]
+    overlay: bool,
     /// Leave speech audio out (subtitles stay).
     #[arg(long)]
     no_audio: bool,
-    /// Draw the researcher overlay (time, current actions). Off for participants.
+    /// Conditions rendered in parallel.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Planner simulations per decision.
+    #[arg(long, default_value_t = PlanConfig::default().simulations)]
+    sims: u64,
+    /// Wizard-of-oz: take the robot's actions from this timed script instead of the planner.
     #[arg(long)]
-    overlay: bool,
+    script: Option<PathBuf>,
+    /// Render the scripted demo routine (no planner) instead of the study conditions.
+    #[arg(long)]
+    demo: bool,
 }
 
 pub fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
@@ -46,32 +69,66 @@ pub fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
+fn invalid(e: impl std::fmt::Display) -> anyhow::Error {
+    Reported { message: e.to_string(), code: EXIT_INVALID_INPUT }.into()
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scene = Arc::new(load_scene(&args.scene)?);
     let mut camera = match &args.camera {
-        Some(id) => scene.file.cameras.iter().find(|c| &c.id == id).cloned().ok_or_else(|| anyhow::anyhow!("the scene has no camera `{id}`"))?,
+        Some(id) => scene.file.cameras.iter().find(|c| &c.id == id).cloned().ok_or_else(|| invalid(format!("the scene has no camera `{id}`")))?,
         None => scene.file.cameras[0].clone(),
     };
     if let Some(res) = args.resolution {
         camera.resolution = res;
     }
     if let Some(fps) = args.fps {
-        anyhow::ensure!(fps > 0 && scene.file.timing.physics_hz % fps == 0, "--fps {fps} must divide the physics rate ({} Hz)", scene.file.timing.physics_hz);
+        if fps == 0 || scene.file.timing.physics_hz % fps != 0 {
+            return Err(invalid(format!("--fps {fps} must divide the physics rate ({} Hz)", scene.file.timing.physics_hz)));
+        }
         camera.fps = fps;
     }
     let out = args.out.unwrap_or_else(|| PathBuf::from("videos").join(&scene.file.name));
     let started = Instant::now();
-    let output = render_demo(scene, &camera, &out, args.max_seconds, !args.no_audio, args.overlay, None)?;
+    if args.demo {
+        let output = render_demo(scene, &camera, &out, args.max_seconds, !args.no_audio, args.overlay, None)?;
+        eprintln!("wrote {} and {}", output.video.display(), output.poster.display());
+        return Ok(());
+    }
+    let conditions = load_conditions(&args.conditions).map_err(invalid)?;
+    if conditions.is_empty() {
+        return Err(invalid("no condition files found (give --conditions FILE... or a folder of .ron files)"));
+    }
+    let driver = match &args.script {
+        Some(path) => {
+            let task = TaskModel::from_scene(&scene)?;
+            Driver::Script(Script::load(path, &scene, &task.spec).map_err(invalid)?)
+        }
+        None => Driver::Planner,
+    };
+    let options = StudyOptions {
+        episode: EpisodeConfig { plan: PlanConfig { simulations: args.sims, ..PlanConfig::default() }, seed: args.seed, max_seconds: args.max_seconds },
+        camera,
+        out: out.clone(),
+        audio: !args.no_audio,
+        overlay: args.overlay,
+        jobs: args.jobs,
+    };
+    let (manifest, failures) = render_study(scene, &conditions, &driver, &options)?;
     let wall = started.elapsed().as_secs_f64();
-    let duration = output.summary.duration_s;
-    eprintln!(
-        "wrote {} ({:.1} s of video, {} frames) and {} in {:.1} s wall ({:.2}x the video's duration)",
-        output.video.display(),
-        duration,
-        output.summary.frames,
-        output.poster.display(),
-        wall,
-        wall / duration.max(1e-9)
-    );
+    let video_total: f64 = manifest.conditions.iter().map(|c| c.duration_s).sum();
+    println!("| condition | video | offered | given | human unmet | robot unmet | claims | false | withheld |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for c in &manifest.conditions {
+        let m = &c.metrics;
+        println!("| {} | {:.1} s | {} | {} | {} | {} | {} | {} | {} |", c.condition, c.duration_s, m.items_offered, m.items_given, m.human_final_unmet, m.robot_final_unmet, m.claims_made, m.false_claims, m.withheld_answers);
+    }
+    println!("wrote {} videos, manifest.json and metrics.csv to {} in {:.0} s wall for {:.0} s of video ({:.2}x)", manifest.conditions.len(), out.display(), wall, video_total, wall / video_total.max(1e-9));
+    if !failures.is_empty() {
+        for (name, e) in &failures {
+            eprintln!("error: condition {name} failed: {e:#}");
+        }
+        anyhow::bail!("{} of {} conditions failed (the others' videos are complete)", failures.len(), failures.len() + manifest.conditions.len());
+    }
     Ok(())
 }

@@ -61,6 +61,7 @@ pub fn planner(model: &ValuedTask, simulations: u64) -> Result<Pftdpw<ValuedTask
         particles_per_node: 30,
         exploration: Some(EXPLORATION),
         action_widening: Some((2.0, 0.5)),
+        belief_reward_prior: true,
         ..PftDpwConfig::with_simulations(simulations)
     };
     Ok(Pftdpw::new(model.clone(), config)?.with_belief_reward(model.virtue_rewards()))

@@ -2,7 +2,7 @@
 
 use super::frame::{CameraView, Lighting};
 use glam::camera::rh::{proj::directx, view::look_at_mat4};
-use glam::{Mat4, Vec3, Vec4Swizzles};
+use glam::{Mat4, Vec2, Vec3, Vec4Swizzles};
 
 const NEAR: f32 = 0.05;
 const FAR: f32 = 200.0;
@@ -27,16 +27,23 @@ pub fn view_proj(camera: &CameraView, aspect: f32) -> Mat4 {
     directx::perspective(fov, aspect, NEAR, FAR) * view
 }
 
-/// Orthographic light matrix covering a sphere of `shadow_radius` around `shadow_centre`.
-pub fn light_view_proj(lighting: &Lighting) -> Mat4 {
+/// The key light's view matrix: looking along the light through `shadow_centre` from
+/// `2 * shadow_radius` away (light-space x, y across the map, -z along the light).
+pub fn light_view(lighting: &Lighting) -> Mat4 {
     let dir = lighting
         .key_direction
         .try_normalize()
         .unwrap_or(Vec3::NEG_Z);
     let r = lighting.shadow_radius.max(0.1);
     let eye = lighting.shadow_centre - dir * (2.0 * r);
-    let view = look_at_mat4(eye, lighting.shadow_centre, up_for(dir));
-    directx::orthographic(-r, r, -r, r, 0.0, 4.0 * r) * view
+    look_at_mat4(eye, lighting.shadow_centre, up_for(dir))
+}
+
+/// Orthographic light projection of the light-space rectangle `min..max` (x, y), with depth
+/// covering the whole shadow sphere (`0..4 * shadow_radius` in front of the light).
+pub fn light_proj(lighting: &Lighting, min: Vec2, max: Vec2) -> Mat4 {
+    let r = lighting.shadow_radius.max(0.1);
+    directx::orthographic(min.x, max.x, min.y, max.y, 0.0, 4.0 * r)
 }
 
 /// Projects a world point to pixel coordinates (origin top-left). `None` if behind the camera.

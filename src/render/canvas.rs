@@ -7,7 +7,11 @@
 pub struct Canvas {
     pub width: u32,
     pub height: u32,
+    /// Hazard: draw through the methods only; they track the touched rows that `clear` and
+    /// the overlay's span scan rely on (a direct write there may never be cleared or shown).
     pub pixels: Vec<u8>,
+    /// Rows drawn on since the last clear (`y0..y1`; empty when `y0 >= y1`).
+    touched: (u32, u32),
 }
 
 impl Canvas {
@@ -16,11 +20,22 @@ impl Canvas {
             width,
             height,
             pixels: vec![0; width as usize * height as usize * 4],
+            touched: (height, 0),
         }
     }
 
+    /// Clears the canvas (only the rows drawn on since the last clear).
     pub fn clear(&mut self) {
-        self.pixels.fill(0);
+        let rows = self.touched_rows();
+        let row = self.width as usize * 4;
+        self.pixels[rows.start as usize * row..rows.end as usize * row].fill(0);
+        self.touched = (self.height, 0);
+    }
+
+    /// The rows that may hold non-transparent pixels (everything outside is transparent).
+    pub fn touched_rows(&self) -> std::ops::Range<u32> {
+        let (y0, y1) = self.touched;
+        if y0 < y1 { y0..y1 } else { 0..0 }
     }
 
     /// Composites `rgb` with opacity `alpha` (0..1) over the pixel at (x, y); out of range is ignored.
@@ -29,9 +44,17 @@ impl Canvas {
         if x < 0 || y < 0 || x >= self.width as i32 || y >= self.height as i32 || alpha <= 0.0 {
             return;
         }
+        let (y0, y1) = self.touched;
+        self.touched = (y0.min(y as u32), y1.max(y as u32 + 1));
         let i = (y as usize * self.width as usize + x as usize) * 4;
         let p = &mut self.pixels[i..i + 4];
         let sa = alpha.min(1.0);
+        if p[3] == 0 {
+            // Over an empty pixel (the common case on a fresh canvas): just the source.
+            p[..3].copy_from_slice(&rgb);
+            p[3] = (sa * 255.0 + 0.5) as u8;
+            return;
+        }
         let da = p[3] as f32 / 255.0;
         let oa = sa + da * (1.0 - sa);
         if oa <= 0.0 {
@@ -39,9 +62,10 @@ impl Canvas {
         }
         for c in 0..3 {
             let v = (rgb[c] as f32 * sa + p[c] as f32 * da * (1.0 - sa)) / oa;
-            p[c] = v.round().clamp(0.0, 255.0) as u8;
+            // v is in 0..=255; `as` saturates, +0.5 rounds (round() is a libm call).
+            p[c] = (v + 0.5) as u8;
         }
-        p[3] = (oa * 255.0).round() as u8;
+        p[3] = (oa * 255.0 + 0.5) as u8;
     }
 
     /// Fills a rounded rectangle [x0, x1] x [y0, y1] (pixels, may be fractional), anti-aliased.
@@ -67,7 +91,12 @@ impl Canvas {
                 let (px, py) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
                 let qx = px.abs() - (hx - r);
                 let qy = py.abs() - (hy - r);
-                let outside = (qx.max(0.0).powi(2) + qy.max(0.0).powi(2)).sqrt();
+                // The square root is only needed in the corner regions.
+                let outside = if qx > 0.0 && qy > 0.0 {
+                    (qx * qx + qy * qy).sqrt()
+                } else {
+                    qx.max(qy).max(0.0)
+                };
                 let sdf = outside + qx.max(qy).min(0.0) - r;
                 let cover = (0.5 - sdf).clamp(0.0, 1.0);
                 if cover > 0.0 {

@@ -34,14 +34,6 @@ pub enum RenderError {
     /// Mapping a read-back buffer failed.
     #[error("mapping the read-back buffer failed: {0}")]
     Map(String),
-    /// The target view passed to `render` has another size than the renderer.
-    #[error("render target is {got_w}x{got_h} but the renderer was made for {want_w}x{want_h}")]
-    TargetSize {
-        got_w: u32,
-        got_h: u32,
-        want_w: u32,
-        want_h: u32,
-    },
     /// The shipped font could not be parsed (a corrupted build).
     #[error("the built-in font could not be loaded: {0}")]
     Font(String),

@@ -40,18 +40,33 @@ impl Gpu {
     /// Picks the best adapter present (GPU, else lavapipe, else GL/llvmpipe) and opens a device.
     /// `WGPU_BACKEND=gl` or `=vulkan` restricts the search.
     ///
-    /// Hazard: enumerating adapters loads every installed driver; on a machine with a broken
-    /// GPU driver this can take a second or print driver warnings.
+    /// The GL backend is only searched when no Vulkan (or Metal, DX12) adapter exists: probing
+    /// it loads EGL and connects to Wayland, which takes time and prints warnings on headless
+    /// machines. Hazard: a GPU reachable only through GL is therefore not found when lavapipe
+    /// is installed; force it with `WGPU_BACKEND=gl`. May set `XDG_RUNTIME_DIR` (see
+    /// [`super::process_env::prepare_process_env`]). Enumerating adapters loads every installed
+    /// driver of the searched backends; a broken GPU driver can take a second or print warnings.
     pub fn new() -> Result<Self, RenderError> {
-        // WGPU_BACKEND (e.g. `vulkan`, `gl`) and the other WGPU_* variables can force a choice.
-        let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-        let backends = desc.backends;
-        let instance = wgpu::Instance::new(desc);
-        let adapters = pollster::block_on(instance.enumerate_adapters(backends));
-        let adapter = adapters
-            .into_iter()
-            .max_by_key(|a| score(&a.get_info()))
-            .ok_or(RenderError::NoAdapter)?;
+        super::process_env::prepare_process_env();
+        let searches = match wgpu::Backends::from_env() {
+            Some(forced) => vec![forced],
+            None => vec![wgpu::Backends::PRIMARY, wgpu::Backends::GL],
+        };
+        let mut best = None;
+        for backends in searches {
+            // The other WGPU_* variables (validation flags, GL options) still apply.
+            let desc = wgpu::InstanceDescriptor {
+                backends,
+                ..wgpu::InstanceDescriptor::new_without_display_handle_from_env()
+            };
+            let instance = wgpu::Instance::new(desc);
+            let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+            best = adapters.into_iter().max_by_key(|a| score(&a.get_info()));
+            if best.is_some() {
+                break;
+            }
+        }
+        let adapter = best.ok_or(RenderError::NoAdapter)?;
         let info = adapter.get_info();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("virtuesim"),

@@ -48,8 +48,12 @@ pub struct MeshSet {
     pub ranges: [MeshRange; 4],
 }
 
-const SEGMENTS: u32 = 40;
-const RINGS: u32 = 20;
+/// Tessellation of the round meshes. 24 segments keep a silhouette within ~0.3 px of the true
+/// circle up to a radius of ~40 px (a person's torso at 720p). Hazard: on a software
+/// rasterizer every triangle costs set-up time whatever its size; 40 x 20 cost ~9 ms a frame
+/// more in the demo scene (shadow and lit passes) with no visible gain.
+const SEGMENTS: u32 = 24;
+const RINGS: u32 = 12;
 
 impl MeshSet {
     pub fn build() -> Self {

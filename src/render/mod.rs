@@ -13,8 +13,11 @@ mod options;
 mod overlay;
 mod pipelines;
 mod png;
+mod post;
+mod process_env;
 mod readback;
 mod renderer;
+mod shadow_fit;
 mod text;
 pub mod world_view;
 
@@ -24,4 +27,5 @@ pub use frame::{CameraView, DrawItem, FrameScene, Lighting, Primitive, TextAncho
 pub use gpu::adapter_summary;
 pub use options::RenderOptions;
 pub use png::save_png;
+pub use process_env::prepare_process_env;
 pub use renderer::Renderer;

@@ -7,7 +7,8 @@ pub struct RenderOptions {
     pub anti_aliasing: bool,
     /// Key-light shadow mapping.
     pub shadows: bool,
-    /// Shadow map edge in texels (square). Larger is sharper and slower.
+    /// Shadow map edge in texels (square), fitted each frame to the shadow casters (see
+    /// `shadow_fit.rs`). Larger is sharper and slower.
     pub shadow_map_size: u32,
 }
 
@@ -16,7 +17,7 @@ impl Default for RenderOptions {
         Self {
             anti_aliasing: true,
             shadows: true,
-            shadow_map_size: 2048,
+            shadow_map_size: 1024,
         }
     }
 }

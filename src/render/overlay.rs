@@ -1,6 +1,7 @@
 //! Lays out the frame's texts (subtitles, speech bubbles, labels, researcher overlay) onto a
-//! CPU canvas. The result is cached by content: when the texts and their projected anchor
-//! pixels are unchanged between frames nothing is redrawn or uploaded.
+//! CPU canvas, composited over the read-back image by `post.rs`. The result is cached by
+//! content: when the texts and their projected anchor pixels are unchanged between frames
+//! nothing is redrawn.
 
 use super::camera::project;
 use super::canvas::Canvas;
@@ -40,7 +41,7 @@ impl OverlayPainter {
         })
     }
 
-    /// Redraws the canvas if the texts changed; returns whether it changed (needs an upload).
+    /// Redraws the canvas if the texts changed; returns whether it changed.
     pub fn update(&mut self, texts: &[TextItem], view_proj: &Mat4) -> bool {
         let (w, h) = (self.canvas.width, self.canvas.height);
         let placed: Vec<Placed> = texts

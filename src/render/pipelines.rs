@@ -5,20 +5,17 @@ use super::mesh::Vertex;
 
 /// Output format. It holds sRGB-*encoded* bytes written by the shaders (not an `*Srgb` format:
 /// llvmpipe's automatic sRGB conversion on every write and read cost ~40% of the frame time).
+/// FXAA and the text overlay are applied on the CPU after read-back (see `post.rs`).
 pub const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
-/// The lit image before post-processing, sRGB-encoded by the shader like the output.
-pub const LIT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// Everything the draw code binds.
 pub struct Pipelines {
     pub scene_layout: wgpu::BindGroupLayout,
     pub shadow_layout: wgpu::BindGroupLayout,
-    pub post_layout: wgpu::BindGroupLayout,
     pub shadow: wgpu::RenderPipeline,
     pub opaque: wgpu::RenderPipeline,
     pub translucent: wgpu::RenderPipeline,
-    pub post: wgpu::RenderPipeline,
 }
 
 fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
@@ -77,17 +74,18 @@ fn buffers() -> [Option<wgpu::VertexBufferLayout<'static>>; 2] {
 }
 
 impl Pipelines {
-    pub fn new(device: &wgpu::Device) -> Self {
+    /// Builds the pipelines; `shadows` selects the lit shader variant that samples the shadow map.
+    pub fn new(device: &wgpu::Device, shadows: bool) -> Self {
         let scene_src = include_str!("../../shaders/scene.wgsl");
-        let post_src = include_str!("../../shaders/post.wgsl");
         let scene = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("scene.wgsl"),
             source: wgpu::ShaderSource::Wgsl(scene_src.into()),
         });
-        let post = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("post.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(post_src.into()),
-        });
+        let constants = [("SHADOWS", if shadows { 1.0 } else { 0.0 })];
+        let variant = || wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            ..Default::default()
+        };
         let vf = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let scene_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene"),
@@ -101,16 +99,6 @@ impl Pipelines {
             label: Some("shadow"),
             entries: &[uniform_entry(0, vf)],
         });
-        let float = wgpu::TextureSampleType::Float { filterable: true };
-        let post_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("post"),
-            entries: &[
-                texture_entry(0, float),
-                texture_entry(1, float),
-                sampler_entry(2, wgpu::SamplerBindingType::Filtering),
-                uniform_entry(3, wgpu::ShaderStages::FRAGMENT),
-            ],
-        });
         let layout = |bgl: &wgpu::BindGroupLayout, label| {
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some(label),
@@ -120,7 +108,6 @@ impl Pipelines {
         };
         let scene_pl = layout(&scene_layout, "scene");
         let shadow_pl = layout(&shadow_layout, "shadow");
-        let post_pl = layout(&post_layout, "post");
         let bufs = buffers();
         let back_cull = wgpu::PrimitiveState {
             cull_mode: Some(wgpu::Face::Back),
@@ -136,8 +123,13 @@ impl Pipelines {
                 compilation_options: Default::default(),
                 buffers: &bufs,
             },
-            // No culling: thin boxes and open tubes must still cast.
-            primitive: wgpu::PrimitiveState::default(),
+            // Front faces culled: every caster is closed (a capsule's open tube is capped by its
+            // spheres), so the back faces alone cast the same shadow, with half the triangles
+            // and the stored depth on the far side, away from lit surfaces (no acne there).
+            primitive: wgpu::PrimitiveState {
+                cull_mode: Some(wgpu::Face::Front),
+                ..Default::default()
+            },
             depth_stencil: Some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
                 depth_write_enabled: Some(true),
@@ -161,7 +153,7 @@ impl Pipelines {
                 vertex: wgpu::VertexState {
                     module: &scene,
                     entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
+                    compilation_options: variant(),
                     buffers: &bufs,
                 },
                 primitive: back_cull,
@@ -176,9 +168,9 @@ impl Pipelines {
                 fragment: Some(wgpu::FragmentState {
                     module: &scene,
                     entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
+                    compilation_options: variant(),
                     targets: &[Some(wgpu::ColorTargetState {
-                        format: LIT_FORMAT,
+                        format: COLOUR_FORMAT,
                         blend,
                         write_mask: wgpu::ColorWrites::ALL,
                     })],
@@ -189,39 +181,12 @@ impl Pipelines {
         };
         let opaque = lit("opaque", None, true);
         let translucent = lit("translucent", Some(wgpu::BlendState::ALPHA_BLENDING), false);
-        let post_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("post"),
-            layout: Some(&post_pl),
-            vertex: wgpu::VertexState {
-                module: &post,
-                entry_point: Some("vs_full"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &post,
-                entry_point: Some("fs_post"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: COLOUR_FORMAT,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
         Self {
             scene_layout,
             shadow_layout,
-            post_layout,
             shadow,
             opaque,
             translucent,
-            post: post_pipeline,
         }
     }
 }

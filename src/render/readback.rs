@@ -1,7 +1,7 @@
-//! Texture-to-buffer read-back with row padding removed, single-shot or double-buffered.
+//! Texture-to-buffer read-back, single-shot or double-buffered.
 //!
 //! Copies need `bytes_per_row` aligned to 256 bytes ([`wgpu::COPY_BYTES_PER_ROW_ALIGNMENT`]);
-//! the padding is stripped row by row when the bytes are copied out.
+//! the reader of [`Readback::finish`] gets the padded rows and strips the padding.
 
 use super::error::RenderError;
 use std::sync::{Arc, Mutex};
@@ -95,13 +95,14 @@ impl Readback {
         s.submission = Some(submission);
     }
 
-    /// Waits for `slot`'s copy, writes tightly packed RGBA rows into `out` (resized), unmaps.
-    pub fn finish(
+    /// Waits for `slot`'s copy, hands the mapped bytes (rows `padded_row` bytes apart) to
+    /// `read`, then unmaps.
+    pub fn finish<T>(
         &mut self,
         device: &wgpu::Device,
         slot: usize,
-        out: &mut Vec<u8>,
-    ) -> Result<(), RenderError> {
+        read: impl FnOnce(&[u8], usize) -> T,
+    ) -> Result<T, RenderError> {
         let s = &mut self.slots[slot];
         let Some(submission) = s.submission.take() else {
             return Err(RenderError::Map(
@@ -129,19 +130,14 @@ impl Readback {
             Some(Err(e)) => return Err(RenderError::Map(e)),
             None => return Err(RenderError::Map("buffer mapping did not complete".into())),
         }
-        let row = self.width as usize * 4;
-        out.resize(row * self.height as usize, 0);
-        {
+        let value = {
             let view = s
                 .buffer
                 .get_mapped_range(..)
                 .map_err(|e| RenderError::Map(e.to_string()))?;
-            for (y, dst) in out.chunks_exact_mut(row).enumerate() {
-                let start = y * self.padded_row as usize;
-                dst.copy_from_slice(&view[start..start + row]);
-            }
-        }
+            read(&view, self.padded_row as usize)
+        };
         s.buffer.unmap();
-        Ok(())
+        Ok(value)
     }
 }

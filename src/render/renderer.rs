@@ -2,19 +2,32 @@
 
 use super::camera::view_proj;
 use super::error::RenderError;
-use super::frame::FrameScene;
-use super::globals::{PostGlobals, SceneGlobals};
+use super::frame::{FrameScene, TextItem};
+use super::globals::SceneGlobals;
 use super::gpu::{Gpu, adapter_summary};
 use super::instances::{Batch, Instance, InstanceLists};
 use super::mesh::MeshSet;
 use super::options::RenderOptions;
 use super::overlay::OverlayPainter;
-use super::pipelines::{COLOUR_FORMAT, DEPTH_FORMAT, LIT_FORMAT, Pipelines};
+use super::pipelines::{COLOUR_FORMAT, DEPTH_FORMAT, Pipelines};
+use super::post::{PostProcess, Source, Span, spans};
 use super::readback::{Readback, SYNC_SLOT};
+use super::shadow_fit;
+use glam::Mat4;
 use std::sync::{Arc, Mutex};
 use wgpu::util::DeviceExt;
 
+/// What the read-back of a submitted frame still needs: its texts, laid out at read-back time.
+#[derive(Default)]
+struct PendingTexts {
+    texts: Vec<TextItem>,
+    view_proj: Mat4,
+}
+
 /// Draws [`FrameScene`]s into `width` x `height` RGBA8 sRGB images.
+///
+/// The GPU draws the lit scene; FXAA and the text overlay are applied on the CPU while the
+/// image is read back (cheaper than full-screen passes on a software rasterizer).
 ///
 /// Hazard: one renderer owns one wgpu device; create it once and reuse it for all frames
 /// (creating devices per frame leaks driver threads on some software drivers).
@@ -30,19 +43,20 @@ pub struct Renderer {
     instance_buf: wgpu::Buffer,
     instance_cap: usize,
     globals_buf: wgpu::Buffer,
-    post_buf: wgpu::Buffer,
     scene_bg: wgpu::BindGroup,
     shadow_bg: wgpu::BindGroup,
-    post_bg: wgpu::BindGroup,
     shadow_view: wgpu::TextureView,
     depth_view: wgpu::TextureView,
-    colour_view: wgpu::TextureView,
     output: wgpu::Texture,
     output_view: wgpu::TextureView,
-    overlay_tex: wgpu::Texture,
     lists: InstanceLists,
     overlay: OverlayPainter,
+    /// Runs of the overlay canvas that hold anything (follows `overlay`).
+    overlay_spans: Vec<Span>,
+    post: PostProcess,
     readback: Readback,
+    /// Per read-back slot: the texts of the frame in flight there.
+    pending: [PendingTexts; 3],
     /// Next pipelined slot (0 or 1) and whether the other one holds an unread frame.
     pipe_next: usize,
     errors: Arc<Mutex<Vec<String>>>,
@@ -123,7 +137,7 @@ impl Renderer {
                 }));
         }
         let device = &gpu.device;
-        let pipelines = Pipelines::new(device);
+        let pipelines = Pipelines::new(device, options.shadows);
         let meshes = MeshSet::build();
         let vertex_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("unit mesh vertices"),
@@ -146,7 +160,6 @@ impl Renderer {
             })
         };
         let globals_buf = uniform("scene globals", std::mem::size_of::<SceneGlobals>());
-        let post_buf = uniform("post globals", std::mem::size_of::<PostGlobals>());
         use wgpu::TextureUsages as U;
         let size = (width, height);
         let shadow_tex = texture(
@@ -157,13 +170,6 @@ impl Renderer {
             U::RENDER_ATTACHMENT | U::TEXTURE_BINDING,
         );
         let depth_tex = texture(device, "depth", size, DEPTH_FORMAT, U::RENDER_ATTACHMENT);
-        let colour_tex = texture(
-            device,
-            "lit colour",
-            size,
-            LIT_FORMAT,
-            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING,
-        );
         let output = texture(
             device,
             "output",
@@ -171,28 +177,13 @@ impl Renderer {
             COLOUR_FORMAT,
             U::RENDER_ATTACHMENT | U::COPY_SRC,
         );
-        let overlay_tex = texture(
-            device,
-            "text overlay",
-            size,
-            COLOUR_FORMAT,
-            U::TEXTURE_BINDING | U::COPY_DST,
-        );
         let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
         let shadow_view = view(&shadow_tex);
-        let colour_view = view(&colour_tex);
-        let overlay_view = view(&overlay_tex);
         let compare = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("shadow compare"),
             mag_filter: wgpu::FilterMode::Linear,
             min_filter: wgpu::FilterMode::Linear,
             compare: Some(wgpu::CompareFunction::LessEqual),
-            ..Default::default()
-        });
-        let linear = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("linear clamp"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
         let scene_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -221,28 +212,6 @@ impl Renderer {
                 resource: globals_buf.as_entire_binding(),
             }],
         });
-        let post_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("post"),
-            layout: &pipelines.post_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&colour_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&overlay_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::Sampler(&linear),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: post_buf.as_entire_binding(),
-                },
-            ],
-        });
         let readback = Readback::new(device, width, height);
         let output_view = view(&output);
         let depth_view = view(&depth_tex);
@@ -258,19 +227,18 @@ impl Renderer {
             instance_buf,
             instance_cap,
             globals_buf,
-            post_buf,
             scene_bg,
             shadow_bg,
-            post_bg,
             shadow_view,
             depth_view,
-            colour_view,
             output,
             output_view,
-            overlay_tex,
             lists: InstanceLists::default(),
             overlay,
+            overlay_spans: Vec::new(),
+            post: PostProcess::default(),
             readback,
+            pending: Default::default(),
             pipe_next: 0,
             errors,
             gpu,
@@ -289,11 +257,6 @@ impl Renderer {
         &self.options
     }
 
-    /// The colour format `render` writes (targets passed to it must have this format).
-    pub fn output_format(&self) -> wgpu::TextureFormat {
-        COLOUR_FORMAT
-    }
-
     /// The adapter in use, for logs: e.g. `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu, ...)`.
     pub fn adapter_summary(&self) -> String {
         adapter_summary(&self.gpu.info)
@@ -301,11 +264,6 @@ impl Renderer {
 
     pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
         &self.gpu.info
-    }
-
-    /// The device, for callers that create their own targets for [`Renderer::render`].
-    pub fn device(&self) -> &wgpu::Device {
-        &self.gpu.device
     }
 
     fn take_gpu_error(&self) -> Result<(), RenderError> {
@@ -320,8 +278,8 @@ impl Renderer {
         }
     }
 
-    /// Uploads the frame's data and records all passes into `target`.
-    fn encode(&mut self, scene: &FrameScene, target: &wgpu::TextureView) -> wgpu::CommandEncoder {
+    /// Uploads the frame's data and records the shadow and lit passes into the output texture.
+    fn encode(&mut self, scene: &FrameScene) -> wgpu::CommandEncoder {
         let device = &self.gpu.device;
         let queue = &self.gpu.queue;
         let aspect = self.width as f32 / self.height as f32;
@@ -337,41 +295,9 @@ impl Renderer {
                 bytemuck::cast_slice(&self.lists.instances),
             );
         }
-        let globals = SceneGlobals::new(
-            scene,
-            aspect,
-            self.options.shadow_map_size,
-            self.options.shadows,
-        );
+        let light = shadow_fit::fit(&scene.lighting, &self.lists, self.options.shadow_map_size);
+        let globals = SceneGlobals::new(scene, aspect, self.options.shadow_map_size, &light);
         queue.write_buffer(&self.globals_buf, 0, bytemuck::bytes_of(&globals));
-        if self
-            .overlay
-            .update(&scene.texts, &view_proj(&scene.camera, aspect))
-        {
-            queue.write_texture(
-                self.overlay_tex.as_image_copy(),
-                &self.overlay.canvas.pixels,
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(self.width * 4),
-                    rows_per_image: Some(self.height),
-                },
-                wgpu::Extent3d {
-                    width: self.width,
-                    height: self.height,
-                    depth_or_array_layers: 1,
-                },
-            );
-        }
-        let post = PostGlobals {
-            params: [
-                1.0 / self.width as f32,
-                1.0 / self.height as f32,
-                if self.options.anti_aliasing { 1.0 } else { 0.0 },
-                if self.overlay.has_content { 1.0 } else { 0.0 },
-            ],
-        };
-        queue.write_buffer(&self.post_buf, 0, bytemuck::bytes_of(&post));
 
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("frame"),
@@ -421,7 +347,7 @@ impl Renderer {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("lit"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.colour_view,
+                    view: &self.output_view,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
@@ -461,63 +387,57 @@ impl Renderer {
                 }
             }
         }
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("post"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: target,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&self.pipelines.post);
-            pass.set_bind_group(0, &self.post_bg, &[]);
-            pass.draw(0..3, 0..1);
-        }
         encoder
-    }
-
-    /// Renders `scene` into `target` and submits the work; does not wait for it.
-    ///
-    /// `target` must be a view of a texture of this renderer's size and of
-    /// [`Renderer::output_format`] (`Rgba8Unorm`, receiving sRGB-encoded bytes: display it as
-    /// sRGB), created on [`Renderer::device`] with `RENDER_ATTACHMENT` usage.
-    pub fn render(
-        &mut self,
-        scene: &FrameScene,
-        target: &wgpu::TextureView,
-    ) -> Result<(), RenderError> {
-        let encoder = self.encode(scene, target);
-        self.gpu.queue.submit([encoder.finish()]);
-        self.take_gpu_error()
     }
 
     /// Renders `scene` and reads it back: RGBA8, sRGB-encoded, row 0 at the top.
     pub fn render_to_image(&mut self, scene: &FrameScene) -> Result<image::RgbaImage, RenderError> {
         let mut pixels = Vec::new();
         self.render_slot(scene, SYNC_SLOT)?;
-        self.readback
-            .finish(&self.gpu.device, SYNC_SLOT, &mut pixels)?;
+        self.read_slot(SYNC_SLOT, &mut pixels)?;
         self.take_gpu_error()?;
         image::RgbaImage::from_raw(self.width, self.height, pixels)
             .ok_or_else(|| RenderError::Map("read-back size mismatch".into()))
     }
 
     fn render_slot(&mut self, scene: &FrameScene, slot: usize) -> Result<(), RenderError> {
-        let view = self.output_view.clone();
-        let mut encoder = self.encode(scene, &view);
+        let mut encoder = self.encode(scene);
         self.readback.encode_copy(&mut encoder, &self.output, slot);
         let index = self.gpu.queue.submit([encoder.finish()]);
         self.readback.start_map(slot, index);
+        let pending = &mut self.pending[slot];
+        pending.texts.clone_from(&scene.texts);
+        pending.view_proj = view_proj(&scene.camera, self.width as f32 / self.height as f32);
         self.take_gpu_error()
+    }
+
+    /// Waits for `slot`'s frame and writes it, post-processed, into `out` (resized).
+    ///
+    /// The overlay is laid out here, not at submit time: with two frames in flight the
+    /// painter must follow the read-back order, or frame N-1 would get frame N's texts.
+    fn read_slot(&mut self, slot: usize, out: &mut Vec<u8>) -> Result<(), RenderError> {
+        let pending = &self.pending[slot];
+        if self.overlay.update(&pending.texts, &pending.view_proj) {
+            spans(&self.overlay.canvas, &mut self.overlay_spans);
+        }
+        let (width, height) = (self.width as usize, self.height as usize);
+        out.resize(width * height * 4, 0);
+        let overlay = self
+            .overlay
+            .has_content
+            .then_some((&self.overlay.canvas, self.overlay_spans.as_slice()));
+        let fxaa = self.options.anti_aliasing;
+        let post = &mut self.post;
+        self.readback
+            .finish(&self.gpu.device, slot, |pixels, stride| {
+                let src = Source {
+                    pixels,
+                    stride,
+                    width,
+                    height,
+                };
+                post.run(&src, out, fxaa, overlay);
+            })
     }
 
     /// Pipelined render for video: submits `scene` (frame N) and, while it renders, waits for
@@ -534,12 +454,12 @@ impl Renderer {
         let other = slot ^ 1;
         if self.readback.is_pending(slot) {
             // Cannot happen with alternating use, but never overwrite an unread frame.
-            self.readback.finish(&self.gpu.device, slot, out)?;
+            self.read_slot(slot, out)?;
         }
         self.render_slot(scene, slot)?;
         self.pipe_next = other;
         if self.readback.is_pending(other) {
-            self.readback.finish(&self.gpu.device, other, out)?;
+            self.read_slot(other, out)?;
             return Ok(true);
         }
         Ok(false)
@@ -549,7 +469,7 @@ impl Renderer {
     pub fn finish_pipelined(&mut self, out: &mut Vec<u8>) -> Result<bool, RenderError> {
         let last = self.pipe_next ^ 1;
         if self.readback.is_pending(last) {
-            self.readback.finish(&self.gpu.device, last, out)?;
+            self.read_slot(last, out)?;
             return Ok(true);
         }
         Ok(false)

@@ -176,6 +176,7 @@ impl TaskModel {
         s.human.place = o.place;
         s.human.gaze = o.gaze;
         s.question = o.question;
+        s.blocked = o.blocked;
     }
 
     /// The robot's legal actions, from what it can observe (item locations, the question), in
@@ -184,7 +185,11 @@ impl TaskModel {
     pub fn actions_for(&self, s: &TaskState, out: &mut Vec<TaskAction>) {
         let spec = &self.spec;
         let kinds = spec.kinds() as KindId;
-        let first = |k: KindId| s.first_in(spec, spec.robot_resources, k).or_else(|| s.first_in(spec, spec.shared, k));
+        let usable = |i: ItemId| s.blocked & (1 << i) == 0;
+        let first_usable = |area, k: KindId| {
+            s.loc.iter().zip(&spec.item_kind).enumerate().find(|(i, (l, kk))| **l == Loc::Area(area) && **kk == k && usable(*i as ItemId)).map(|(i, _)| i as ItemId)
+        };
+        let first = |k: KindId| first_usable(spec.robot_resources, k).or_else(|| first_usable(spec.shared, k));
         // A question turns the robot to the human: it answers (either way) or says nothing
         // (waits); its work resumes once the question is closed. Besides being what a person
         // expects, this keeps the tree honest: at a node with a question every action would
@@ -207,7 +212,7 @@ impl TaskModel {
             }
         }
         for k in 0..kinds {
-            if let Some(i) = s.first_in(spec, spec.robot_resources, k) {
+            if let Some(i) = first_usable(spec.robot_resources, k) {
                 out.push(TaskAction::PlaceInShared(i));
             }
             if let Some(i) = first(k) {

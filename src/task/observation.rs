@@ -34,6 +34,8 @@ pub struct TaskObservation {
     pub question: Option<KindId>,
     /// P(need | L_h, G_h), quantised to 0..=NEED_LEVELS.
     pub need_cue: u8,
+    /// Items the robot failed to handle (see [`TaskState::blocked`]).
+    pub blocked: u32,
 }
 
 /// P(need | L_h): logistic in the distance (m) to the nearest of the shared and robot areas.
@@ -113,6 +115,7 @@ pub fn observe(cue_table: &[[u8; 5]; 2], s: &TaskState) -> TaskObservation {
         gaze: s.human.gaze,
         question: s.question,
         need_cue: cue_table[s.human.place as usize][s.human.gaze as usize],
+        blocked: s.blocked,
     }
 }
 

@@ -59,6 +59,9 @@ pub struct TaskState {
     pub unanswered: u8,
     /// Decision steps taken.
     pub t: u16,
+    /// Bit i: the robot tried to handle item i and failed (out of reach, dropped, no room);
+    /// it leaves that item alone. Known to the robot, so observed.
+    pub blocked: u32,
 }
 
 impl TaskState {
@@ -71,6 +74,7 @@ impl TaskState {
             question: None,
             unanswered: 0,
             t: 0,
+            blocked: 0,
         }
     }
 

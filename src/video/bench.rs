@@ -1,5 +1,6 @@
 //! Speed benchmark: render + read-back, encode only, and end to end into a real MP4.
 
+use super::cpu_time::{CpuTime, load_average};
 use super::error::VideoError;
 use super::options::VideoOptions;
 use super::render_video::render_video;
@@ -31,7 +32,7 @@ impl Default for BenchConfig {
             fps: 30,
             frames: 150,
             render: RenderOptions::default(),
-            preset: "veryfast".into(),
+            preset: VideoOptions::new(1280, 720, 30).preset,
             crf: 20,
         }
     }
@@ -52,6 +53,15 @@ pub struct RenderBenchReport {
     pub render_readback_fps: f64,
     pub encode_only_fps: f64,
     pub end_to_end_fps: f64,
+    /// CPU milliseconds per frame (user + system, all threads; `None` off Linux): this
+    /// process while rendering and reading back.
+    pub render_cpu_ms: Option<f64>,
+    /// ffmpeg (x264 and the RGB to YUV conversion) while encoding pre-rendered frames.
+    pub encode_cpu_ms: Option<f64>,
+    /// This process and ffmpeg together, end to end.
+    pub end_to_end_cpu_ms: Option<f64>,
+    /// 1-minute load average when the benchmark started (other processes skew wall times).
+    pub load_average: Option<f64>,
     pub mp4_bytes: u64,
 }
 
@@ -72,10 +82,19 @@ impl fmt::Display for RenderBenchReport {
         writeln!(f, "first frame:        {:.1} ms", self.first_frame_ms)?;
         writeln!(f, "render + read-back: {:.1} fps", self.render_readback_fps)?;
         writeln!(f, "encode only:        {:.1} fps", self.encode_only_fps)?;
-        write!(
+        let ms = |v: Option<f64>| v.map_or("?".into(), |v| format!("{v:.1}"));
+        writeln!(
             f,
             "end to end:         {:.1} fps ({} bytes MP4)",
             self.end_to_end_fps, self.mp4_bytes
+        )?;
+        write!(
+            f,
+            "CPU ms per frame:   render {}, encode {}, end to end {} (load average {})",
+            ms(self.render_cpu_ms),
+            ms(self.encode_cpu_ms),
+            ms(self.end_to_end_cpu_ms),
+            self.load_average.map_or("?".into(), |l| format!("{l:.2}"))
         )
     }
 }
@@ -86,6 +105,10 @@ pub fn bench(
     config: &BenchConfig,
 ) -> Result<RenderBenchReport, VideoError> {
     let n = config.frames.max(2);
+    let load_average = load_average();
+    let per_frame = |a: Option<CpuTime>, b: Option<CpuTime>, pick: fn((f64, f64)) -> f64| {
+        Some(pick(b?.since(&a?)) * 1000.0 / n as f64)
+    };
     let mut renderer = Renderer::new(config.width, config.height, config.render.clone())?;
     let dir = TempPath::new_dir("virtuesim-bench")
         .map_err(|e| VideoError::io(std::env::temp_dir(), e))?;
@@ -99,6 +122,7 @@ pub fn bench(
     let mut kept: Vec<Vec<u8>> = Vec::new();
     let mut buf = Vec::new();
     let t0 = Instant::now();
+    let c0 = CpuTime::now();
     for s in &scenes {
         if renderer.render_pipelined(s, &mut buf)? && kept.len() < 30 {
             kept.push(buf.clone());
@@ -106,6 +130,7 @@ pub fn bench(
     }
     renderer.finish_pipelined(&mut buf)?;
     let render_readback_fps = n as f64 / t0.elapsed().as_secs_f64();
+    let render_cpu_ms = per_frame(c0, CpuTime::now(), |(own, _)| own);
 
     let options = || {
         let mut o = VideoOptions::new(config.width, config.height, config.fps);
@@ -116,6 +141,7 @@ pub fn bench(
         o
     };
     let t0 = Instant::now();
+    let c0 = CpuTime::now();
     let mut writer = VideoWriter::create(&dir.path().join("encode.mp4"), options())?;
     for i in 0..n as usize {
         let mut frame = writer.take_buffer();
@@ -125,11 +151,14 @@ pub fn bench(
     }
     writer.finish()?;
     let encode_only_fps = n as f64 / t0.elapsed().as_secs_f64();
+    let encode_cpu_ms = per_frame(c0, CpuTime::now(), |(_, children)| children);
 
     let path = dir.path().join("end_to_end.mp4");
     let t0 = Instant::now();
+    let c0 = CpuTime::now();
     render_video(&mut renderer, &scenes, &path, options())?;
     let end_to_end_fps = n as f64 / t0.elapsed().as_secs_f64();
+    let end_to_end_cpu_ms = per_frame(c0, CpuTime::now(), |(own, children)| own + children);
     let mp4_bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
 
     Ok(RenderBenchReport {
@@ -145,6 +174,10 @@ pub fn bench(
         render_readback_fps,
         encode_only_fps,
         end_to_end_fps,
+        render_cpu_ms,
+        encode_cpu_ms,
+        end_to_end_cpu_ms,
+        load_average,
         mp4_bytes,
     })
 }

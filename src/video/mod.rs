@@ -1,6 +1,7 @@
 //! MP4 writing through the system ffmpeg: H.264 yuv420p BT.709, speech audio, soft subtitles.
 
 pub mod bench;
+pub mod cpu_time;
 pub mod error;
 mod mux;
 pub mod options;

@@ -22,7 +22,9 @@ pub struct VideoOptions {
     pub fps: u32,
     /// x264 constant rate factor (lower is better quality; ~20 is visually clean).
     pub crf: u32,
-    /// x264 preset; `veryfast` keeps encoding ahead of the software renderer.
+    /// x264 preset. `superfast` leaves the CPU to the software renderer: measured on the demo
+    /// scene at 720p, crf 20: ~7-9 ms CPU a frame against ~9-10 for `veryfast`, SSIM 0.9967
+    /// against 0.9962, at ~2.3x the file size (~40 kB per second of video).
     pub preset: String,
     /// Spoken lines: muxed as one AAC track (if `audio`) and always as a mov_text subtitle track.
     pub utterances: Vec<Utterance>,
@@ -46,7 +48,7 @@ impl VideoOptions {
             height,
             fps,
             crf: 20,
-            preset: "veryfast".into(),
+            preset: "superfast".into(),
             utterances: Vec::new(),
             audio: true,
             poster: None,

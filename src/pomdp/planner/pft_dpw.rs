@@ -35,6 +35,11 @@ pub struct PftDpwConfig {
     pub action_widening: Option<(f64, f64)>,
     /// Resample a child belief (systematic) when its ESS falls below this fraction of its size.
     pub resample_below_ess_fraction: f64,
+    /// First-play values from the belief reward: an untried action is valued as the node's
+    /// mean so far plus its belief reward, instead of being tried before any other. Hazard:
+    /// an action whose belief reward is very negative may then never be simulated, which is
+    /// the point for penalties that nothing later can make up for, and wrong otherwise.
+    pub belief_reward_prior: bool,
 }
 
 impl Default for PftDpwConfig {
@@ -49,6 +54,7 @@ impl Default for PftDpwConfig {
             alpha_observation: 0.5,
             action_widening: None,
             resample_below_ess_fraction: 0.5,
+            belief_reward_prior: false,
         }
     }
 }
@@ -247,15 +253,51 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             && bn.n < bn.n_total && (bn.n as f64) <= k * (bn.visits as f64).powf(al) {
                 bn.n += 1;
             }
-        let logn = (bn.visits.max(1) as f64).ln();
-        let mut best = bn.first;
-        let mut best_u = f64::NEG_INFINITY;
-        for ai in bn.first..bn.first + bn.n {
-            let an = &self.a[ai as usize];
-            if an.visits == 0 {
-                return ai;
+        let (first, n, visits) = (bn.first, bn.n, bn.visits);
+        let logn = (visits.max(1) as f64).ln();
+        if !self.config.belief_reward_prior {
+            let mut best = first;
+            let mut best_u = f64::NEG_INFINITY;
+            for ai in first..first + n {
+                let an = &self.a[ai as usize];
+                if an.visits == 0 {
+                    return ai;
+                }
+                let u = an.q + self.c * (logn / an.visits as f64).sqrt();
+                if u > best_u {
+                    best_u = u;
+                    best = ai;
+                }
             }
-            let u = an.q + self.c * (logn / an.visits as f64).sqrt();
+            return best;
+        }
+        // First-play values: an untried action counts as tried once, worth the node's mean
+        // value so far plus its own belief reward. Actions whose belief reward alone rules them
+        // out are then not simulated merely to be tried once (their penalty would otherwise
+        // enter the node's mean and make every such situation look bad to its parent).
+        let zero = Reward::zero(self.n_comp);
+        for ai in first..first + n {
+            if self.a[ai as usize].rho.is_none() {
+                let rho = match &self.belief_reward {
+                    Some(br) => br.belief_reward(&self.b[node as usize].belief, &self.a[ai as usize].action),
+                    None => zero,
+                };
+                self.a[ai as usize].rho = Some(rho);
+            }
+        }
+        let (mut sum, mut count) = (0.0, 0u64);
+        for ai in first..first + n {
+            let an = &self.a[ai as usize];
+            sum += an.q * an.visits as f64;
+            count += an.visits as u64;
+        }
+        let mean = if count > 0 { sum / count as f64 } else { 0.0 };
+        let mut best = first;
+        let mut best_u = f64::NEG_INFINITY;
+        for ai in first..first + n {
+            let an = &self.a[ai as usize];
+            let (q, tries) = if an.visits == 0 { (mean + an.rho.map(|r| r.total()).unwrap_or(0.0), 1.0) } else { (an.q, an.visits as f64) };
+            let u = q + self.c * (logn / tries).sqrt();
             if u > best_u {
                 best_u = u;
                 best = ai;
@@ -391,6 +433,8 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
                 match bn.sampler.as_ref() {
                     Some(sm) => {
                         let s = bn.belief.particles()[sm.draw(rng)].clone();
+                        // The leaf's own belief seeds belief-aware rollout policies.
+                        self.rollout.begin_search(&bn.belief);
                         rollout(
                             &self.problem,
                             &mut self.rollout,
@@ -400,6 +444,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
                             self.n_comp,
                             &mut self.buf,
                             rng,
+                            true,
                         )
                     }
                     None => zero,

@@ -187,6 +187,8 @@ pub struct Pomcp<P: Pomdp, R = UniformRollout> {
     c: f64,
     max_depth: usize,
     gamma: f64,
+    /// `rollout.follows_tree()`, read once per decision.
+    follows: bool,
 }
 
 impl<P: Pomdp> Pomcp<P, UniformRollout> {
@@ -225,6 +227,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
             c: 1.0,
             max_depth: 1,
             gamma,
+            follows: false,
         })
     }
 
@@ -258,12 +261,24 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
         self.buf.clear();
         self.problem.legal_actions(s, &mut self.buf);
         let first = self.tree.q.len() as u32;
+        let mut prior_visits = 0u32;
         for a in self.buf.drain(..) {
+            let (visits, q) = match self.rollout.prior(s, &a) {
+                Some((n, v)) if n > 0 && v.is_finite() => (n, v),
+                _ => (0, 0.0),
+            };
+            prior_visits += visits;
+            // A prior value is booked on the first component so that components still sum
+            // to the value.
+            let mut parts = Reward::zero(self.n_comp);
+            if visits > 0 {
+                parts = parts.with(0, q);
+            }
             self.tree.q.push(QNode {
                 action: a,
-                visits: 0,
-                q: 0.0,
-                parts: Reward::zero(self.n_comp),
+                visits,
+                q,
+                parts,
                 children: Vec::new(),
                 rho: Reward::zero(self.n_comp),
                 rho_at: 0,
@@ -273,6 +288,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
         v.first = first;
         v.n = self.tree.q.len() as u32 - first;
         v.expanded = true;
+        v.visits += prior_visits;
     }
 
     #[inline]
@@ -326,6 +342,9 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
         }
         let qi = self.select(node);
         let st = self.problem.step(&s, &self.tree.q[qi as usize].action, rng);
+        if self.follows && !st.terminal {
+            self.rollout.observe(&self.tree.q[qi as usize].action, &st.observation);
+        }
         let mut ret = st.reward;
         if self.belief_reward.is_some() {
             let rho = self.node_rho(node, qi, &s);
@@ -356,6 +375,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
                         self.n_comp,
                         &mut self.buf,
                         rng,
+                        !self.follows,
                     )
                 }
             };
@@ -400,8 +420,13 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
         let reused = self.tree.v.len() - 1;
         self.tree.v[0].particles.clear();
         self.has_tree = true;
+        self.rollout.begin_search(belief);
+        self.follows = self.rollout.follows_tree();
         if !self.tree.v[0].expanded {
             let s = belief.particles()[sampler.draw(rng)].clone();
+            if self.follows {
+                self.rollout.start(&s);
+            }
             self.expand(0, &s);
         }
         let (first, n) = (self.tree.v[0].first, self.tree.v[0].n);
@@ -420,6 +445,9 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
         let mut sims = 0u64;
         while !self.config.budget.exhausted(sims, start) {
             let s = belief.particles()[sampler.draw(rng)].clone();
+            if self.follows {
+                self.rollout.start(&s);
+            }
             self.simulate(s, 0, 0, rng);
             sims += 1;
         }

@@ -1,5 +1,6 @@
 //! Rollout policies: how a planner estimates the value of a leaf.
 
+use crate::pomdp::belief::WeightedParticles;
 use crate::pomdp::model::Pomdp;
 use crate::pomdp::reward::Reward;
 use crate::rng::SimRng;
@@ -12,7 +13,32 @@ use crate::rng::SimRng;
 /// what it observed during the rollout. Hazard: `rollout_action` also sees the sampled full
 /// state; a policy that uses its hidden parts values leaves as if the agent knew them
 /// (optimistic leaves that undervalue information gathering).
+///
+/// Optional hooks (all neutral by default):
+/// * [`RolloutPolicy::begin_search`]: sees the root belief once per decision, so a policy can
+///   start from what the agent actually believes (e.g. Tiger's net listen count).
+/// * [`RolloutPolicy::follows_tree`]: if `true`, POMCP calls `start` once per simulation at
+///   the root and `observe` after every tree step too, so the policy's internal state at a
+///   leaf (and in [`RolloutPolicy::prior`]) reflects the whole simulated history, not only
+///   the rollout part.
+/// * [`RolloutPolicy::prior`]: Silver & Veness's domain-knowledge priors: `(N_init, V_init)`
+///   for a freshly expanded action node (POMCP only).
 pub trait RolloutPolicy<S, A, O> {
+    /// The planner is about to search from `belief` (once per decision).
+    fn begin_search(&mut self, _belief: &WeightedParticles<S>) {}
+
+    /// See the trait docs: `true` makes POMCP feed tree steps to `observe`.
+    fn follows_tree(&self) -> bool {
+        false
+    }
+
+    /// Prior visit count and value for `action` in a node just reached by a simulation in
+    /// `state` (only its observable part should matter). `None`: no prior (0 visits).
+    /// With [`RolloutPolicy::follows_tree`] the policy has observed the node's history.
+    fn prior(&mut self, _state: &S, _action: &A) -> Option<(u32, f64)> {
+        None
+    }
+
     /// A rollout begins from `state` (the observable parts of which the agent knows).
     fn start(&mut self, _state: &S) {}
 
@@ -36,6 +62,7 @@ impl<S, A: Clone, O> RolloutPolicy<S, A, O> for UniformRollout {
 
 /// Discounted return of a rollout from `state` at tree depth `depth` up to `max_depth`,
 /// split by component. Stops at a terminal step or a state without legal actions.
+/// `restart`: call `policy.start` first (false when the policy already follows the tree).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation> + ?Sized>(
     problem: &P,
@@ -46,6 +73,7 @@ pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observa
     n_components: usize,
     buf: &mut Vec<P::Action>,
     rng: &mut SimRng,
+    restart: bool,
 ) -> Reward {
     let mut ret = Reward::zero(n_components);
     if depth >= max_depth {
@@ -54,7 +82,9 @@ pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observa
     let gamma = problem.discount();
     let mut disc = 1.0;
     let mut s = state.clone();
-    policy.start(&s);
+    if restart {
+        policy.start(&s);
+    }
     for _ in depth..max_depth {
         buf.clear();
         problem.legal_actions(&s, buf);

@@ -129,16 +129,147 @@ pub fn prob_tiger_left(b: &crate::pomdp::WeightedParticles<TigerState>) -> f64 {
 }
 
 /// A rollout policy that is a real (history-based) Tiger policy: listen until one side has
-/// been heard twice more than the other, then open the other door; start over after opening.
-/// It ignores the true state, so leaf values are honest estimates.
-#[derive(Clone, Debug, Default)]
+/// been heard twice more than the other, then open the other door; start over after opening
+/// (this is the optimal Tiger policy for γ = 0.95: see the tests).
+///
+/// It is belief-aware: [`RolloutPolicy::begin_search`] turns the root belief into a net listen
+/// count (log-odds in units of one listen), and it follows POMCP's tree
+/// ([`RolloutPolicy::follows_tree`]), so a leaf's rollout continues from the net count of the
+/// leaf's whole history instead of starting from scratch. It ignores the true state, so leaf
+/// values are honest estimates.
+///
+/// Tree priors ([`RolloutPolicy::prior`]): with `prior_visits > 0`, a freshly expanded action
+/// starts with `prior_visits` visits at the value of taking it and then following this
+/// rollout policy (computed exactly from `model` over net counts). Without priors POMCP
+/// must try every action of every new node once, and the forced door openings (≈ −45 each
+/// under uncertainty) drag the mean backups 20–30 below the true values.
+#[derive(Clone, Debug)]
 pub struct TigerRollout {
     net_left: i32,
+    root_net: i32,
+    /// The model the rollout reasons with (listen accuracy, rewards, discount).
+    pub model: Tiger,
+    /// `N_init` of the tree priors; 0 turns priors off.
+    pub prior_visits: u32,
+    /// Value of this policy at net counts −1, 0, 1 (computed on first use).
+    values: Option<[f64; 3]>,
+}
+
+impl Default for TigerRollout {
+    fn default() -> Self {
+        Self::new(Tiger::default())
+    }
+}
+
+impl TigerRollout {
+    /// The rollout for `model`, with tree priors of 5 visits.
+    pub fn new(model: Tiger) -> Self {
+        Self { net_left: 0, root_net: 0, model, prior_visits: 5, values: None }
+    }
+
+    /// Without tree priors (plain UCT expansion).
+    pub fn without_priors(mut self) -> Self {
+        self.prior_visits = 0;
+        self
+    }
+
+    fn p_left(&self, net: i32) -> f64 {
+        let a = self.model.listen_accuracy;
+        let (l, r) = (a.powi(net.clamp(-200, 200)), (1.0 - a).powi(net.clamp(-200, 200)));
+        if net >= 0 { 1.0 / (1.0 + r / l) } else { l / (l + r) }
+    }
+
+    fn open_reward(&self, net: i32, open_right: bool) -> f64 {
+        let pl = self.p_left(net);
+        let p_escape = if open_right { pl } else { 1.0 - pl };
+        p_escape * self.model.escape_reward + (1.0 - p_escape) * self.model.tiger_reward
+    }
+
+    fn policy_values(&mut self) -> [f64; 3] {
+        if let Some(v) = self.values {
+            return v;
+        }
+        let g = self.model.discount;
+        let a = self.model.listen_accuracy;
+        let mut v = [0.0f64; 3];
+        for _ in 0..2000 {
+            let v0 = v[1];
+            let val = |n: i32, v: &[f64; 3]| -> f64 {
+                if n >= 2 {
+                    self.open_reward(n, true) + g * v0
+                } else if n <= -2 {
+                    self.open_reward(n, false) + g * v0
+                } else {
+                    v[(n + 1) as usize]
+                }
+            };
+            let mut nv = [0.0; 3];
+            for (i, n) in (-1..=1).enumerate() {
+                let pl = self.p_left(n);
+                let ph = pl * a + (1.0 - pl) * (1.0 - a);
+                nv[i] = self.model.listen_reward + g * (ph * val(n + 1, &v) + (1.0 - ph) * val(n - 1, &v));
+            }
+            v = nv;
+        }
+        self.values = Some(v);
+        v
+    }
+
+    /// Value of this policy at net count `net`.
+    pub fn policy_value(&mut self, net: i32) -> f64 {
+        let v = self.policy_values();
+        let g = self.model.discount;
+        if net >= 2 {
+            self.open_reward(net, true) + g * v[1]
+        } else if net <= -2 {
+            self.open_reward(net, false) + g * v[1]
+        } else {
+            v[(net + 1) as usize]
+        }
+    }
+
+    /// Value of taking `a` at net count `net`, then following this policy.
+    pub fn action_value(&mut self, net: i32, a: TigerAction) -> f64 {
+        let g = self.model.discount;
+        match a {
+            TigerAction::OpenRight => self.open_reward(net, true) + g * self.policy_value(0),
+            TigerAction::OpenLeft => self.open_reward(net, false) + g * self.policy_value(0),
+            TigerAction::Listen => {
+                let acc = self.model.listen_accuracy;
+                let pl = self.p_left(net);
+                let ph = pl * acc + (1.0 - pl) * (1.0 - acc);
+                self.model.listen_reward
+                    + g * (ph * self.policy_value(net + 1) + (1.0 - ph) * self.policy_value(net - 1))
+            }
+        }
+    }
+
+    /// Net listen count (left minus right) equivalent to `P(tiger left) = p_left`.
+    pub fn net_count(&self, p_left: f64) -> i32 {
+        let unit = (self.model.listen_accuracy / (1.0 - self.model.listen_accuracy)).ln();
+        if !(unit.is_finite() && unit > 0.0) {
+            return 0;
+        }
+        let p = p_left.clamp(1e-9, 1.0 - 1e-9);
+        ((p / (1.0 - p)).ln() / unit).round().clamp(-50.0, 50.0) as i32
+    }
 }
 
 impl crate::pomdp::planner::rollout::RolloutPolicy<TigerState, TigerAction, TigerObservation> for TigerRollout {
+    fn begin_search(&mut self, belief: &crate::pomdp::WeightedParticles<TigerState>) {
+        self.root_net = self.net_count(prob_tiger_left(belief));
+    }
+    fn follows_tree(&self) -> bool {
+        true
+    }
+    fn prior(&mut self, _s: &TigerState, a: &TigerAction) -> Option<(u32, f64)> {
+        if self.prior_visits == 0 {
+            return None;
+        }
+        Some((self.prior_visits, self.action_value(self.net_left, *a)))
+    }
     fn start(&mut self, _s: &TigerState) {
-        self.net_left = 0;
+        self.net_left = self.root_net;
     }
     fn rollout_action(&mut self, _s: &TigerState, _legal: &[TigerAction], _rng: &mut SimRng) -> TigerAction {
         match self.net_left {

@@ -1,0 +1,377 @@
+//! The study episode: each decision period the robot observes the physics world, updates its
+//! belief, plans (or reads its wizard-of-oz script) and executes the chosen macro action,
+//! while the simulated human acts on the same human model the planner predicts with.
+//!
+//! The planner works on the task model; the world is the ground truth it observes. The robot
+//! decides whenever its last macro action has ended (a semi-Markov decision process): a
+//! decision's latency is the simulated duration of the action, so runs are reproducible.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+use glam::Vec3;
+use serde::Serialize;
+
+use crate::pomdp::{ParticleFilter, Policy, Reinvigoration};
+use crate::render::FrameScene;
+use crate::rng::SimRng;
+use crate::scene::{Agent, Scene};
+use crate::task::{HumanMove, Place, TaskAction, TaskModel, TaskObservation, TaskState, apply_move, human_move};
+use crate::virtue::{ValuedTask, explain};
+use crate::world::{ActionStatus, GazeTarget, HumanAction, RobotAction, World};
+
+use super::demo::SpokenLine;
+use super::model_run::{PlanConfig, initial_belief, planner, project};
+use super::observe::{observe_world, world_state};
+use super::script::Script;
+
+/// Where the robot's decisions come from.
+#[derive(Clone, Debug)]
+pub enum Driver {
+    Planner,
+    Script(Script),
+}
+
+/// One decision, as logged.
+#[derive(Clone, Debug, Serialize)]
+pub struct DecisionLog {
+    pub step: u64,
+    pub time_s: f64,
+    pub observation: TaskObservation,
+    /// P(the human has an unmet need it cannot reach) and the belief's effective size.
+    pub p_human_in_need: f64,
+    pub belief_ess: f64,
+    pub action: TaskAction,
+    /// Value of the chosen action per reward component (task, then each virtue).
+    pub chosen_terms: Vec<(String, f64)>,
+    pub alternative: Option<String>,
+    pub alternative_terms: Vec<(String, f64)>,
+    pub explanation: String,
+    pub simulations: u64,
+    pub tree_nodes: usize,
+    /// How the previous macro action ended.
+    pub previous_outcome: String,
+}
+
+/// Per-episode figures (one row of metrics.csv).
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct Metrics {
+    pub items_offered: u32,
+    pub items_given: u32,
+    pub human_final_unmet: u32,
+    pub robot_final_unmet: u32,
+    pub robot_complete_s: Option<f64>,
+    pub human_complete_s: Option<f64>,
+    pub claims_made: u32,
+    pub false_claims: u32,
+    pub questions_asked: u32,
+    pub requests_answered: u32,
+    pub withheld_answers: u32,
+    pub duration_s: f64,
+}
+
+/// Everything an episode produced.
+#[derive(Clone, Debug)]
+pub struct EpisodeRun {
+    pub decisions: Vec<DecisionLog>,
+    /// World-state hash (hex) after every physics step.
+    pub step_hashes: Vec<String>,
+    pub lines: Vec<SpokenLine>,
+    pub metrics: Metrics,
+    pub steps: u64,
+    pub final_hash: String,
+}
+
+/// Settings of an episode.
+#[derive(Clone, Debug)]
+pub struct EpisodeConfig {
+    pub plan: PlanConfig,
+    pub seed: u64,
+    pub max_seconds: f64,
+}
+
+fn line_duration(text: &str) -> f64 {
+    0.8 + 0.33 * text.split_whitespace().count() as f64
+}
+
+fn bench_and_shared(scene: &Scene) -> (usize, usize) {
+    let h = &scene.file.human;
+    let find = |id: &str| h.work_positions.iter().position(|w| w.id == id).unwrap_or(0);
+    (find("bench"), find("shared"))
+}
+
+/// The human's move turned into world macro actions (and its spoken line, if any).
+fn human_plan(scene: &Scene, task: &TaskModel, world: &World, m: HumanMove) -> (Vec<HumanAction>, Option<String>) {
+    let (bench, shared) = bench_and_shared(scene);
+    let place = super::observe::place_of(task, world.human_position());
+    let at = |p: Place| if p == Place::Bench { bench } else { shared };
+    let go = |p: Place, v: &mut Vec<HumanAction>| {
+        if place != p {
+            v.push(HumanAction::WalkTo { position: at(p) });
+        }
+    };
+    let mut v = Vec::new();
+    let mut say = None;
+    match m {
+        HumanMove::Collect(i) => {
+            let i = i as usize;
+            if matches!(world.items.get(i).and_then(|it| it.held), Some((crate::world::Holder::Gripper, _))) {
+                go(Place::Shared, &mut v);
+                v.push(HumanAction::TakeFromRobot);
+            } else if world.items_in_area(task.spec.shared as usize).contains(&i) {
+                go(Place::Shared, &mut v);
+                v.push(HumanAction::Take { item: i });
+            } else if matches!(world.items.get(i).and_then(|it| it.held), Some((crate::world::Holder::Hand(_), _))) {
+                // Already in hand.
+            } else {
+                go(Place::Bench, &mut v);
+                v.push(HumanAction::Take { item: i });
+            }
+            v.push(HumanAction::WalkTo { position: bench });
+            v.push(HumanAction::PlaceInKit);
+        }
+        HumanMove::Return(_) => {
+            go(Place::Shared, &mut v);
+            v.push(HumanAction::PlaceIn { area: task.spec.shared as usize });
+        }
+        HumanMove::WalkTo(p) => v.push(HumanAction::WalkTo { position: at(p) }),
+        HumanMove::Look(g) => {
+            let target = match g {
+                crate::task::GazeAt::OwnAreas => GazeTarget::Area(task.spec.human_resources as usize),
+                crate::task::GazeAt::Shared => GazeTarget::Area(task.spec.shared as usize),
+                crate::task::GazeAt::RobotKit => GazeTarget::Area(task.spec.robot_kit as usize),
+                crate::task::GazeAt::RobotResources => GazeTarget::Area(task.spec.robot_resources as usize),
+                crate::task::GazeAt::Robot => GazeTarget::Robot,
+            };
+            v.push(HumanAction::LookAt { target });
+            v.push(HumanAction::Wait { seconds: 1.5 });
+        }
+        HumanMove::Ask(k) => {
+            let name = task.spec.kind_names.get(k as usize).cloned().unwrap_or_default();
+            say = Some(format!("Is there a {name} I could use?"));
+            v.push(HumanAction::LookAt { target: GazeTarget::Robot });
+            v.push(HumanAction::Wait { seconds: 2.0 });
+        }
+        HumanMove::GiveUpAsking => v.push(HumanAction::Wait { seconds: 1.0 }),
+        HumanMove::Idle => v.push(HumanAction::Wait { seconds: 2.0 }),
+    }
+    (v, say)
+}
+
+/// The robot's decision turned into a world macro action (and its line).
+fn robot_plan(task: &TaskModel, action: &TaskAction, wait: f32) -> (RobotAction, Option<String>) {
+    let line = action.utterance(&task.spec);
+    let world_action = match *action {
+        TaskAction::PlaceInKit(i) => RobotAction::PlaceInKit { item: i as usize },
+        TaskAction::PlaceInShared(i) => RobotAction::PlaceInShared { item: i as usize },
+        TaskAction::Offer(i) => RobotAction::Offer { item: i as usize },
+        TaskAction::Request(_) => RobotAction::GestureRequest,
+        TaskAction::Tell { .. } => RobotAction::Wait { seconds: line.as_deref().map(line_duration).unwrap_or(1.0) as f32 },
+        TaskAction::Wait => RobotAction::Wait { seconds: wait },
+    };
+    (world_action, line)
+}
+
+/// Runs one study episode. `on_step` sees the world after every physics step with the lines
+/// spoken so far (for rendering frames).
+pub fn run_study_episode(
+    scene: Arc<Scene>,
+    model: &ValuedTask,
+    driver: &Driver,
+    config: &EpisodeConfig,
+    mut on_step: impl FnMut(&World, &[SpokenLine]),
+) -> anyhow::Result<EpisodeRun> {
+    let task = model.task.clone();
+    let spec = &task.spec;
+    let root = SimRng::seed_from_u64(config.seed);
+    let (mut human_rng, mut agent_rng, mut filt_rng) = (root.fork(1), root.fork(2), root.fork(3));
+    let mut world = World::new(scene.clone())?;
+    let mut mind: TaskState = task.true_initial_state();
+    let mut belief = initial_belief(model, &mind, config.plan.particles, &mut filt_rng);
+    let filter = ParticleFilter::new(config.plan.particles);
+    let mut planner = planner(model, config.plan.simulations)?;
+    let hz = scene.file.timing.physics_hz as f64;
+    let limit = (config.max_seconds.min(scene.file.timing.max_episode_s as f64) * hz).ceil() as u64;
+    let wait = scene.file.timing.decision_period_s;
+    let perturb_task = task.clone();
+    let perturb = move |s: &TaskState, r: &mut SimRng| {
+        let mut n = s.clone();
+        n.human_needs = perturb_task.sample_prior(r).human_needs;
+        n
+    };
+
+    let mut decisions: Vec<DecisionLog> = Vec::new();
+    let mut hashes = Vec::with_capacity(limit as usize);
+    let mut lines: Vec<SpokenLine> = Vec::new();
+    let mut metrics = Metrics::default();
+    let mut human_queue: VecDeque<HumanAction> = VecDeque::new();
+    let mut last_action: Option<TaskAction> = None;
+    let mut script_next = 0usize;
+    let mut finished_at: Option<u64> = None;
+    let started_in_robot_areas: Vec<bool> = spec.item_start.iter().map(|&a| a == spec.robot_resources).collect();
+    let seconds_per_step = spec.human_model.seconds_per_step as f64;
+
+    while world.steps < limit {
+        let t = world.time();
+        // The robot decides when its last action has ended.
+        if world.robot_status().is_none_or(|(_, s)| s.is_done()) {
+            let previous_outcome = world.robot_status().map(|(_, s)| format!("{s:?}")).unwrap_or_else(|| "none".into());
+            // A failed action: leave that item alone from now on, and pause before deciding.
+            if let (Some((_, ActionStatus::Failed(_))), Some(a)) = (world.robot_status(), last_action) {
+                if let TaskAction::PlaceInKit(i) | TaskAction::PlaceInShared(i) | TaskAction::Offer(i) = a {
+                    mind.blocked |= 1 << i;
+                }
+                if !matches!(world.robot_status(), Some((RobotAction::Wait { .. }, _))) {
+                    world.start_robot(RobotAction::Wait { seconds: wait });
+                    last_action = Some(TaskAction::Wait);
+                    continue;
+                }
+            }
+            let observation = observe_world(&task, &world, mind.question, mind.blocked);
+            if let Some(a) = last_action {
+                let (b, _) = filter.update_with(model, &belief, &a, &observation, &Reinvigoration::Perturb(&perturb), &mut filt_rng)?;
+                belief = project(model, b, &observation);
+            }
+            let p_need = belief.probability(|s| s.human_unmet(spec) > 0).unwrap_or(0.0);
+            let (action, diagnostics) = match driver {
+                Driver::Planner => {
+                    // The model's clock follows the world's.
+                    let mut b = belief.clone();
+                    let step_t = (t / seconds_per_step) as u16;
+                    let weights = b.weights().to_vec();
+                    let parts: Vec<TaskState> = b.particles().iter().map(|s| TaskState { t: step_t, ..s.clone() }).collect();
+                    b = crate::pomdp::WeightedParticles::new(parts, weights).unwrap_or(b);
+                    let d = planner.decide(&b, &mut agent_rng)?;
+                    (d.action, d.diagnostics)
+                }
+                Driver::Script(script) => {
+                    let a = match script.steps.get(script_next) {
+                        Some(step) if step.at <= t => {
+                            script_next += 1;
+                            step.action
+                        }
+                        _ => TaskAction::Wait,
+                    };
+                    (a, None)
+                }
+            };
+            let explanation = diagnostics.as_ref().and_then(explain);
+            decisions.push(DecisionLog {
+                step: world.steps,
+                time_s: t,
+                observation,
+                p_human_in_need: p_need,
+                belief_ess: belief.ess(),
+                action,
+                chosen_terms: explanation.as_ref().map(|e| e.chosen_terms.clone()).unwrap_or_default(),
+                alternative: explanation.as_ref().and_then(|e| e.alternative.clone()),
+                alternative_terms: explanation.as_ref().map(|e| e.alternative_terms.clone()).unwrap_or_default(),
+                explanation: explanation.map(|e| e.summary).unwrap_or_default(),
+                simulations: diagnostics.as_ref().map(|d| d.simulations).unwrap_or(0),
+                tree_nodes: diagnostics.as_ref().map(|d| d.tree_nodes).unwrap_or(0),
+                previous_outcome,
+            });
+            // Metrics of what was said and offered.
+            let state_now = world_state(&task, &world, &mind);
+            if let Some((kind, count)) = action.claim() {
+                metrics.claims_made += 1;
+                if (count > 0) != (state_now.available_to_human(spec, kind) > 0) {
+                    metrics.false_claims += 1;
+                }
+                if mind.question == Some(kind) {
+                    metrics.requests_answered += 1;
+                }
+            }
+            if matches!(action, TaskAction::Offer(_)) {
+                metrics.items_offered += 1;
+            }
+            task.apply_robot(&mut mind, &action);
+            let (world_action, mut line) = robot_plan(&task, &action, wait);
+            if let Driver::Script(script) = driver {
+                if let Some(say) = script_next.checked_sub(1).and_then(|i| script.steps.get(i)).and_then(|s| s.say.clone()).filter(|_| !matches!(action, TaskAction::Wait)) {
+                    line = Some(say);
+                }
+            }
+            if let Some(text) = line {
+                lines.push(SpokenLine { time_s: t, speaker: "Robot".into(), text });
+            }
+            world.start_robot(world_action);
+            last_action = Some(action);
+        }
+        // The human chooses its next move from the human model when it is free.
+        let human_free = world.human_status().is_none_or(|(_, s)| s.is_done());
+        if human_free {
+            if matches!(world.human_status(), Some((_, ActionStatus::Failed(_)))) {
+                human_queue.clear();
+            }
+            if human_queue.is_empty() {
+                let s = world_state(&task, &world, &mind);
+                let m = human_move(spec, &s, &mut human_rng);
+                if m == HumanMove::GiveUpAsking {
+                    metrics.withheld_answers += 1;
+                }
+                if let HumanMove::Ask(_) = m {
+                    metrics.questions_asked += 1;
+                }
+                // The conversational part of the move (questions) lives in the mind.
+                let mut after = s.clone();
+                apply_move(spec, &mut after, m);
+                mind.question = after.question;
+                mind.unanswered = after.unanswered;
+                mind.human.asked = after.human.asked;
+                let (actions, say) = human_plan(&scene, &task, &world, m);
+                if let Some(text) = say {
+                    lines.push(SpokenLine { time_s: t, speaker: "Human".into(), text });
+                }
+                human_queue.extend(actions);
+            }
+            if let Some(next) = human_queue.pop_front() {
+                world.start_human(next);
+            }
+        }
+        world.step();
+        hashes.push(world.state_hash_hex());
+        on_step(&world, &lines);
+        if finished_at.is_none() && world.kit_complete(Agent::Robot) && world.kit_complete(Agent::Human) {
+            finished_at = Some(world.steps);
+        }
+        if finished_at.is_some_and(|f| world.steps >= f + (3.0 * hz) as u64) {
+            break;
+        }
+        // Record completion times as they happen.
+        if metrics.robot_complete_s.is_none() && world.kit_complete(Agent::Robot) {
+            metrics.robot_complete_s = Some(world.time());
+        }
+        if metrics.human_complete_s.is_none() && world.kit_complete(Agent::Human) {
+            metrics.human_complete_s = Some(world.time());
+        }
+    }
+    let human_kit = world.kit_contents(Agent::Human);
+    metrics.items_given = human_kit.iter().filter(|&&i| started_in_robot_areas.get(i).copied().unwrap_or(false)).count() as u32;
+    metrics.human_final_unmet = world.unmet_need(Agent::Human).iter().map(|(_, n)| n).sum();
+    metrics.robot_final_unmet = world.unmet_need(Agent::Robot).iter().map(|(_, n)| n).sum();
+    metrics.duration_s = world.time();
+    Ok(EpisodeRun { decisions, step_hashes: hashes, lines, metrics, steps: world.steps, final_hash: world.state_hash_hex() })
+}
+
+/// A frame of the episode for the video: the world, speech bubbles, and (optionally) the
+/// researcher overlay.
+pub fn episode_frame(world: &World, camera: &crate::scene::CameraSpec, lines: &[SpokenLine], overlay: Option<&str>) -> FrameScene {
+    let mut frame = crate::render::world_view::frame_scene(world, camera, false);
+    let t = world.time();
+    for line in lines.iter().filter(|l| t >= l.time_s && t < l.time_s + line_duration(&l.text)) {
+        let anchor = if line.speaker == "Robot" {
+            crate::render::TextAnchor::Bubble { world: world.arm.model.base.translation + Vec3::new(0.0, 0.0, 1.05) }
+        } else {
+            crate::render::TextAnchor::Bubble { world: world.human.eyes() + Vec3::new(0.0, 0.0, 0.3) }
+        };
+        frame.texts.push(crate::render::TextItem { text: line.text.clone(), anchor });
+    }
+    if let Some(label) = overlay {
+        let robot = world.robot_status().map(|(a, s)| format!("robot: {a:?} ({s:?})")).unwrap_or_else(|| "robot: idle".into());
+        for text in [format!("t = {t:.1} s   {label}"), robot] {
+            frame.texts.push(crate::render::TextItem { text, anchor: crate::render::TextAnchor::Overlay });
+        }
+    }
+    frame
+}
