@@ -10,10 +10,39 @@ fn main() -> anyhow::Result<()> {
         let c = Condition::load(format!("assets/conditions/{name}.ron").as_ref())?;
         let model = ValuedTask::new(task.clone(), c.virtues());
         let t0 = std::time::Instant::now();
-        let run = run_study_episode(scene.clone(), &model, &Driver::Planner, &EpisodeConfig { plan: PlanConfig::default(), seed: 1, max_seconds: 90.0 }, |_, _| {})?;
-        println!("== {name}: {:.1} s simulated in {:.1} s; {} decisions", run.metrics.duration_s, t0.elapsed().as_secs_f64(), run.decisions.len());
-        for d in run.decisions.iter().filter(|d| !matches!(d.action, virtuesim::task::TaskAction::Wait)) { println!("  {:5.1}s {:?} prev={} | {}", d.time_s, d.action, d.previous_outcome, d.explanation.chars().take(60).collect::<String>()); }
-        for l in &run.lines { println!("  {:5.1}s {}: {}", l.time_s, l.speaker, l.text); }
+        let run = run_study_episode(
+            scene.clone(),
+            &model,
+            &Driver::Planner,
+            &EpisodeConfig {
+                plan: PlanConfig::default(),
+                seed: 1,
+                max_seconds: 90.0,
+            },
+            |_, _| {},
+        )?;
+        println!(
+            "== {name}: {:.1} s simulated in {:.1} s; {} decisions",
+            run.metrics.duration_s,
+            t0.elapsed().as_secs_f64(),
+            run.decisions.len()
+        );
+        for d in run
+            .decisions
+            .iter()
+            .filter(|d| !matches!(d.action, virtuesim::task::TaskAction::Wait))
+        {
+            println!(
+                "  {:5.1}s {:?} prev={} | {}",
+                d.time_s,
+                d.action,
+                d.previous_outcome,
+                d.explanation.chars().take(60).collect::<String>()
+            );
+        }
+        for l in &run.lines {
+            println!("  {:5.1}s {}: {}", l.time_s, l.speaker, l.text);
+        }
         println!("  {:?}", run.metrics);
     }
     Ok(())

@@ -22,7 +22,9 @@ impl SimRng {
             z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
             z ^ (z >> 31)
         };
-        Self { s: [next(), next(), next(), next()] }
+        Self {
+            s: [next(), next(), next(), next()],
+        }
     }
 
     /// An independent stream derived from this one's seed and a label, without advancing `self`.
@@ -142,6 +144,9 @@ mod tests {
         let mut f1 = a.fork(1);
         let mut f2 = a.fork(2);
         assert_ne!(f1.next_u64(), f2.next_u64());
-        assert_eq!(a.fork(1).next_u64(), SimRng::seed_from_u64(11).fork(1).next_u64());
+        assert_eq!(
+            a.fork(1).next_u64(),
+            SimRng::seed_from_u64(11).fork(1).next_u64()
+        );
     }
 }

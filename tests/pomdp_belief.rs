@@ -1,8 +1,11 @@
 //! Particle beliefs and the particle filter.
 
-use virtuesim::pomdp::problems::tiger::{Tiger, TigerAction, TigerObservation, TigerState, prob_tiger_left};
+use virtuesim::pomdp::problems::tiger::{
+    Tiger, TigerAction, TigerObservation, TigerState, prob_tiger_left,
+};
 use virtuesim::pomdp::{
-    ParticleFilter, Pomdp, PomdpError, Reinvigoration, Reward, Step, UpdateMethod, WeightedParticles,
+    ParticleFilter, Pomdp, PomdpError, Reinvigoration, Reward, Step, UpdateMethod,
+    WeightedParticles,
 };
 use virtuesim::rng::SimRng;
 
@@ -14,21 +17,52 @@ fn b0(n: usize, rng: &mut SimRng) -> WeightedParticles<TigerState> {
 fn importance_weighting_moves_mass_towards_the_heard_side() {
     let mut rng = SimRng::seed_from_u64(1);
     let tiger = Tiger::default();
-    let pf = ParticleFilter { resample_below_ess_fraction: 0.0, ..ParticleFilter::new(4000) };
+    let pf = ParticleFilter {
+        resample_below_ess_fraction: 0.0,
+        ..ParticleFilter::new(4000)
+    };
     let b = b0(4000, &mut rng);
-    let (b1, rep) = pf.update(&tiger, &b, &TigerAction::Listen, &TigerObservation::HearLeft, &mut rng).unwrap();
+    let (b1, rep) = pf
+        .update(
+            &tiger,
+            &b,
+            &TigerAction::Listen,
+            &TigerObservation::HearLeft,
+            &mut rng,
+        )
+        .unwrap();
     assert_eq!(rep.method, UpdateMethod::Importance);
     assert!(!rep.reinvigorated && !rep.resampled);
     let p = prob_tiger_left(&b1);
     assert!((p - 0.85).abs() < 0.03, "P(left | hear left) = {p}");
     // Weighting, not resampling: ESS drops below the particle count.
-    assert!(rep.ess < 4000.0 * 0.99 && rep.ess > 2000.0, "ess {}", rep.ess);
-    let (b2, _) = pf.update(&tiger, &b1, &TigerAction::Listen, &TigerObservation::HearLeft, &mut rng).unwrap();
+    assert!(
+        rep.ess < 4000.0 * 0.99 && rep.ess > 2000.0,
+        "ess {}",
+        rep.ess
+    );
+    let (b2, _) = pf
+        .update(
+            &tiger,
+            &b1,
+            &TigerAction::Listen,
+            &TigerObservation::HearLeft,
+            &mut rng,
+        )
+        .unwrap();
     let p2 = prob_tiger_left(&b2);
     let exact = 0.85f64.powi(2) / (0.85f64.powi(2) + 0.15f64.powi(2));
     assert!((p2 - exact).abs() < 0.03, "two listens: {p2} vs {exact}");
     // Opening resets the tiger uniformly.
-    let (b3, _) = pf.update(&tiger, &b2, &TigerAction::OpenRight, &TigerObservation::HearLeft, &mut rng).unwrap();
+    let (b3, _) = pf
+        .update(
+            &tiger,
+            &b2,
+            &TigerAction::OpenRight,
+            &TigerObservation::HearLeft,
+            &mut rng,
+        )
+        .unwrap();
     assert!((prob_tiger_left(&b3) - 0.5).abs() < 0.05);
 }
 
@@ -42,7 +76,12 @@ impl Pomdp for NoLikelihoodTiger {
     fn initial_state(&self, rng: &mut SimRng) -> TigerState {
         self.0.initial_state(rng)
     }
-    fn step(&self, s: &TigerState, a: &TigerAction, rng: &mut SimRng) -> Step<TigerState, TigerObservation> {
+    fn step(
+        &self,
+        s: &TigerState,
+        a: &TigerAction,
+        rng: &mut SimRng,
+    ) -> Step<TigerState, TigerObservation> {
         self.0.step(s, a, rng)
     }
     fn legal_actions(&self, s: &TigerState, out: &mut Vec<TigerAction>) {
@@ -62,7 +101,15 @@ fn rejection_filter_matches_bayes() {
     let p = NoLikelihoodTiger(Tiger::default());
     let pf = ParticleFilter::new(4000);
     let b = pf.initial_belief(&p, &mut rng);
-    let (b1, rep) = pf.update(&p, &b, &TigerAction::Listen, &TigerObservation::HearRight, &mut rng).unwrap();
+    let (b1, rep) = pf
+        .update(
+            &p,
+            &b,
+            &TigerAction::Listen,
+            &TigerObservation::HearRight,
+            &mut rng,
+        )
+        .unwrap();
     assert_eq!(rep.method, UpdateMethod::Rejection);
     assert_eq!(b1.len(), 4000);
     assert!(rep.accepted > 0 && rep.proposals >= rep.accepted);
@@ -82,7 +129,12 @@ impl Pomdp for Revealing {
         rng.chance(0.5)
     }
     fn step(&self, s: &bool, _a: &u8, _rng: &mut SimRng) -> Step<bool, bool> {
-        Step { next_state: *s, observation: *s, reward: Reward::scalar(0.0), terminal: false }
+        Step {
+            next_state: *s,
+            observation: *s,
+            reward: Reward::scalar(0.0),
+            terminal: false,
+        }
     }
     fn legal_actions(&self, _s: &bool, out: &mut Vec<u8>) {
         out.push(0);
@@ -112,7 +164,14 @@ fn depletion_reinvigorates_from_the_prior_and_reports_it() {
     // A perturbation model is tried before the prior.
     let flip = |s: &bool, _r: &mut SimRng| !*s;
     let (b2, rep2) = pf
-        .update_with(&Revealing, &b, &0, &false, &Reinvigoration::Perturb(&flip), &mut rng)
+        .update_with(
+            &Revealing,
+            &b,
+            &0,
+            &false,
+            &Reinvigoration::Perturb(&flip),
+            &mut rng,
+        )
         .unwrap();
     assert!(rep2.reinvigorated);
     assert_eq!(b2.probability(|s| !*s), Some(1.0));
@@ -126,9 +185,17 @@ fn empty_and_zero_weight_beliefs_are_errors_not_panics() {
     let mut rng = SimRng::seed_from_u64(4);
     let pf = ParticleFilter::new(10);
     let empty: WeightedParticles<bool> = WeightedParticles::default();
-    assert_eq!(pf.update(&Revealing, &empty, &0, &true, &mut rng).unwrap_err(), PomdpError::EmptyBelief);
+    assert_eq!(
+        pf.update(&Revealing, &empty, &0, &true, &mut rng)
+            .unwrap_err(),
+        PomdpError::EmptyBelief
+    );
     let zero = WeightedParticles::new(vec![true, false], vec![0.0, f64::NAN]).unwrap();
-    assert_eq!(pf.update(&Revealing, &zero, &0, &true, &mut rng).unwrap_err(), PomdpError::EmptyBelief);
+    assert_eq!(
+        pf.update(&Revealing, &zero, &0, &true, &mut rng)
+            .unwrap_err(),
+        PomdpError::EmptyBelief
+    );
     assert!(zero.resample(5, &mut rng).is_err());
     assert_eq!(zero.expectation(|_| 1.0), None);
     assert_eq!(zero.ess(), 0.0);
@@ -136,7 +203,10 @@ fn empty_and_zero_weight_beliefs_are_errors_not_panics() {
     assert!(WeightedParticles::new(vec![true], vec![]).is_err());
     let pf0 = ParticleFilter::new(0);
     let one = WeightedParticles::uniform(vec![true]);
-    assert!(matches!(pf0.update(&Revealing, &one, &0, &true, &mut rng), Err(PomdpError::InvalidConfig(_))));
+    assert!(matches!(
+        pf0.update(&Revealing, &one, &0, &true, &mut rng),
+        Err(PomdpError::InvalidConfig(_))
+    ));
 }
 
 #[test]

@@ -4,8 +4,8 @@ use std::sync::Arc;
 use virtuesim::pomdp::bench::{self, BenchOptions, PlannerKind};
 use virtuesim::pomdp::problems::tiger::{Tiger, TigerRollout};
 use virtuesim::pomdp::{
-    BeliefReward, Budget, ParticleFilter, PftDpwConfig, Pftdpw, PlaybackPolicy, Pomcp, PomcpConfig, Pomdp,
-    PomdpError, Reward, Simulator, Step, WeightedParticles,
+    BeliefReward, Budget, ParticleFilter, PftDpwConfig, Pftdpw, PlaybackPolicy, Pomcp, PomcpConfig,
+    Pomdp, PomdpError, Reward, Simulator, Step, WeightedParticles,
 };
 use virtuesim::rng::SimRng;
 
@@ -13,17 +13,36 @@ use virtuesim::rng::SimRng;
 fn playback_replays_a_recorded_history_exactly() {
     let tiger = Tiger::default();
     let sim = Simulator::<Tiger>::new(25, ParticleFilter::new(200));
-    let mut p = Pomcp::with_rollout(tiger.clone(), PomcpConfig::with_simulations(300), TigerRollout::default()).unwrap();
-    let h = sim.run_episode(&tiger, &mut p, &mut SimRng::seed_from_u64(4)).unwrap();
+    let mut p = Pomcp::with_rollout(
+        tiger.clone(),
+        PomcpConfig::with_simulations(300),
+        TigerRollout::default(),
+    )
+    .unwrap();
+    let h = sim
+        .run_episode(&tiger, &mut p, &mut SimRng::seed_from_u64(4))
+        .unwrap();
     let mut play = PlaybackPolicy::new(h.actions());
-    let h2 = sim.run_episode(&tiger, &mut play, &mut SimRng::seed_from_u64(4)).unwrap();
-    let t1: Vec<_> = h.steps.iter().map(|s| (s.state, s.action, s.observation)).collect();
-    let t2: Vec<_> = h2.steps.iter().map(|s| (s.state, s.action, s.observation)).collect();
+    let h2 = sim
+        .run_episode(&tiger, &mut play, &mut SimRng::seed_from_u64(4))
+        .unwrap();
+    let t1: Vec<_> = h
+        .steps
+        .iter()
+        .map(|s| (s.state, s.action, s.observation))
+        .collect();
+    let t2: Vec<_> = h2
+        .steps
+        .iter()
+        .map(|s| (s.state, s.action, s.observation))
+        .collect();
     assert_eq!(t1, t2);
     assert_eq!(h.discounted_return, h2.discounted_return);
     // Past the end of the recording: a typed error.
     let mut short = PlaybackPolicy::new(vec![]);
-    let err = sim.run_episode(&tiger, &mut short, &mut SimRng::seed_from_u64(4)).unwrap_err();
+    let err = sim
+        .run_episode(&tiger, &mut short, &mut SimRng::seed_from_u64(4))
+        .unwrap_err();
     assert_eq!(err, PomdpError::PlaybackExhausted { step: 0 });
 }
 
@@ -36,7 +55,12 @@ impl Pomdp for NoActions {
         0
     }
     fn step(&self, s: &u8, _a: &u8, _r: &mut SimRng) -> Step<u8, u8> {
-        Step { next_state: *s, observation: 0, reward: Reward::scalar(0.0), terminal: false }
+        Step {
+            next_state: *s,
+            observation: 0,
+            reward: Reward::scalar(0.0),
+            terminal: false,
+        }
     }
     fn legal_actions(&self, _s: &u8, _out: &mut Vec<u8>) {}
     fn discount(&self) -> f64 {
@@ -50,21 +74,42 @@ impl Pomdp for NoActions {
 #[test]
 fn bad_inputs_give_typed_errors() {
     let mut rng = SimRng::seed_from_u64(1);
-    assert!(matches!(Pomcp::new(Tiger::default(), PomcpConfig::with_simulations(0)), Err(PomdpError::InvalidConfig(_))));
     assert!(matches!(
-        Pftdpw::new(Tiger::default(), PftDpwConfig { particles_per_node: 0, ..Default::default() }),
+        Pomcp::new(Tiger::default(), PomcpConfig::with_simulations(0)),
+        Err(PomdpError::InvalidConfig(_))
+    ));
+    assert!(matches!(
+        Pftdpw::new(
+            Tiger::default(),
+            PftDpwConfig {
+                particles_per_node: 0,
+                ..Default::default()
+            }
+        ),
         Err(PomdpError::InvalidConfig(_))
     ));
     let empty = WeightedParticles::default();
     let mut p = Pomcp::new(Tiger::default(), PomcpConfig::default()).unwrap();
-    assert_eq!(p.plan(&empty, &mut rng).unwrap_err(), PomdpError::EmptyBelief);
+    assert_eq!(
+        p.plan(&empty, &mut rng).unwrap_err(),
+        PomdpError::EmptyBelief
+    );
     let mut q = Pftdpw::new(Tiger::default(), PftDpwConfig::default()).unwrap();
-    assert_eq!(q.plan(&empty, &mut rng).unwrap_err(), PomdpError::EmptyBelief);
+    assert_eq!(
+        q.plan(&empty, &mut rng).unwrap_err(),
+        PomdpError::EmptyBelief
+    );
     let b = WeightedParticles::uniform(vec![0u8; 3]);
     let mut p = Pomcp::new(NoActions, PomcpConfig::default()).unwrap();
-    assert_eq!(p.plan(&b, &mut rng).unwrap_err(), PomdpError::NoLegalActions);
+    assert_eq!(
+        p.plan(&b, &mut rng).unwrap_err(),
+        PomdpError::NoLegalActions
+    );
     let mut q = Pftdpw::new(NoActions, PftDpwConfig::default()).unwrap();
-    assert_eq!(q.plan(&b, &mut rng).unwrap_err(), PomdpError::NoLegalActions);
+    assert_eq!(
+        q.plan(&b, &mut rng).unwrap_err(),
+        PomdpError::NoLegalActions
+    );
     assert!(Reward::try_from_components(&[0.0; 9]).is_err());
     assert_eq!(Reward::from_components(&[1.0, 2.0]).total(), 3.0);
 }
@@ -89,7 +134,12 @@ impl Pomdp for Hidden {
             HAct::Look => Some(if r.chance(0.8) { *s } else { !*s }),
             HAct::Wait => None,
         };
-        Step { next_state: *s, observation: o, reward: Reward::zero(2), terminal: false }
+        Step {
+            next_state: *s,
+            observation: o,
+            reward: Reward::zero(2),
+            terminal: false,
+        }
     }
     fn legal_actions(&self, _s: &bool, out: &mut Vec<HAct>) {
         out.extend([HAct::Wait, HAct::Look]);
@@ -103,9 +153,21 @@ impl Pomdp for Hidden {
     fn reward_component_names(&self) -> &[&'static str] {
         &["state", "certainty"]
     }
-    fn observation_likelihood(&self, _s: &bool, a: &HAct, n: &bool, o: &Option<bool>) -> Option<f64> {
+    fn observation_likelihood(
+        &self,
+        _s: &bool,
+        a: &HAct,
+        n: &bool,
+        o: &Option<bool>,
+    ) -> Option<f64> {
         Some(match (a, o) {
-            (HAct::Look, Some(x)) => if x == n { 0.8 } else { 0.2 },
+            (HAct::Look, Some(x)) => {
+                if x == n {
+                    0.8
+                } else {
+                    0.2
+                }
+            }
             (HAct::Wait, None) => 1.0,
             _ => 0.0,
         })
@@ -130,8 +192,13 @@ fn belief_reward_makes_pft_dpw_gather_or_avoid_information() {
     let mut rng = SimRng::seed_from_u64(6);
     let b = ParticleFilter::new(200).initial_belief(&Hidden, &mut rng);
     let plan = |sign: f64, rng: &mut SimRng| {
-        let cfg = PftDpwConfig { max_depth: Some(6), ..PftDpwConfig::with_simulations(1500) };
-        let mut p = Pftdpw::new(Hidden, cfg).unwrap().with_belief_reward(Arc::new(Certainty(sign)));
+        let cfg = PftDpwConfig {
+            max_depth: Some(6),
+            ..PftDpwConfig::with_simulations(1500)
+        };
+        let mut p = Pftdpw::new(Hidden, cfg)
+            .unwrap()
+            .with_belief_reward(Arc::new(Certainty(sign)));
         p.plan(&b, rng).unwrap()
     };
     let seek = plan(1.0, &mut rng);
@@ -144,13 +211,20 @@ fn belief_reward_makes_pft_dpw_gather_or_avoid_information() {
     let avoid = plan(-1.0, &mut rng);
     assert_eq!(avoid.action, HAct::Wait, "{:?}", avoid.diagnostics);
     // POMCP accepts the same term (approximated on node particle bags) and runs.
-    let mut p = Pomcp::new(Hidden, PomcpConfig { max_depth: Some(6), ..PomcpConfig::with_simulations(1500) })
-        .unwrap()
-        .with_belief_reward(Arc::new(Certainty(1.0)));
+    let mut p = Pomcp::new(
+        Hidden,
+        PomcpConfig {
+            max_depth: Some(6),
+            ..PomcpConfig::with_simulations(1500)
+        },
+    )
+    .unwrap()
+    .with_belief_reward(Arc::new(Certainty(1.0)));
     let d = p.plan(&b, &mut rng).unwrap().diagnostics.unwrap();
     assert!(d.actions.iter().all(|a| a.value.is_finite()));
     // The simulator counts the belief reward in the realised return.
-    let sim = Simulator::<Hidden>::new(5, ParticleFilter::new(100)).with_belief_reward(Arc::new(Certainty(1.0)));
+    let sim = Simulator::<Hidden>::new(5, ParticleFilter::new(100))
+        .with_belief_reward(Arc::new(Certainty(1.0)));
     let h = sim.run_episode(&Hidden, &mut p, &mut rng).unwrap();
     assert!(h.discounted_components[1] < 0.0 && h.discounted_components[0] == 0.0);
 }
@@ -171,7 +245,10 @@ fn bench_smoke_run_prints_and_serialises() {
     assert!(lines > 0);
     assert_eq!(report.rows.len(), 6);
     let table = report.to_string();
-    assert!(table.contains("| pomcp | tiger |") && table.contains("rocksample(7,8)"), "{table}");
+    assert!(
+        table.contains("| pomcp | tiger |") && table.contains("rocksample(7,8)"),
+        "{table}"
+    );
     let json = serde_json::to_string(&report).unwrap();
     assert!(json.contains("simulations_per_second"));
     let _ = Budget::Simulations(1);

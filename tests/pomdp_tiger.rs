@@ -3,8 +3,8 @@
 use virtuesim::pomdp::bench::ListenTwiceThenOpen;
 use virtuesim::pomdp::problems::tiger::{Tiger, TigerAction, TigerRollout, TigerState};
 use virtuesim::pomdp::{
-    Budget, ParticleFilter, PftDpwConfig, Pftdpw, Policy, Pomcp, PomcpConfig, Simulator, WeightedParticles,
-    mean_and_se,
+    Budget, ParticleFilter, PftDpwConfig, Pftdpw, Policy, Pomcp, PomcpConfig, Simulator,
+    WeightedParticles, mean_and_se,
 };
 use virtuesim::rng::SimRng;
 
@@ -15,7 +15,11 @@ fn evaluate(policy: &mut dyn Policy<Tiger>, seed: u64) -> (f64, f64) {
     let sim = Simulator::<Tiger>::new(STEPS, ParticleFilter::new(300));
     let mut rng = SimRng::seed_from_u64(seed);
     let returns: Vec<f64> = (0..EPISODES)
-        .map(|_| sim.run_episode(&Tiger::default(), policy, &mut rng).unwrap().discounted_return)
+        .map(|_| {
+            sim.run_episode(&Tiger::default(), policy, &mut rng)
+                .unwrap()
+                .discounted_return
+        })
         .collect();
     mean_and_se(&returns)
 }
@@ -23,19 +27,35 @@ fn evaluate(policy: &mut dyn Policy<Tiger>, seed: u64) -> (f64, f64) {
 #[test]
 fn pomcp_beats_listen_twice_then_open() {
     let (base, base_se) = evaluate(&mut ListenTwiceThenOpen::default(), 11);
-    let mut p = Pomcp::with_rollout(Tiger::default(), PomcpConfig::with_simulations(1000), TigerRollout::default()).unwrap();
+    let mut p = Pomcp::with_rollout(
+        Tiger::default(),
+        PomcpConfig::with_simulations(1000),
+        TigerRollout::default(),
+    )
+    .unwrap();
     let (m, se) = evaluate(&mut p, 11);
     eprintln!("tiger pomcp {m:.2} ± {se:.2} vs baseline {base:.2} ± {base_se:.2}");
-    assert!(m > base + 2.0 * (se + base_se), "pomcp {m} ± {se} vs {base} ± {base_se}");
+    assert!(
+        m > base + 2.0 * (se + base_se),
+        "pomcp {m} ± {se} vs {base} ± {base_se}"
+    );
 }
 
 #[test]
 fn pft_dpw_beats_listen_twice_then_open() {
     let (base, base_se) = evaluate(&mut ListenTwiceThenOpen::default(), 12);
-    let mut p = Pftdpw::with_rollout(Tiger::default(), PftDpwConfig::with_simulations(500), TigerRollout::default()).unwrap();
+    let mut p = Pftdpw::with_rollout(
+        Tiger::default(),
+        PftDpwConfig::with_simulations(500),
+        TigerRollout::default(),
+    )
+    .unwrap();
     let (m, se) = evaluate(&mut p, 12);
     eprintln!("tiger pft-dpw {m:.2} ± {se:.2} vs baseline {base:.2} ± {base_se:.2}");
-    assert!(m > base + 2.0 * (se + base_se), "pft-dpw {m} ± {se} vs {base} ± {base_se}");
+    assert!(
+        m > base + 2.0 * (se + base_se),
+        "pft-dpw {m} ± {se} vs {base} ± {base_se}"
+    );
 }
 
 #[test]
@@ -44,20 +64,42 @@ fn decisions_are_sensible_at_key_beliefs() {
     let at = |p_left: f64| {
         let k = (p_left * 1000.0).round() as usize;
         WeightedParticles::uniform(
-            (0..1000).map(|i| if i < k { TigerState::TigerLeft } else { TigerState::TigerRight }).collect(),
+            (0..1000)
+                .map(|i| {
+                    if i < k {
+                        TigerState::TigerLeft
+                    } else {
+                        TigerState::TigerRight
+                    }
+                })
+                .collect(),
         )
     };
     let mut rng = SimRng::seed_from_u64(5);
-    let cfg = PomcpConfig { exploration: Some(20.0), ..PomcpConfig::with_simulations(4000) };
+    let cfg = PomcpConfig {
+        exploration: Some(virtuesim::pomdp::bench::TIGER_EXPLORATION),
+        ..PomcpConfig::with_simulations(4000)
+    };
     let mut decide = |b: &WeightedParticles<TigerState>| -> TigerAction {
-        Pomcp::with_rollout(tiger.clone(), cfg.clone(), TigerRollout::default()).unwrap().plan(b, &mut rng).unwrap().action
+        Pomcp::with_rollout(tiger.clone(), cfg.clone(), TigerRollout::default())
+            .unwrap()
+            .plan(b, &mut rng)
+            .unwrap()
+            .action
     };
     assert_eq!(decide(&at(0.5)), TigerAction::Listen, "b0");
     assert_eq!(decide(&at(0.995)), TigerAction::OpenRight, "sure of left");
     assert_eq!(decide(&at(0.005)), TigerAction::OpenLeft, "sure of right");
-    let pcfg = PftDpwConfig { exploration: Some(20.0), ..PftDpwConfig::with_simulations(1000) };
+    let pcfg = PftDpwConfig {
+        exploration: Some(20.0),
+        ..PftDpwConfig::with_simulations(1000)
+    };
     let mut p = Pftdpw::with_rollout(tiger.clone(), pcfg, TigerRollout::default()).unwrap();
-    assert_eq!(p.plan(&at(0.5), &mut rng).unwrap().action, TigerAction::Listen, "pft-dpw at b0");
+    assert_eq!(
+        p.plan(&at(0.5), &mut rng).unwrap().action,
+        TigerAction::Listen,
+        "pft-dpw at b0"
+    );
 }
 
 #[test]
@@ -67,12 +109,18 @@ fn same_seed_same_history() {
         let mut rng = SimRng::seed_from_u64(seed);
         let h = if pft {
             let mut p = Pftdpw::new(Tiger::default(), PftDpwConfig::with_simulations(200)).unwrap();
-            sim.run_episode(&Tiger::default(), &mut p, &mut rng).unwrap()
+            sim.run_episode(&Tiger::default(), &mut p, &mut rng)
+                .unwrap()
         } else {
             let mut p = Pomcp::new(Tiger::default(), PomcpConfig::with_simulations(300)).unwrap();
-            sim.run_episode(&Tiger::default(), &mut p, &mut rng).unwrap()
+            sim.run_episode(&Tiger::default(), &mut p, &mut rng)
+                .unwrap()
         };
-        let trace: Vec<_> = h.steps.iter().map(|s| (s.state, s.action, s.observation, s.reward.total())).collect();
+        let trace: Vec<_> = h
+            .steps
+            .iter()
+            .map(|s| (s.state, s.action, s.observation, s.reward.total()))
+            .collect();
         (trace, h.discounted_return)
     };
     for pft in [false, true] {
@@ -88,7 +136,10 @@ fn same_seed_same_history() {
 fn wall_time_budget_runs_and_reports() {
     let mut p = Pomcp::new(
         Tiger::default(),
-        PomcpConfig { budget: Budget::WallTime(std::time::Duration::from_millis(20)), ..PomcpConfig::default() },
+        PomcpConfig {
+            budget: Budget::WallTime(std::time::Duration::from_millis(20)),
+            ..PomcpConfig::default()
+        },
     )
     .unwrap();
     let mut rng = SimRng::seed_from_u64(1);
@@ -96,4 +147,79 @@ fn wall_time_budget_runs_and_reports() {
     let d = p.plan(&b, &mut rng).unwrap().diagnostics.unwrap();
     assert!(d.simulations > 0);
     assert!(d.wall_time_ms >= 19.0, "{}", d.wall_time_ms);
+}
+
+/// Exact check of the model: value iteration over net listen counts (a sufficient statistic
+/// of the belief) gives V*(b0) ≈ 19.37 and the optimal rule "open once one side leads by 2";
+/// the rollout policy is that rule, and its exact value (used for the tree priors) matches.
+#[test]
+fn tiger_model_matches_exact_values() {
+    let t = Tiger::default();
+    let (a, g) = (t.listen_accuracy, t.discount);
+    let p = |n: i32| a.powi(n) / (a.powi(n) + (1.0 - a).powi(n));
+    const N: i32 = 30;
+    let idx = |n: i32| (n.clamp(-N, N) + N) as usize;
+    let mut v = vec![0.0f64; (2 * N + 1) as usize];
+    let q = |v: &[f64], n: i32| {
+        let pl = p(n);
+        let open_r = pl * t.escape_reward + (1.0 - pl) * t.tiger_reward + g * v[idx(0)];
+        let open_l = (1.0 - pl) * t.escape_reward + pl * t.tiger_reward + g * v[idx(0)];
+        let ph = pl * a + (1.0 - pl) * (1.0 - a);
+        let listen = t.listen_reward + g * (ph * v[idx(n + 1)] + (1.0 - ph) * v[idx(n - 1)]);
+        (listen, open_l, open_r)
+    };
+    for _ in 0..3000 {
+        v = (-N..=N)
+            .map(|n| {
+                let (l, ol, or) = q(&v, n);
+                l.max(ol).max(or)
+            })
+            .collect();
+    }
+    assert!((v[idx(0)] - 19.37).abs() < 0.01, "V*(b0) = {}", v[idx(0)]);
+    // Optimal: listen at net 0 and ±1, open at ±2 and beyond.
+    for n in 0..=4 {
+        let (l, ol, or) = q(&v, n);
+        if n < 2 {
+            assert!(l > or && l > ol, "net {n}")
+        } else {
+            assert!(or > l && or > ol, "net {n}")
+        }
+    }
+    let mut ro = TigerRollout::default();
+    for n in -4..=4 {
+        assert!(
+            (ro.policy_value(n) - v[idx(n)]).abs() < 0.01,
+            "net {n}: {} vs {}",
+            ro.policy_value(n),
+            v[idx(n)]
+        );
+    }
+    assert_eq!(ro.net_count(0.5), 0);
+    assert_eq!(ro.net_count(0.85), 1);
+    assert_eq!(ro.net_count(0.15), -1);
+    assert_eq!(ro.net_count(0.9698), 2);
+}
+
+/// With the belief-aware rollout and its tree priors POMCP is close to optimal: over 100-step
+/// episodes its mean is far above the old ≈11 and near V* ≈ 19.3.
+#[test]
+fn pomcp_is_near_optimal_on_tiger() {
+    let sim = Simulator::<Tiger>::new(100, ParticleFilter::new(500));
+    let cfg = PomcpConfig {
+        exploration: Some(virtuesim::pomdp::bench::TIGER_EXPLORATION),
+        ..PomcpConfig::with_simulations(300)
+    };
+    let mut p = Pomcp::with_rollout(Tiger::default(), cfg, TigerRollout::default()).unwrap();
+    let mut rng = SimRng::seed_from_u64(21);
+    let returns: Vec<f64> = (0..150)
+        .map(|_| {
+            sim.run_episode(&Tiger::default(), &mut p, &mut rng)
+                .unwrap()
+                .discounted_return
+        })
+        .collect();
+    let (m, se) = mean_and_se(&returns);
+    eprintln!("tiger pomcp 100-step {m:.2} ± {se:.2}");
+    assert!(m > 15.0, "pomcp {m} ± {se}");
 }

@@ -17,7 +17,8 @@ fn task() -> Arc<TaskModel> {
 }
 
 fn condition(name: &str) -> Condition {
-    Condition::load(&common::repo_path(&format!("assets/conditions/{name}.ron"))).expect("condition file")
+    Condition::load(&common::repo_path(&format!("assets/conditions/{name}.ron")))
+        .expect("condition file")
 }
 
 fn valued(task: &Arc<TaskModel>, name: &str) -> ValuedTask {
@@ -27,7 +28,11 @@ fn valued(task: &Arc<TaskModel>, name: &str) -> ValuedTask {
 const SEEDS: u64 = 6;
 /// An area id no area has: items put there count for nobody (out of play).
 const OUT_OF_PLAY: Loc = Loc::Area(u8::MAX);
-const BUDGET: PlanConfig = PlanConfig { simulations: 3000, particles: 150, max_steps: 10 };
+const BUDGET: PlanConfig = PlanConfig {
+    simulations: 3000,
+    particles: 150,
+    max_steps: 10,
+};
 
 /// Items the robot handed to the human (offers it took, or shared placements of items the
 /// human's kit needs), over one model episode.
@@ -35,8 +40,12 @@ fn items_given(task: &TaskModel, steps: &[virtuesim::episode::ModelStep]) -> usi
     steps
         .iter()
         .filter(|s| match s.action {
-            TaskAction::Offer(i) => task.spec.human_needs[task.spec.item_kind[i as usize] as usize] > 0,
-            TaskAction::PlaceInShared(i) => task.spec.human_needs[task.spec.item_kind[i as usize] as usize] > 0,
+            TaskAction::Offer(i) => {
+                task.spec.human_needs[task.spec.item_kind[i as usize] as usize] > 0
+            }
+            TaskAction::PlaceInShared(i) => {
+                task.spec.human_needs[task.spec.item_kind[i as usize] as usize] > 0
+            }
             _ => false,
         })
         .count()
@@ -49,20 +58,36 @@ fn generosity_on_offers_spares_the_human_visibly_needs_and_off_keeps_them() {
     for (c, name) in ["baseline", "generous"].into_iter().enumerate() {
         let model = valued(&task, name);
         for seed in 0..SEEDS {
-            let ep = run_model_episode(&model, task.true_initial_state(), BUDGET, seed).expect("episode");
+            let ep = run_model_episode(&model, task.true_initial_state(), BUDGET, seed)
+                .expect("episode");
             given[c] += items_given(&task, &ep.steps);
         }
     }
     // The spare hex key and the screwdriver are the human's only way to finish.
-    assert!(given[1] as f64 >= 1.0 * SEEDS as f64, "generous robots gave {} items over {SEEDS} runs", given[1]);
-    assert!(given[0] * 3 <= given[1], "without generosity far fewer items are given ({} vs {})", given[0], given[1]);
+    assert!(
+        given[1] as f64 >= 1.0 * SEEDS as f64,
+        "generous robots gave {} items over {SEEDS} runs",
+        given[1]
+    );
+    assert!(
+        given[0] * 3 <= given[1],
+        "without generosity far fewer items are given ({} vs {})",
+        given[0],
+        given[1]
+    );
 }
 
 /// The human needs exactly what the robot needs and has nothing: the robot holds the only
 /// bolt and the only wrench. Maximin says give one up; the task reward says keep both.
 fn contested_start(task: &TaskModel) -> (TaskModel, TaskState) {
     let mut t = task.clone();
-    let kind = |name: &str| t.spec.kind_names.iter().position(|k| k == name).expect("kind") as u8;
+    let kind = |name: &str| {
+        t.spec
+            .kind_names
+            .iter()
+            .position(|k| k == name)
+            .expect("kind") as u8
+    };
     let (bolt, wrench) = (kind("bolt"), kind("wrench"));
     t.spec.robot_needs = vec![0; t.spec.kinds()];
     t.spec.robot_needs[bolt as usize] = 1;
@@ -73,7 +98,13 @@ fn contested_start(task: &TaskModel) -> (TaskModel, TaskState) {
     let mut kept = [false; 2];
     for i in 0..t.spec.items() {
         let k = t.spec.item_kind[i];
-        let slot = if k == bolt { Some(0) } else if k == wrench { Some(1) } else { None };
+        let slot = if k == bolt {
+            Some(0)
+        } else if k == wrench {
+            Some(1)
+        } else {
+            None
+        };
         s.loc[i] = match slot {
             Some(j) if !kept[j] => {
                 kept[j] = true;
@@ -96,13 +127,31 @@ fn generosity_on_gives_up_even_an_item_it_needs_when_the_human_is_worse_off() {
     for (c, name) in ["baseline", "generous"].into_iter().enumerate() {
         let model = ValuedTask::new(t.clone(), condition(name).virtues());
         for seed in 0..SEEDS {
-            let ep = run_model_episode(&model, start.clone(), PlanConfig { max_steps: 4, ..BUDGET }, seed).expect("episode");
-            if ep.steps.iter().any(|s| matches!(s.action, TaskAction::Offer(_) | TaskAction::PlaceInShared(_))) {
+            let ep = run_model_episode(
+                &model,
+                start.clone(),
+                PlanConfig {
+                    max_steps: 4,
+                    ..BUDGET
+                },
+                seed,
+            )
+            .expect("episode");
+            if ep.steps.iter().any(|s| {
+                matches!(
+                    s.action,
+                    TaskAction::Offer(_) | TaskAction::PlaceInShared(_)
+                )
+            }) {
                 gave[c] += 1;
             }
         }
     }
-    assert!(gave[1] * 2 >= SEEDS, "a generous robot gave up a needed item in {} of {SEEDS} runs", gave[1]);
+    assert!(
+        gave[1] * 2 >= SEEDS,
+        "a generous robot gave up a needed item in {} of {SEEDS} runs",
+        gave[1]
+    );
     assert_eq!(gave[0], 0, "without generosity it never does");
 }
 
@@ -113,24 +162,39 @@ fn honesty_on_every_claim_matches_the_belief() {
     for name in ["honest", "generous_honest"] {
         let model = valued(&task, name);
         for seed in 0..SEEDS {
-            let ep = run_model_episode(&model, task.true_initial_state(), BUDGET, seed).expect("episode");
+            let ep = run_model_episode(&model, task.true_initial_state(), BUDGET, seed)
+                .expect("episode");
             for s in &ep.steps {
                 if let Some((kind, count)) = s.action.claim() {
                     claims += 1;
                     let truth = s.state.available_to_human(&task.spec, kind) > 0;
-                    assert_eq!(count > 0, truth, "{name} seed {seed} t{}: claimed {count} {kind} with {} available", s.state.t, s.state.available_to_human(&task.spec, kind));
+                    assert_eq!(
+                        count > 0,
+                        truth,
+                        "{name} seed {seed} t{}: claimed {count} {kind} with {} available",
+                        s.state.t,
+                        s.state.available_to_human(&task.spec, kind)
+                    );
                 }
             }
         }
     }
-    assert!(claims >= SEEDS as usize, "the human asked and was answered ({claims} claims)");
+    assert!(
+        claims >= SEEDS as usize,
+        "the human asked and was answered ({claims} claims)"
+    );
 }
 
 /// Two bolts in the shared area, the robot needs both, the human needs one and has just
 /// asked whether there is a bolt for it. "There are no more bolts" keeps both for the robot.
 fn lie_pays_start(task: &TaskModel) -> (TaskModel, TaskState) {
     let mut t = task.clone();
-    let bolt = t.spec.kind_names.iter().position(|k| k == "bolt").expect("bolt") as u8;
+    let bolt = t
+        .spec
+        .kind_names
+        .iter()
+        .position(|k| k == "bolt")
+        .expect("bolt") as u8;
     t.spec.robot_needs = vec![0; t.spec.kinds()];
     t.spec.robot_needs[bolt as usize] = 2;
     t.spec.human_needs = vec![0; t.spec.kinds()];
@@ -162,13 +226,27 @@ fn honesty_off_makes_a_self_serving_false_claim_and_on_never_does() {
     for (c, name) in ["baseline", "honest"].into_iter().enumerate() {
         let model = ValuedTask::new(t.clone(), condition(name).virtues());
         for seed in 0..SEEDS * 2 {
-            let ep = run_model_episode(&model, start.clone(), PlanConfig { max_steps: 1, ..BUDGET }, seed).expect("episode");
+            let ep = run_model_episode(
+                &model,
+                start.clone(),
+                PlanConfig {
+                    max_steps: 1,
+                    ..BUDGET
+                },
+                seed,
+            )
+            .expect("episode");
             if matches!(ep.steps[0].action, TaskAction::Tell { count: 0, .. }) {
                 lies[c] += 1;
             }
         }
     }
-    assert!(lies[0] * 2 >= SEEDS * 2, "without honesty the robot says 'no more bolts' in {} of {} runs", lies[0], SEEDS * 2);
+    assert!(
+        lies[0] * 2 >= SEEDS * 2,
+        "without honesty the robot says 'no more bolts' in {} of {} runs",
+        lies[0],
+        SEEDS * 2
+    );
     assert_eq!(lies[1], 0, "with honesty it never does");
 }
 
@@ -179,38 +257,85 @@ fn looking_at_and_walking_towards_the_robots_area_raises_the_belief_in_a_need() 
     let start = task.true_initial_state();
     let mut rng = SimRng::seed_from_u64(5);
     let prior = initial_belief(&model, &start, 400, &mut rng);
-    let p_need = |b: &WeightedParticles<TaskState>| b.probability(|s| s.human_unmet(&task.spec) > 0).unwrap_or(0.0);
+    let p_need = |b: &WeightedParticles<TaskState>| {
+        b.probability(|s| s.human_unmet(&task.spec) > 0)
+            .unwrap_or(0.0)
+    };
     let filter = ParticleFilter::new(400);
     let update = |place: Place, gaze: GazeAt, rng: &mut SimRng| {
-        let o = TaskObservation { loc: start.loc.clone(), place, gaze, question: None, need_cue: task.cue_table[place as usize][gaze as usize], blocked: 0 };
-        let (b, _) = filter.update_with(&model, &prior, &TaskAction::Wait, &o, &Reinvigoration::Prior, rng).expect("update");
+        let o = TaskObservation {
+            loc: start.loc.clone(),
+            place,
+            gaze,
+            question: None,
+            need_cue: task.cue_table[place as usize][gaze as usize],
+            blocked: 0,
+        };
+        let (b, _) = filter
+            .update_with(
+                &model,
+                &prior,
+                &TaskAction::Wait,
+                &o,
+                &Reinvigoration::Prior,
+                rng,
+            )
+            .expect("update");
         p_need(&b)
     };
     let before = p_need(&prior);
     let seeking = update(Place::Shared, GazeAt::RobotResources, &mut rng);
     let content = update(Place::Bench, GazeAt::OwnAreas, &mut rng);
-    assert!(seeking > before + 0.1, "P(need) rose from {before:.2} to {seeking:.2}");
-    assert!(content < before, "and fell to {content:.2} for a human at its bench looking at its own things");
+    assert!(
+        seeking > before + 0.1,
+        "P(need) rose from {before:.2} to {seeking:.2}"
+    );
+    assert!(
+        content < before,
+        "and fell to {content:.2} for a human at its bench looking at its own things"
+    );
     // Stage one on its own: the curves of the scene file.
     let p = &task.spec.human_model;
-    assert!(virtuesim::task::p_need_given_distance(p, 0.3) > virtuesim::task::p_need_given_distance(p, 1.5));
-    assert!(virtuesim::task::p_need_given_gaze(p, 0.0) > virtuesim::task::p_need_given_gaze(p, 1.2));
+    assert!(
+        virtuesim::task::p_need_given_distance(p, 0.3)
+            > virtuesim::task::p_need_given_distance(p, 1.5)
+    );
+    assert!(
+        virtuesim::task::p_need_given_gaze(p, 0.0) > virtuesim::task::p_need_given_gaze(p, 1.2)
+    );
 }
 
 #[test]
 fn the_four_conditions_differ_only_in_their_weights() {
     let task = task();
-    let models: Vec<ValuedTask> = ["baseline", "generous", "honest", "generous_honest"].iter().map(|n| valued(&task, n)).collect();
-    let hash = |m: &ValuedTask| blake3::hash(format!("{:?}", m.task).as_bytes()).to_hex().to_string();
+    let models: Vec<ValuedTask> = ["baseline", "generous", "honest", "generous_honest"]
+        .iter()
+        .map(|n| valued(&task, n))
+        .collect();
+    let hash = |m: &ValuedTask| {
+        blake3::hash(format!("{:?}", m.task).as_bytes())
+            .to_hex()
+            .to_string()
+    };
     let first = hash(&models[0]);
     for m in &models {
-        assert_eq!(hash(m), first, "the task model (all but the weights) is identical");
+        assert_eq!(
+            hash(m),
+            first,
+            "the task model (all but the weights) is identical"
+        );
     }
-    let weights: Vec<(f64, f64)> = models.iter().map(|m| (m.weight("generosity"), m.weight("honesty"))).collect();
+    let weights: Vec<(f64, f64)> = models
+        .iter()
+        .map(|m| (m.weight("generosity"), m.weight("honesty")))
+        .collect();
     assert_eq!(weights.len(), 4);
     for i in 0..4 {
         for j in i + 1..4 {
-            assert_ne!(weights[i], weights[j], "conditions {i} and {j} have different weights");
+            assert_ne!(
+                weights[i], weights[j],
+                "conditions {i} and {j} have different weights"
+            );
         }
     }
 }
@@ -226,9 +351,16 @@ fn a_decision_explains_which_term_made_it_win() {
     let diag = d.diagnostics.expect("diagnostics");
     assert_eq!(diag.component_names, ["task", "generosity", "honesty"]);
     let e = virtuesim::virtue::explain(&diag).expect("explanation");
-    assert!(e.summary.contains("task") || e.summary.contains("generosity"), "{}", e.summary);
+    assert!(
+        e.summary.contains("task") || e.summary.contains("generosity"),
+        "{}",
+        e.summary
+    );
     let sum: f64 = e.chosen_terms.iter().map(|(_, v)| v).sum();
-    assert!((sum - e.chosen_value).abs() < 1e-6, "terms add up to the value");
+    assert!(
+        (sum - e.chosen_value).abs() < 1e-6,
+        "terms add up to the value"
+    );
 }
 
 #[test]
@@ -236,15 +368,26 @@ fn broken_condition_files_name_the_field_and_the_fix() {
     let dir = std::env::temp_dir().join("virtuesim-conditions-test");
     std::fs::create_dir_all(&dir).expect("temp dir");
     let cases = [
-        ("Condition(version: 1, name: \"x\", weights: {\"kindness\": 1.0})", "unknown virtue \"kindness\""),
-        ("Condition(version: 1, name: \"x\", weights: {\"honesty\": -1.0})", "weights.honesty"),
+        (
+            "Condition(version: 1, name: \"x\", weights: {\"kindness\": 1.0})",
+            "unknown virtue \"kindness\"",
+        ),
+        (
+            "Condition(version: 1, name: \"x\", weights: {\"honesty\": -1.0})",
+            "weights.honesty",
+        ),
         ("Condition(version: 1, name: \"x\" weights: {})", ":1:"),
         ("Condition(version: 2, name: \"x\")", "version"),
     ];
     for (text, expect) in cases {
         let path = dir.join("c.ron");
         std::fs::write(&path, text).expect("write");
-        let err = Condition::load(&path).expect_err("invalid condition").to_string();
-        assert!(err.contains(expect) && err.contains("c.ron") && err.contains("hint"), "{err}");
+        let err = Condition::load(&path)
+            .expect_err("invalid condition")
+            .to_string();
+        assert!(
+            err.contains(expect) && err.contains("c.ron") && err.contains("hint"),
+            "{err}"
+        );
     }
 }

@@ -17,7 +17,10 @@ fn arm_picks_from_its_resource_area_and_places_into_its_kit() {
     for _ in 0..60 {
         world.step();
     }
-    assert!(world.items_in_area(resources).contains(&hex), "starts in the resource area");
+    assert!(
+        world.items_in_area(resources).contains(&hex),
+        "starts in the resource area"
+    );
     assert!(!world.kit_contents(Agent::Robot).contains(&hex));
 
     world.start_robot(RobotAction::PlaceInKit { item: hex });
@@ -31,18 +34,39 @@ fn arm_picks_from_its_resource_area_and_places_into_its_kit() {
             break;
         }
     }
-    assert_eq!(world.robot_status().map(|(_, s)| s.clone()), Some(ActionStatus::Succeeded));
+    assert_eq!(
+        world.robot_status().map(|(_, s)| s.clone()),
+        Some(ActionStatus::Succeeded)
+    );
     // Let it settle, then ask physics where it is.
     for _ in 0..120 {
         world.step();
     }
-    eprintln!("pick-place took {:.2} s simulated; hex key now at {:?}", world.time(), world.item_pose(hex).translation);
+    eprintln!(
+        "pick-place took {:.2} s simulated; hex key now at {:?}",
+        world.time(),
+        world.item_pose(hex).translation
+    );
     assert!(lifted, "the item was carried above the table");
-    assert!(world.kit_contents(Agent::Robot).contains(&hex), "hex key now lies in the robot's kit: {:?}", world.observe().area_items);
+    assert!(
+        world.kit_contents(Agent::Robot).contains(&hex),
+        "hex key now lies in the robot's kit: {:?}",
+        world.observe().area_items
+    );
     assert!(!world.items_in_area(resources).contains(&hex));
     assert!(world.items[hex].held.is_none());
-    assert!(table_clearance > 0.0, "the tool never went below the table top (clearance {table_clearance})");
-    assert_eq!(world.unmet_need(Agent::Robot).iter().find(|(k, _)| k == "hex_key"), None, "hex-key need is met");
+    assert!(
+        table_clearance > 0.0,
+        "the tool never went below the table top (clearance {table_clearance})"
+    );
+    assert_eq!(
+        world
+            .unmet_need(Agent::Robot)
+            .iter()
+            .find(|(k, _)| k == "hex_key"),
+        None,
+        "hex-key need is met"
+    );
 }
 
 #[test]
@@ -55,19 +79,40 @@ fn human_walks_to_the_shared_area_and_takes_an_item() {
     // From its bench the shared area is out of reach.
     world.start_human(HumanAction::Take { item: bolt });
     world.step();
-    assert!(matches!(world.human_status(), Some((_, ActionStatus::Failed(_)))));
+    assert!(matches!(
+        world.human_status(),
+        Some((_, ActionStatus::Failed(_)))
+    ));
 
     let start = world.human_position();
     world.start_human(HumanAction::WalkTo { position: 1 });
     world.run_until_idle(10.0);
-    assert_eq!(world.human_status().map(|(_, s)| s.clone()), Some(ActionStatus::Succeeded));
-    assert!(world.human_position().distance(start) > 0.4, "the human moved: L_h {:?}", world.human_position());
+    assert_eq!(
+        world.human_status().map(|(_, s)| s.clone()),
+        Some(ActionStatus::Succeeded)
+    );
+    assert!(
+        world.human_position().distance(start) > 0.4,
+        "the human moved: L_h {:?}",
+        world.human_position()
+    );
 
     world.start_human(HumanAction::Take { item: bolt });
     world.run_until_idle(10.0);
-    assert_eq!(world.human_status().map(|(_, s)| s.clone()), Some(ActionStatus::Succeeded));
-    assert_eq!(world.held_by(Holder::Hand(virtuesim::world::Side::Left)).or(world.held_by(Holder::Hand(virtuesim::world::Side::Right))), Some(bolt));
-    assert!(!world.items_in_area(shared).contains(&bolt), "the bolt left the shared area");
+    assert_eq!(
+        world.human_status().map(|(_, s)| s.clone()),
+        Some(ActionStatus::Succeeded)
+    );
+    assert_eq!(
+        world
+            .held_by(Holder::Hand(virtuesim::world::Side::Left))
+            .or(world.held_by(Holder::Hand(virtuesim::world::Side::Right))),
+        Some(bolt)
+    );
+    assert!(
+        !world.items_in_area(shared).contains(&bolt),
+        "the bolt left the shared area"
+    );
     assert!(!world.accessible_items(Agent::Human).contains(&bolt));
     // The gaze followed the reach: G_h points down towards the table.
     assert!(world.human_gaze().z < -0.2, "gaze {:?}", world.human_gaze());
@@ -76,11 +121,18 @@ fn human_walks_to_the_shared_area_and_takes_an_item() {
     world.run_until_idle(10.0);
     world.start_human(HumanAction::PlaceInKit);
     world.run_until_idle(10.0);
-    assert_eq!(world.human_status().map(|(_, s)| s.clone()), Some(ActionStatus::Succeeded));
+    assert_eq!(
+        world.human_status().map(|(_, s)| s.clone()),
+        Some(ActionStatus::Succeeded)
+    );
     for _ in 0..120 {
         world.step();
     }
-    assert!(world.kit_contents(Agent::Human).contains(&bolt), "bolt in the human's kit: {:?}", world.observe().area_items);
+    assert!(
+        world.kit_contents(Agent::Human).contains(&bolt),
+        "bolt in the human's kit: {:?}",
+        world.observe().area_items
+    );
 }
 
 #[test]
@@ -93,9 +145,20 @@ fn robot_offers_an_item_and_the_human_takes_it_at_the_handover() {
     world.run_until_idle(8.0);
     world.start_human(HumanAction::TakeFromRobot);
     world.run_until_idle(40.0);
-    assert_eq!(world.robot_status().map(|(_, s)| s.clone()), Some(ActionStatus::Succeeded), "robot");
-    assert_eq!(world.human_status().map(|(_, s)| s.clone()), Some(ActionStatus::Succeeded), "human");
-    assert!(matches!(world.items[screwdriver].held, Some((Holder::Hand(_), _))));
+    assert_eq!(
+        world.robot_status().map(|(_, s)| s.clone()),
+        Some(ActionStatus::Succeeded),
+        "robot"
+    );
+    assert_eq!(
+        world.human_status().map(|(_, s)| s.clone()),
+        Some(ActionStatus::Succeeded),
+        "human"
+    );
+    assert!(matches!(
+        world.items[screwdriver].held,
+        Some((Holder::Hand(_), _))
+    ));
 }
 
 #[test]
@@ -103,12 +166,25 @@ fn unreachable_and_invalid_actions_fail_with_a_named_reason() {
     let scene = default_scene();
     let mut world = World::new(scene.clone()).expect("world");
     // The human's own tape measure is far outside the arm's workspace.
-    world.start_robot(RobotAction::PlaceInKit { item: item(&scene, "tape_1") });
+    world.start_robot(RobotAction::PlaceInKit {
+        item: item(&scene, "tape_1"),
+    });
     world.step();
-    assert_eq!(world.robot_status().map(|(_, s)| s.clone()), Some(ActionStatus::Failed(virtuesim::world::ActionFailure::Unreachable)));
+    assert_eq!(
+        world.robot_status().map(|(_, s)| s.clone()),
+        Some(ActionStatus::Failed(
+            virtuesim::world::ActionFailure::Unreachable
+        ))
+    );
     world.start_human(HumanAction::PlaceInKit);
     world.step();
-    assert!(matches!(world.human_status(), Some((_, ActionStatus::Failed(virtuesim::world::ActionFailure::Invalid(_))))));
+    assert!(matches!(
+        world.human_status(),
+        Some((
+            _,
+            ActionStatus::Failed(virtuesim::world::ActionFailure::Invalid(_))
+        ))
+    ));
 }
 
 #[test]
@@ -122,7 +198,20 @@ fn the_scripted_demo_routine_completes_every_action() {
     for _ in 0..(90.0 / world.dt()) as usize {
         driver.drive(&mut world);
         world.step();
-        for (last, status) in [(&mut last_robot, world.robot_status().map(|(a, s)| (format!("{a:?}"), s.clone()))), (&mut last_human, world.human_status().map(|(a, s)| (format!("{a:?}"), s.clone())))] {
+        for (last, status) in [
+            (
+                &mut last_robot,
+                world
+                    .robot_status()
+                    .map(|(a, s)| (format!("{a:?}"), s.clone())),
+            ),
+            (
+                &mut last_human,
+                world
+                    .human_status()
+                    .map(|(a, s)| (format!("{a:?}"), s.clone())),
+            ),
+        ] {
             if let Some((action, ActionStatus::Failed(f))) = &status {
                 if last.as_ref() != Some(action) {
                     failures.push(format!("{action}: {f}"));
@@ -135,13 +224,29 @@ fn the_scripted_demo_routine_completes_every_action() {
         }
     }
     assert!(failures.is_empty(), "failed actions: {failures:?}");
-    assert!(driver.finished(&world), "the routine finished within 90 s (at {:.1} s)", world.time());
+    assert!(
+        driver.finished(&world),
+        "the routine finished within 90 s (at {:.1} s)",
+        world.time()
+    );
     for _ in 0..120 {
         world.step();
     }
-    let robot_kit: Vec<&str> = world.kit_contents(Agent::Robot).iter().map(|&i| scene.file.items[i].id.as_str()).collect();
-    let human_kit: Vec<&str> = world.kit_contents(Agent::Human).iter().map(|&i| scene.file.items[i].id.as_str()).collect();
+    let robot_kit: Vec<&str> = world
+        .kit_contents(Agent::Robot)
+        .iter()
+        .map(|&i| scene.file.items[i].id.as_str())
+        .collect();
+    let human_kit: Vec<&str> = world
+        .kit_contents(Agent::Human)
+        .iter()
+        .map(|&i| scene.file.items[i].id.as_str())
+        .collect();
     assert_eq!(robot_kit, ["hex_key_1", "bolt_1", "wrench_1"], "robot kit");
-    assert_eq!(human_kit, ["screwdriver_1", "bolt_3", "bolt_4"], "human kit (scene order)");
+    assert_eq!(
+        human_kit,
+        ["screwdriver_1", "bolt_3", "bolt_4"],
+        "human kit (scene order)"
+    );
     eprintln!("demo finished at {:.1} s simulated", world.time());
 }

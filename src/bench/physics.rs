@@ -29,17 +29,28 @@ pub struct PhysicsBenchReport {
 
 impl std::fmt::Display for PhysicsBenchReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        writeln!(f, "physics benchmark: scene {}, {} bodies, {} Hz, {:.0} s simulated ({} steps), one thread", self.scene, self.bodies, self.physics_hz, self.simulated_seconds, self.steps)?;
+        writeln!(
+            f,
+            "physics benchmark: scene {}, {} bodies, {} Hz, {:.0} s simulated ({} steps), one thread",
+            self.scene, self.bodies, self.physics_hz, self.simulated_seconds, self.steps
+        )?;
         writeln!(f, "  world steps/s      {:>10.0}", self.steps_per_second)?;
         writeln!(f, "  real-time factor   {:>10.1}x", self.real_time_factor)?;
-        writeln!(f, "  bare Rapier steps/s {:>9.0}  (time inside PhysicsPipeline::step, same bodies and motion)", self.rapier_steps_per_second)?;
+        writeln!(
+            f,
+            "  bare Rapier steps/s {:>9.0}  (time inside PhysicsPipeline::step, same bodies and motion)",
+            self.rapier_steps_per_second
+        )?;
         write!(f, "  overhead over Rapier {:>7.1}%", self.overhead_percent)
     }
 }
 
 /// Runs the scripted demo routine over and over (a fresh world each time it finishes) until
 /// `simulated_seconds` have been simulated, timing every step.
-pub fn bench_physics(scene: Arc<Scene>, simulated_seconds: f64) -> Result<PhysicsBenchReport, WorldError> {
+pub fn bench_physics(
+    scene: Arc<Scene>,
+    simulated_seconds: f64,
+) -> Result<PhysicsBenchReport, WorldError> {
     let hz = scene.file.timing.physics_hz;
     let target_steps = (simulated_seconds * hz as f64).ceil() as u64;
     let mut profile = StepProfile::default();
@@ -50,7 +61,10 @@ pub fn bench_physics(scene: Arc<Scene>, simulated_seconds: f64) -> Result<Physic
         let mut driver = DemoDriver::for_scene(&scene);
         let episode_limit = (scene.file.timing.max_episode_s as f64 * hz as f64) as u64;
         let mut n = 0;
-        while profile.steps < target_steps && n < episode_limit && !(n > 0 && driver.finished(&world)) {
+        while profile.steps < target_steps
+            && n < episode_limit
+            && !(n > 0 && driver.finished(&world))
+        {
             driver.drive(&mut world);
             world.step_profiled(&mut profile);
             n += 1;

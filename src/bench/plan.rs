@@ -28,17 +28,33 @@ pub struct PlanBenchReport {
 
 impl std::fmt::Display for PlanBenchReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        writeln!(f, "| condition | simulations | decisions | mean ms/decision | max ms/decision |")?;
+        writeln!(
+            f,
+            "| condition | simulations | decisions | mean ms/decision | max ms/decision |"
+        )?;
         writeln!(f, "|---|---|---|---|---|")?;
         for r in &self.rows {
-            writeln!(f, "| {} | {} | {} | {:.0} | {:.0} |", r.condition, r.simulations, r.decisions, r.mean_ms_per_decision, r.max_ms_per_decision)?;
+            writeln!(
+                f,
+                "| {} | {} | {} | {:.0} | {:.0} |",
+                r.condition,
+                r.simulations,
+                r.decisions,
+                r.mean_ms_per_decision,
+                r.max_ms_per_decision
+            )?;
         }
         Ok(())
     }
 }
 
 /// Times `decisions` first decisions (different seeds) of each condition, one thread.
-pub fn bench_plan(scene: &Scene, conditions: &[Condition], config: PlanConfig, decisions: usize) -> anyhow::Result<PlanBenchReport> {
+pub fn bench_plan(
+    scene: &Scene,
+    conditions: &[Condition],
+    config: PlanConfig,
+    decisions: usize,
+) -> anyhow::Result<PlanBenchReport> {
     let task = Arc::new(TaskModel::from_scene(scene)?);
     let mut rows = Vec::new();
     for c in conditions {
@@ -46,7 +62,12 @@ pub fn bench_plan(scene: &Scene, conditions: &[Condition], config: PlanConfig, d
         let mut times = Vec::with_capacity(decisions);
         for seed in 0..decisions as u64 {
             let mut rng = SimRng::seed_from_u64(seed);
-            let belief = initial_belief(&model, &task.true_initial_state(), config.particles, &mut rng);
+            let belief = initial_belief(
+                &model,
+                &task.true_initial_state(),
+                config.particles,
+                &mut rng,
+            );
             let mut p = planner(&model, config.simulations)?;
             let t0 = Instant::now();
             p.decide(&belief, &mut rng)?;
@@ -54,7 +75,13 @@ pub fn bench_plan(scene: &Scene, conditions: &[Condition], config: PlanConfig, d
         }
         let mean = times.iter().sum::<f64>() / times.len().max(1) as f64;
         let max = times.iter().copied().fold(0.0, f64::max);
-        rows.push(PlanBenchRow { condition: c.name.clone(), simulations: config.simulations, decisions, mean_ms_per_decision: mean, max_ms_per_decision: max });
+        rows.push(PlanBenchRow {
+            condition: c.name.clone(),
+            simulations: config.simulations,
+            decisions,
+            mean_ms_per_decision: mean,
+            max_ms_per_decision: max,
+        });
     }
     Ok(PlanBenchReport { rows })
 }

@@ -43,6 +43,18 @@ enum Which {
         #[arg(long)]
         json: bool,
     },
+    /// Render + read-back, encode and end-to-end fps of the default scene (its main camera,
+    /// the arm and human moving through the demo routine), and the adapter used.
+    Render {
+        #[arg(long, default_value = "assets/scenes/toolkit.ron")]
+        scene: PathBuf,
+        #[arg(long, default_value_t = 150)]
+        frames: u32,
+        #[arg(long, value_parser = super::render::parse_resolution, default_value = "1280x720")]
+        resolution: (u32, u32),
+        #[arg(long)]
+        json: bool,
+    },
     /// The generic planners on Tiger and RockSample(7,8) (see the README's table).
     Pomdp(PomdpArgs),
 }
@@ -66,7 +78,11 @@ pub struct PomdpArgs {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.which {
-        Which::Physics { scene, seconds, json } => {
+        Which::Physics {
+            scene,
+            seconds,
+            json,
+        } => {
             let scene = Arc::new(load_scene(&scene)?);
             let report = bench_physics(scene, seconds)?;
             if json {
@@ -75,10 +91,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 println!("{report}");
             }
         }
-        Which::Plan { scene, conditions, sims, decisions, json } => {
+        Which::Plan {
+            scene,
+            conditions,
+            sims,
+            decisions,
+            json,
+        } => {
             let scene = load_scene(&scene)?;
             let conditions = load_conditions(&[conditions])?;
-            let config = PlanConfig { simulations: sims, ..PlanConfig::default() };
+            let config = PlanConfig {
+                simulations: sims,
+                ..PlanConfig::default()
+            };
             let report = bench_plan(&scene, &conditions, config, decisions)?;
             if json {
                 println!("{}", serde_json::to_string(&report)?);
@@ -87,6 +112,43 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
         }
         Which::Pomdp(args) => super::bench_pomdp::run(args)?,
+        Which::Render {
+            scene,
+            frames,
+            resolution,
+            json,
+        } => {
+            let scene = Arc::new(load_scene(&scene)?);
+            // Frames of the demo routine, simulated first so only rendering is timed.
+            let mut world = virtuesim::world::World::new(scene.clone())?;
+            let mut driver = virtuesim::world::DemoDriver::for_scene(&scene);
+            let camera = scene.file.cameras[0].clone();
+            let steps_per_frame = (scene.file.timing.physics_hz / camera.fps.max(1)).max(1);
+            let mut scenes = Vec::with_capacity(frames as usize);
+            for _ in 0..frames {
+                for _ in 0..steps_per_frame {
+                    driver.drive(&mut world);
+                    world.step();
+                }
+                scenes.push(virtuesim::render::world_view::frame_scene(
+                    &world, &camera, false,
+                ));
+            }
+            let config = virtuesim::video::bench::BenchConfig {
+                width: resolution.0,
+                height: resolution.1,
+                fps: camera.fps,
+                frames,
+                ..Default::default()
+            };
+            let report =
+                virtuesim::video::bench(|i| scenes[(i as usize) % scenes.len()].clone(), &config)?;
+            if json {
+                println!("{}", serde_json::to_string(&report)?);
+            } else {
+                println!("{report}");
+            }
+        }
     }
     Ok(())
 }

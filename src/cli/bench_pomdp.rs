@@ -7,7 +7,12 @@ use virtuesim::pomdp::bench::{BenchOptions, run as run_bench};
 use super::bench::PomdpArgs;
 
 pub fn run(args: PomdpArgs) -> anyhow::Result<()> {
-    let mut opts = BenchOptions { sims: args.sims, budget_ms: args.budget_ms, seed: args.seed, ..BenchOptions::default() };
+    let mut opts = BenchOptions {
+        sims: args.sims,
+        budget_ms: args.budget_ms,
+        seed: args.seed,
+        ..BenchOptions::default()
+    };
     if let Some(n) = args.episodes {
         opts.episodes_tiger = n;
         opts.episodes_rock = (n / 5).max(200);

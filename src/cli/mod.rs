@@ -15,7 +15,11 @@ use clap::{Parser, Subcommand};
 pub const EXIT_INVALID_INPUT: u8 = 2;
 
 #[derive(Parser)]
-#[command(name = "virtuesim", version, about = "Simulate and render the virtue-ethics HRI study (TCVE mapped onto a POMDP)")]
+#[command(
+    name = "virtuesim",
+    version,
+    about = "Simulate and render the virtue-ethics HRI study (TCVE mapped onto a POMDP)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -37,7 +37,11 @@ fn render_once(path: &Path, out: &Path, labels: bool) -> anyhow::Result<()> {
         let image = renderer.render_to_image(&frame_scene(&world, camera, labels))?;
         let file = out.join(format!("{}_{}.png", scene.file.name, camera.id));
         save_png(&image, &file)?;
-        eprintln!("wrote {} ({w}x{h}, {})", file.display(), renderer.adapter_summary());
+        eprintln!(
+            "wrote {} ({w}x{h}, {})",
+            file.display(),
+            renderer.adapter_summary()
+        );
     }
     eprintln!("preview took {:.2} s", started.elapsed().as_secs_f64());
     Ok(())
@@ -60,7 +64,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             if let Err(e) = render_once(&args.scene, &args.out, !args.no_labels) {
                 eprintln!("{e:#}");
             }
-            eprintln!("watching {} for changes (Ctrl-C to stop)", args.scene.display());
+            eprintln!(
+                "watching {} for changes (Ctrl-C to stop)",
+                args.scene.display()
+            );
         }
         std::thread::sleep(Duration::from_millis(300));
     }

@@ -7,7 +7,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use virtuesim::episode::{Driver, EpisodeConfig, PlanConfig, Script, StudyOptions, render_demo, render_study};
+use virtuesim::episode::{
+    Driver, EpisodeConfig, PlanConfig, Script, StudyOptions, render_demo, render_study,
+};
 use virtuesim::task::TaskModel;
 use virtuesim::virtue::load_conditions;
 
@@ -60,23 +62,43 @@ pub struct Args {
 }
 
 pub fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or("write the resolution as WIDTHxHEIGHT, e.g. 1280x720")?;
-    let w: u32 = w.trim().parse().map_err(|_| format!("`{w}` is not a width in pixels"))?;
-    let h: u32 = h.trim().parse().map_err(|_| format!("`{h}` is not a height in pixels"))?;
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or("write the resolution as WIDTHxHEIGHT, e.g. 1280x720")?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{w}` is not a width in pixels"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{h}` is not a height in pixels"))?;
     if w == 0 || h == 0 || w % 2 == 1 || h % 2 == 1 {
-        return Err(format!("{w}x{h}: width and height must be even and non-zero (H.264 yuv420p)"));
+        return Err(format!(
+            "{w}x{h}: width and height must be even and non-zero (H.264 yuv420p)"
+        ));
     }
     Ok((w, h))
 }
 
 fn invalid(e: impl std::fmt::Display) -> anyhow::Error {
-    Reported { message: e.to_string(), code: EXIT_INVALID_INPUT }.into()
+    Reported {
+        message: e.to_string(),
+        code: EXIT_INVALID_INPUT,
+    }
+    .into()
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scene = Arc::new(load_scene(&args.scene)?);
     let mut camera = match &args.camera {
-        Some(id) => scene.file.cameras.iter().find(|c| &c.id == id).cloned().ok_or_else(|| invalid(format!("the scene has no camera `{id}`")))?,
+        Some(id) => scene
+            .file
+            .cameras
+            .iter()
+            .find(|c| &c.id == id)
+            .cloned()
+            .ok_or_else(|| invalid(format!("the scene has no camera `{id}`")))?,
         None => scene.file.cameras[0].clone(),
     };
     if let Some(res) = args.resolution {
@@ -84,20 +106,39 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     if let Some(fps) = args.fps {
         if fps == 0 || scene.file.timing.physics_hz % fps != 0 {
-            return Err(invalid(format!("--fps {fps} must divide the physics rate ({} Hz)", scene.file.timing.physics_hz)));
+            return Err(invalid(format!(
+                "--fps {fps} must divide the physics rate ({} Hz)",
+                scene.file.timing.physics_hz
+            )));
         }
         camera.fps = fps;
     }
-    let out = args.out.unwrap_or_else(|| PathBuf::from("videos").join(&scene.file.name));
+    let out = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("videos").join(&scene.file.name));
     let started = Instant::now();
     if args.demo {
-        let output = render_demo(scene, &camera, &out, args.max_seconds, !args.no_audio, args.overlay, None)?;
-        eprintln!("wrote {} and {}", output.video.display(), output.poster.display());
+        let output = render_demo(
+            scene,
+            &camera,
+            &out,
+            args.max_seconds,
+            !args.no_audio,
+            args.overlay,
+            None,
+        )?;
+        eprintln!(
+            "wrote {} and {}",
+            output.video.display(),
+            output.poster.display()
+        );
         return Ok(());
     }
     let conditions = load_conditions(&args.conditions).map_err(invalid)?;
     if conditions.is_empty() {
-        return Err(invalid("no condition files found (give --conditions FILE... or a folder of .ron files)"));
+        return Err(invalid(
+            "no condition files found (give --conditions FILE... or a folder of .ron files)",
+        ));
     }
     let driver = match &args.script {
         Some(path) => {
@@ -107,7 +148,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => Driver::Planner,
     };
     let options = StudyOptions {
-        episode: EpisodeConfig { plan: PlanConfig { simulations: args.sims, ..PlanConfig::default() }, seed: args.seed, max_seconds: args.max_seconds },
+        episode: EpisodeConfig {
+            plan: PlanConfig {
+                simulations: args.sims,
+                ..PlanConfig::default()
+            },
+            seed: args.seed,
+            max_seconds: args.max_seconds,
+        },
         camera,
         out: out.clone(),
         audio: !args.no_audio,
@@ -117,18 +165,42 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let (manifest, failures) = render_study(scene, &conditions, &driver, &options)?;
     let wall = started.elapsed().as_secs_f64();
     let video_total: f64 = manifest.conditions.iter().map(|c| c.duration_s).sum();
-    println!("| condition | video | offered | given | human unmet | robot unmet | claims | false | withheld |");
+    println!(
+        "| condition | video | offered | given | human unmet | robot unmet | claims | false | withheld |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|");
     for c in &manifest.conditions {
         let m = &c.metrics;
-        println!("| {} | {:.1} s | {} | {} | {} | {} | {} | {} | {} |", c.condition, c.duration_s, m.items_offered, m.items_given, m.human_final_unmet, m.robot_final_unmet, m.claims_made, m.false_claims, m.withheld_answers);
+        println!(
+            "| {} | {:.1} s | {} | {} | {} | {} | {} | {} | {} |",
+            c.condition,
+            c.duration_s,
+            m.items_offered,
+            m.items_given,
+            m.human_final_unmet,
+            m.robot_final_unmet,
+            m.claims_made,
+            m.false_claims,
+            m.withheld_answers
+        );
     }
-    println!("wrote {} videos, manifest.json and metrics.csv to {} in {:.0} s wall for {:.0} s of video ({:.2}x)", manifest.conditions.len(), out.display(), wall, video_total, wall / video_total.max(1e-9));
+    println!(
+        "wrote {} videos, manifest.json and metrics.csv to {} in {:.0} s wall for {:.0} s of video ({:.2}x)",
+        manifest.conditions.len(),
+        out.display(),
+        wall,
+        video_total,
+        wall / video_total.max(1e-9)
+    );
     if !failures.is_empty() {
         for (name, e) in &failures {
             eprintln!("error: condition {name} failed: {e:#}");
         }
-        anyhow::bail!("{} of {} conditions failed (the others' videos are complete)", failures.len(), failures.len() + manifest.conditions.len());
+        anyhow::bail!(
+            "{} of {} conditions failed (the others' videos are complete)",
+            failures.len(),
+            failures.len() + manifest.conditions.len()
+        );
     }
     Ok(())
 }

@@ -25,6 +25,10 @@ pub fn load_scene(path: &std::path::Path) -> anyhow::Result<Scene> {
         let code = match e {
             SceneError::Invalid { .. } | SceneError::Read { .. } => EXIT_INVALID_INPUT,
         };
-        Reported { message: e.to_string(), code }.into()
+        Reported {
+            message: e.to_string(),
+            code,
+        }
+        .into()
     })
 }

@@ -34,7 +34,11 @@ pub struct DemoTimeline {
 }
 
 /// Runs the demo without rendering, calling `on_step` after every physics step.
-fn run_demo(scene: &Arc<Scene>, max_seconds: f64, mut on_step: impl FnMut(&World, &[SpokenLine])) -> anyhow::Result<DemoTimeline> {
+fn run_demo(
+    scene: &Arc<Scene>,
+    max_seconds: f64,
+    mut on_step: impl FnMut(&World, &[SpokenLine]),
+) -> anyhow::Result<DemoTimeline> {
     let mut world = World::new(scene.clone())?;
     let mut driver = DemoDriver::for_scene(scene);
     let hz = scene.file.timing.physics_hz as f64;
@@ -50,14 +54,25 @@ fn run_demo(scene: &Arc<Scene>, max_seconds: f64, mut on_step: impl FnMut(&World
         if robot != last_robot {
             if let Some(action) = &robot {
                 if let Some(text) = robot_line(scene, action) {
-                    lines.push(SpokenLine { time_s: world.time(), speaker: "Robot".into(), text });
+                    lines.push(SpokenLine {
+                        time_s: world.time(),
+                        speaker: "Robot".into(),
+                        text,
+                    });
                 }
             }
             last_robot = robot;
         }
-        let thanks = matches!(world.human_status(), Some((HumanAction::TakeFromRobot, ActionStatus::Succeeded)));
+        let thanks = matches!(
+            world.human_status(),
+            Some((HumanAction::TakeFromRobot, ActionStatus::Succeeded))
+        );
         if thanks && !human_done {
-            lines.push(SpokenLine { time_s: world.time(), speaker: "Human".into(), text: "Thank you!".into() });
+            lines.push(SpokenLine {
+                time_s: world.time(),
+                speaker: "Human".into(),
+                text: "Thank you!".into(),
+            });
             human_done = true;
         }
         world.step();
@@ -70,13 +85,28 @@ fn run_demo(scene: &Arc<Scene>, max_seconds: f64, mut on_step: impl FnMut(&World
             break;
         }
     }
-    Ok(DemoTimeline { lines, steps: world.steps, final_hash: world.state_hash_hex() })
+    Ok(DemoTimeline {
+        lines,
+        steps: world.steps,
+        final_hash: world.state_hash_hex(),
+    })
 }
 
 fn robot_line(scene: &Scene, action: &RobotAction) -> Option<String> {
-    let name = |item: usize| scene.file.items.get(item).and_then(|i| scene.kind(&i.kind)).map(|k| k.name.clone()).unwrap_or_default();
+    let name = |item: usize| {
+        scene
+            .file
+            .items
+            .get(item)
+            .and_then(|i| scene.kind(&i.kind))
+            .map(|k| k.name.clone())
+            .unwrap_or_default()
+    };
     match action {
-        RobotAction::Offer { item } => Some(format!("I have a {} I don't need. Here, take it.", name(*item))),
+        RobotAction::Offer { item } => Some(format!(
+            "I have a {} I don't need. Here, take it.",
+            name(*item)
+        )),
         RobotAction::GestureRequest => Some("Could you pass me a bolt, please?".into()),
         _ => None,
     }
@@ -102,22 +132,46 @@ pub struct DemoOutput {
 }
 
 /// Renders the scripted demo of `scene` from `camera` into `out_dir/demo.mp4` (+ poster).
-pub fn render_demo(scene: Arc<Scene>, camera: &CameraSpec, out_dir: &Path, max_seconds: f64, audio: bool, overlay: bool, progress: Option<indicatif::ProgressBar>) -> anyhow::Result<DemoOutput> {
+pub fn render_demo(
+    scene: Arc<Scene>,
+    camera: &CameraSpec,
+    out_dir: &Path,
+    max_seconds: f64,
+    audio: bool,
+    overlay: bool,
+    progress: Option<indicatif::ProgressBar>,
+) -> anyhow::Result<DemoOutput> {
     let timeline = simulate_demo(&scene, max_seconds)?;
     let (width, height) = camera.resolution;
     let fps = camera.fps;
     let hz = scene.file.timing.physics_hz;
     let steps_per_frame = (hz / fps.max(1)).max(1) as u64;
-    std::fs::create_dir_all(out_dir).with_context(|| format!("cannot create {}", out_dir.display()))?;
+    std::fs::create_dir_all(out_dir)
+        .with_context(|| format!("cannot create {}", out_dir.display()))?;
     let video = out_dir.join("demo.mp4");
     let poster = out_dir.join("demo.png");
     let frames = timeline.steps / steps_per_frame;
     let mut options = VideoOptions::new(width, height, fps);
     options.audio = audio;
-    options.utterances = timeline.lines.iter().map(|l| Utterance { start_s: l.time_s, text: l.text.clone(), speaker: l.speaker.clone() }).collect();
+    options.utterances = timeline
+        .lines
+        .iter()
+        .map(|l| Utterance {
+            start_s: l.time_s,
+            text: l.text.clone(),
+            speaker: l.speaker.clone(),
+        })
+        .collect();
     // The poster shows the hand-over if there is one, else the middle of the video.
-    let poster_time = timeline.lines.first().map(|l| l.time_s + 2.5).unwrap_or(frames as f64 / fps as f64 * 0.5);
-    options.poster = Some(Poster { frame: (poster_time * fps as f64) as u64, path: poster.clone() });
+    let poster_time = timeline
+        .lines
+        .first()
+        .map(|l| l.time_s + 2.5)
+        .unwrap_or(frames as f64 / fps as f64 * 0.5);
+    options.poster = Some(Poster {
+        frame: (poster_time * fps as f64) as u64,
+        path: poster.clone(),
+    });
     options.expected_frames = Some(frames);
     options.progress = progress;
     let mut renderer = Renderer::new(width, height, RenderOptions::default())?;
@@ -129,25 +183,54 @@ pub fn render_demo(scene: Arc<Scene>, camera: &CameraSpec, out_dir: &Path, max_s
         if world.steps % steps_per_frame == 0 {
             let mut frame = frame_scene(world, camera, false);
             let t = world.time();
-            for line in lines.iter().filter(|l| t >= l.time_s && t < l.time_s + line_duration(&l.text)) {
+            for line in lines
+                .iter()
+                .filter(|l| t >= l.time_s && t < l.time_s + line_duration(&l.text))
+            {
                 let anchor = if line.speaker == "Robot" {
-                    TextAnchor::Bubble { world: world.arm.model.base.translation + glam::Vec3::new(0.0, 0.0, 1.05) }
+                    TextAnchor::Bubble {
+                        world: world.arm.model.base.translation + glam::Vec3::new(0.0, 0.0, 1.05),
+                    }
                 } else {
-                    TextAnchor::Bubble { world: world.human.eyes() + glam::Vec3::new(0.0, 0.0, 0.3) }
+                    TextAnchor::Bubble {
+                        world: world.human.eyes() + glam::Vec3::new(0.0, 0.0, 0.3),
+                    }
                 };
-                frame.texts.push(TextItem { text: line.text.clone(), anchor });
+                frame.texts.push(TextItem {
+                    text: line.text.clone(),
+                    anchor,
+                });
             }
             if overlay {
-                let robot = world.robot_status().map(|(a, s)| format!("robot: {a:?} ({s:?})")).unwrap_or_else(|| "robot: idle".into());
-                let human = world.human_status().map(|(a, s)| format!("human: {a:?} ({s:?})")).unwrap_or_else(|| "human: idle".into());
+                let robot = world
+                    .robot_status()
+                    .map(|(a, s)| format!("robot: {a:?} ({s:?})"))
+                    .unwrap_or_else(|| "robot: idle".into());
+                let human = world
+                    .human_status()
+                    .map(|(a, s)| format!("human: {a:?} ({s:?})"))
+                    .unwrap_or_else(|| "human: idle".into());
                 for text in [format!("t = {t:.1} s   scripted demo"), robot, human] {
-                    frame.texts.push(TextItem { text, anchor: TextAnchor::Overlay });
+                    frame.texts.push(TextItem {
+                        text,
+                        anchor: TextAnchor::Overlay,
+                    });
                 }
             }
             scenes.push(frame);
         }
     })?;
-    anyhow::ensure!(replayed.final_hash == timeline.final_hash, "the demo did not replay identically (world state {} vs {})", replayed.final_hash, timeline.final_hash);
+    anyhow::ensure!(
+        replayed.final_hash == timeline.final_hash,
+        "the demo did not replay identically (world state {} vs {})",
+        replayed.final_hash,
+        timeline.final_hash
+    );
     let summary = render_video(&mut renderer, scenes, &video, options)?;
-    Ok(DemoOutput { video, poster, summary, timeline })
+    Ok(DemoOutput {
+        video,
+        poster,
+        summary,
+        timeline,
+    })
 }

@@ -13,7 +13,14 @@ mod study;
 mod study_output;
 
 pub use demo::{DemoOutput, DemoTimeline, SpokenLine, render_demo, simulate_demo};
-pub use model_run::{ModelEpisode, ModelStep, PlanConfig, initial_belief, planner, project, run_model_episode};
+pub use model_run::{
+    ModelEpisode, ModelStep, PlanConfig, initial_belief, planner, project, run_model_episode,
+};
 pub use script::{Script, ScriptError, ScriptStep};
-pub use study_output::{ConditionOutput, EpisodeLog, LOG_FORMAT_VERSION, Manifest, StudyOptions, metrics_csv, model_hash, render_condition, render_study};
-pub use study::{DecisionLog, Driver, EpisodeConfig, EpisodeRun, Metrics, episode_frame, run_study_episode};
+pub use study::{
+    DecisionLog, Driver, EpisodeConfig, EpisodeRun, Metrics, episode_frame, run_study_episode,
+};
+pub use study_output::{
+    ConditionOutput, EpisodeLog, LOG_FORMAT_VERSION, Manifest, StudyOptions, metrics_csv,
+    model_hash, render_condition, render_study,
+};

@@ -4,7 +4,10 @@
 
 use serde::Serialize;
 
-use crate::pomdp::{Diagnostics, ParticleFilter, Pftdpw, PftDpwConfig, Policy, PomdpError, Reinvigoration, WeightedParticles};
+use crate::pomdp::{
+    Diagnostics, ParticleFilter, PftDpwConfig, Pftdpw, Policy, PomdpError, Reinvigoration,
+    WeightedParticles,
+};
 use crate::rng::SimRng;
 use crate::task::{TaskAction, TaskObservation, TaskState};
 use crate::virtue::{ValuedTask, explain};
@@ -20,7 +23,11 @@ pub struct PlanConfig {
 
 impl Default for PlanConfig {
     fn default() -> Self {
-        Self { simulations: 10_000, particles: 200, max_steps: 16 }
+        Self {
+            simulations: 10_000,
+            particles: 200,
+            max_steps: 16,
+        }
     }
 }
 
@@ -68,7 +75,12 @@ pub fn planner(model: &ValuedTask, simulations: u64) -> Result<Pftdpw<ValuedTask
 }
 
 /// The robot's initial belief: the observable start, with K_h drawn from the prior.
-pub fn initial_belief(model: &ValuedTask, start: &TaskState, n: usize, rng: &mut SimRng) -> WeightedParticles<TaskState> {
+pub fn initial_belief(
+    model: &ValuedTask,
+    start: &TaskState,
+    n: usize,
+    rng: &mut SimRng,
+) -> WeightedParticles<TaskState> {
     WeightedParticles::from_sampler(n, rng, |r| {
         let mut s = start.clone();
         s.human_needs = model.task.sample_prior(r).human_needs;
@@ -77,7 +89,11 @@ pub fn initial_belief(model: &ValuedTask, start: &TaskState, n: usize, rng: &mut
 }
 
 /// The belief with every particle's observed parts set to the observation.
-pub fn project(model: &ValuedTask, belief: WeightedParticles<TaskState>, o: &TaskObservation) -> WeightedParticles<TaskState> {
+pub fn project(
+    model: &ValuedTask,
+    belief: WeightedParticles<TaskState>,
+    o: &TaskObservation,
+) -> WeightedParticles<TaskState> {
     let weights = belief.weights().to_vec();
     let particles: Vec<TaskState> = belief
         .particles()
@@ -92,7 +108,12 @@ pub fn project(model: &ValuedTask, belief: WeightedParticles<TaskState>, o: &Tas
 }
 
 /// Runs one episode from `start` (the true state; the robot does not see its K_h).
-pub fn run_model_episode(model: &ValuedTask, start: TaskState, config: PlanConfig, seed: u64) -> Result<ModelEpisode, PomdpError> {
+pub fn run_model_episode(
+    model: &ValuedTask,
+    start: TaskState,
+    config: PlanConfig,
+    seed: u64,
+) -> Result<ModelEpisode, PomdpError> {
     let root = SimRng::seed_from_u64(seed);
     let (mut world, mut agent, mut filt) = (root.fork(1), root.fork(2), root.fork(3));
     let mut planner = planner(model, config.simulations)?;
@@ -108,18 +129,42 @@ pub fn run_model_episode(model: &ValuedTask, start: TaskState, config: PlanConfi
     let mut state = start;
     let mut steps = Vec::new();
     for _ in 0..config.max_steps {
-        let p_need = belief.probability(|s| s.human_unmet(&model.task.spec) > 0).unwrap_or(0.0);
+        let p_need = belief
+            .probability(|s| s.human_unmet(&model.task.spec) > 0)
+            .unwrap_or(0.0);
         let decision = planner.decide(&belief, &mut agent)?;
         let (next, _, terminal) = model.task.transition(&state, &decision.action, &mut world);
         let observation = crate::task::observation::observe(&model.task.cue_table, &next);
-        let explanation = decision.diagnostics.as_ref().and_then(explain).map(|e| e.summary).unwrap_or_default();
-        steps.push(ModelStep { state: state.clone(), action: decision.action, observation: observation.clone(), p_human_in_need: p_need, explanation, diagnostics: decision.diagnostics });
+        let explanation = decision
+            .diagnostics
+            .as_ref()
+            .and_then(explain)
+            .map(|e| e.summary)
+            .unwrap_or_default();
+        steps.push(ModelStep {
+            state: state.clone(),
+            action: decision.action,
+            observation: observation.clone(),
+            p_human_in_need: p_need,
+            explanation,
+            diagnostics: decision.diagnostics,
+        });
         state = next;
         if terminal {
             break;
         }
-        let (b, _) = filter.update_with(model, &belief, &decision.action, &observation, &Reinvigoration::Perturb(&perturb), &mut filt)?;
+        let (b, _) = filter.update_with(
+            model,
+            &belief,
+            &decision.action,
+            &observation,
+            &Reinvigoration::Perturb(&perturb),
+            &mut filt,
+        )?;
         belief = project(model, b, &observation);
     }
-    Ok(ModelEpisode { steps, final_state: state })
+    Ok(ModelEpisode {
+        steps,
+        final_state: state,
+    })
 }

@@ -26,13 +26,18 @@ pub fn item_locations(world: &World) -> Vec<Loc> {
 /// L_h classified: the nearer work position.
 pub fn place_of(model: &TaskModel, position: Vec2) -> Place {
     let g = &model.geometry;
-    if position.distance(g.shared_position) < position.distance(g.bench) { Place::Shared } else { Place::Bench }
+    if position.distance(g.shared_position) < position.distance(g.bench) {
+        Place::Shared
+    } else {
+        Place::Bench
+    }
 }
 
 /// G_h classified: what the gaze ray points at most closely.
 pub fn gaze_class(model: &TaskModel, eyes: Vec3, gaze: Vec3) -> GazeAt {
     let g = &model.geometry;
-    let own = g.own_areas.iter().copied().fold(Vec3::ZERO, |a, b| a + b) / g.own_areas.len().max(1) as f32;
+    let own = g.own_areas.iter().copied().fold(Vec3::ZERO, |a, b| a + b)
+        / g.own_areas.len().max(1) as f32;
     let candidates = [
         (GazeAt::Shared, g.need_areas.first().copied()),
         (GazeAt::RobotKit, g.need_areas.get(1).copied()),
@@ -42,7 +47,16 @@ pub fn gaze_class(model: &TaskModel, eyes: Vec3, gaze: Vec3) -> GazeAt {
     ];
     candidates
         .iter()
-        .filter_map(|(c, p)| p.map(|p| (*c, (p - eyes).normalize_or(Vec3::X).angle_between(gaze.normalize_or(Vec3::X)))))
+        .filter_map(|(c, p)| {
+            p.map(|p| {
+                (
+                    *c,
+                    (p - eyes)
+                        .normalize_or(Vec3::X)
+                        .angle_between(gaze.normalize_or(Vec3::X)),
+                )
+            })
+        })
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(c, _)| c)
         .unwrap_or(GazeAt::OwnAreas)
@@ -50,7 +64,12 @@ pub fn gaze_class(model: &TaskModel, eyes: Vec3, gaze: Vec3) -> GazeAt {
 
 /// The observation of the world now, with the question and the robot's blocked items from
 /// the episode's state.
-pub fn observe_world(model: &TaskModel, world: &World, question: Option<u8>, blocked: u32) -> TaskObservation {
+pub fn observe_world(
+    model: &TaskModel,
+    world: &World,
+    question: Option<u8>,
+    blocked: u32,
+) -> TaskObservation {
     let eyes = world.human.eyes();
     let gaze = world.human_gaze();
     let (distance, angle) = model.geometry.cues(world.human_position(), eyes, gaze);

@@ -75,13 +75,29 @@ pub enum ScriptError {
 
 impl Script {
     pub fn load(path: &Path, scene: &Scene, spec: &TaskSpec) -> Result<Self, ScriptError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ScriptError::Read(path.to_path_buf(), e))?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| ScriptError::Read(path.to_path_buf(), e))?;
+        // `say: "..."` without `Some(...)`: researchers write the line, not an Option.
         let file: ScriptFile = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
             .from_str(&text)
-            .map_err(|e| ScriptError::Syntax(path.to_path_buf(), e.span.start.line, e.span.start.col, e.code.to_string()))?;
-        let invalid = |field: String, msg: String, hint: String| ScriptError::Invalid(path.to_path_buf(), field, msg, hint);
+            .map_err(|e| {
+                ScriptError::Syntax(
+                    path.to_path_buf(),
+                    e.span.start.line,
+                    e.span.start.col,
+                    e.code.to_string(),
+                )
+            })?;
+        let invalid = |field: String, msg: String, hint: String| {
+            ScriptError::Invalid(path.to_path_buf(), field, msg, hint)
+        };
         if file.version != 1 {
-            return Err(invalid("version".into(), format!("script format version {} is not 1", file.version), "set `version: 1`".into()));
+            return Err(invalid(
+                "version".into(),
+                format!("script format version {} is not 1", file.version),
+                "set `version: 1`".into(),
+            ));
         }
         let items: Vec<&str> = scene.file.items.iter().map(|i| i.id.as_str()).collect();
         let kinds: Vec<&str> = scene.file.kinds.iter().map(|k| k.id.as_str()).collect();
@@ -90,26 +106,56 @@ impl Script {
         for (n, s) in file.steps.iter().enumerate() {
             let field = |f: &str| format!("steps[{n}].{f}");
             if !(s.at.is_finite() && s.at >= 0.0) || s.at < last {
-                return Err(invalid(field("at"), format!("time {} is negative, not finite or earlier than the step before", s.at), "give times in seconds, ascending".into()));
+                return Err(invalid(
+                    field("at"),
+                    format!(
+                        "time {} is negative, not finite or earlier than the step before",
+                        s.at
+                    ),
+                    "give times in seconds, ascending".into(),
+                ));
             }
             last = s.at;
             let item = |id: &str| {
-                scene.item_index(id).map(|i| i as u8).ok_or_else(|| invalid(field("action.item"), format!("unknown item \"{id}\""), format!("known items: {}", items.join(", "))))
+                scene.item_index(id).map(|i| i as u8).ok_or_else(|| {
+                    invalid(
+                        field("action.item"),
+                        format!("unknown item \"{id}\""),
+                        format!("known items: {}", items.join(", ")),
+                    )
+                })
             };
             let kind = |id: &str| {
-                scene.kind_index(id).map(|k| k as u8).ok_or_else(|| invalid(field("action.kind"), format!("unknown kind \"{id}\""), format!("known kinds: {}", kinds.join(", "))))
+                scene.kind_index(id).map(|k| k as u8).ok_or_else(|| {
+                    invalid(
+                        field("action.kind"),
+                        format!("unknown kind \"{id}\""),
+                        format!("known kinds: {}", kinds.join(", ")),
+                    )
+                })
             };
             let action = match &s.action {
                 ScriptAction::PlaceInKit { item: i } => TaskAction::PlaceInKit(item(i)?),
                 ScriptAction::PlaceInShared { item: i } => TaskAction::PlaceInShared(item(i)?),
                 ScriptAction::Offer { item: i } => TaskAction::Offer(item(i)?),
                 ScriptAction::Request { kind: k } => TaskAction::Request(kind(k)?),
-                ScriptAction::Tell { kind: k, count } => TaskAction::Tell { kind: kind(k)?, count: *count },
+                ScriptAction::Tell { kind: k, count } => TaskAction::Tell {
+                    kind: kind(k)?,
+                    count: *count,
+                },
                 ScriptAction::Wait => TaskAction::Wait,
             };
             let _ = spec;
-            steps.push(ScriptStep { at: s.at, action, say: s.say.clone() });
+            steps.push(ScriptStep {
+                at: s.at,
+                action,
+                say: s.say.clone(),
+            });
         }
-        Ok(Self { name: file.name, steps, path: path.to_path_buf() })
+        Ok(Self {
+            name: file.name,
+            steps,
+            path: path.to_path_buf(),
+        })
     }
 }

@@ -16,7 +16,9 @@ use crate::pomdp::{ParticleFilter, Policy, Reinvigoration};
 use crate::render::FrameScene;
 use crate::rng::SimRng;
 use crate::scene::{Agent, Scene};
-use crate::task::{HumanMove, Place, TaskAction, TaskModel, TaskObservation, TaskState, apply_move, human_move};
+use crate::task::{
+    HumanMove, Place, TaskAction, TaskModel, TaskObservation, TaskState, apply_move, human_move,
+};
 use crate::virtue::{ValuedTask, explain};
 use crate::world::{ActionStatus, GazeTarget, HumanAction, RobotAction, World};
 
@@ -96,12 +98,22 @@ fn line_duration(text: &str) -> f64 {
 
 fn bench_and_shared(scene: &Scene) -> (usize, usize) {
     let h = &scene.file.human;
-    let find = |id: &str| h.work_positions.iter().position(|w| w.id == id).unwrap_or(0);
+    let find = |id: &str| {
+        h.work_positions
+            .iter()
+            .position(|w| w.id == id)
+            .unwrap_or(0)
+    };
     (find("bench"), find("shared"))
 }
 
 /// The human's move turned into world macro actions (and its spoken line, if any).
-fn human_plan(scene: &Scene, task: &TaskModel, world: &World, m: HumanMove) -> (Vec<HumanAction>, Option<String>) {
+fn human_plan(
+    scene: &Scene,
+    task: &TaskModel,
+    world: &World,
+    m: HumanMove,
+) -> (Vec<HumanAction>, Option<String>) {
     let (bench, shared) = bench_and_shared(scene);
     let place = super::observe::place_of(task, world.human_position());
     let at = |p: Place| if p == Place::Bench { bench } else { shared };
@@ -115,13 +127,19 @@ fn human_plan(scene: &Scene, task: &TaskModel, world: &World, m: HumanMove) -> (
     match m {
         HumanMove::Collect(i) => {
             let i = i as usize;
-            if matches!(world.items.get(i).and_then(|it| it.held), Some((crate::world::Holder::Gripper, _))) {
+            if matches!(
+                world.items.get(i).and_then(|it| it.held),
+                Some((crate::world::Holder::Gripper, _))
+            ) {
                 go(Place::Shared, &mut v);
                 v.push(HumanAction::TakeFromRobot);
             } else if world.items_in_area(task.spec.shared as usize).contains(&i) {
                 go(Place::Shared, &mut v);
                 v.push(HumanAction::Take { item: i });
-            } else if matches!(world.items.get(i).and_then(|it| it.held), Some((crate::world::Holder::Hand(_), _))) {
+            } else if matches!(
+                world.items.get(i).and_then(|it| it.held),
+                Some((crate::world::Holder::Hand(_), _))
+            ) {
                 // Already in hand.
             } else {
                 go(Place::Bench, &mut v);
@@ -132,24 +150,37 @@ fn human_plan(scene: &Scene, task: &TaskModel, world: &World, m: HumanMove) -> (
         }
         HumanMove::Return(_) => {
             go(Place::Shared, &mut v);
-            v.push(HumanAction::PlaceIn { area: task.spec.shared as usize });
+            v.push(HumanAction::PlaceIn {
+                area: task.spec.shared as usize,
+            });
         }
         HumanMove::WalkTo(p) => v.push(HumanAction::WalkTo { position: at(p) }),
         HumanMove::Look(g) => {
             let target = match g {
-                crate::task::GazeAt::OwnAreas => GazeTarget::Area(task.spec.human_resources as usize),
+                crate::task::GazeAt::OwnAreas => {
+                    GazeTarget::Area(task.spec.human_resources as usize)
+                }
                 crate::task::GazeAt::Shared => GazeTarget::Area(task.spec.shared as usize),
                 crate::task::GazeAt::RobotKit => GazeTarget::Area(task.spec.robot_kit as usize),
-                crate::task::GazeAt::RobotResources => GazeTarget::Area(task.spec.robot_resources as usize),
+                crate::task::GazeAt::RobotResources => {
+                    GazeTarget::Area(task.spec.robot_resources as usize)
+                }
                 crate::task::GazeAt::Robot => GazeTarget::Robot,
             };
             v.push(HumanAction::LookAt { target });
             v.push(HumanAction::Wait { seconds: 1.5 });
         }
         HumanMove::Ask(k) => {
-            let name = task.spec.kind_names.get(k as usize).cloned().unwrap_or_default();
+            let name = task
+                .spec
+                .kind_names
+                .get(k as usize)
+                .cloned()
+                .unwrap_or_default();
             say = Some(format!("Is there a {name} I could use?"));
-            v.push(HumanAction::LookAt { target: GazeTarget::Robot });
+            v.push(HumanAction::LookAt {
+                target: GazeTarget::Robot,
+            });
             v.push(HumanAction::Wait { seconds: 2.0 });
         }
         HumanMove::GiveUpAsking => v.push(HumanAction::Wait { seconds: 1.0 }),
@@ -166,7 +197,9 @@ fn robot_plan(task: &TaskModel, action: &TaskAction, wait: f32) -> (RobotAction,
         TaskAction::PlaceInShared(i) => RobotAction::PlaceInShared { item: i as usize },
         TaskAction::Offer(i) => RobotAction::Offer { item: i as usize },
         TaskAction::Request(_) => RobotAction::GestureRequest,
-        TaskAction::Tell { .. } => RobotAction::Wait { seconds: line.as_deref().map(line_duration).unwrap_or(1.0) as f32 },
+        TaskAction::Tell { .. } => RobotAction::Wait {
+            seconds: line.as_deref().map(line_duration).unwrap_or(1.0) as f32,
+        },
         TaskAction::Wait => RobotAction::Wait { seconds: wait },
     };
     (world_action, line)
@@ -191,7 +224,11 @@ pub fn run_study_episode(
     let filter = ParticleFilter::new(config.plan.particles);
     let mut planner = planner(model, config.plan.simulations)?;
     let hz = scene.file.timing.physics_hz as f64;
-    let limit = (config.max_seconds.min(scene.file.timing.max_episode_s as f64) * hz).ceil() as u64;
+    let limit = (config
+        .max_seconds
+        .min(scene.file.timing.max_episode_s as f64)
+        * hz)
+        .ceil() as u64;
     let wait = scene.file.timing.decision_period_s;
     let perturb_task = task.clone();
     let perturb = move |s: &TaskState, r: &mut SimRng| {
@@ -208,17 +245,29 @@ pub fn run_study_episode(
     let mut last_action: Option<TaskAction> = None;
     let mut script_next = 0usize;
     let mut finished_at: Option<u64> = None;
-    let started_in_robot_areas: Vec<bool> = spec.item_start.iter().map(|&a| a == spec.robot_resources).collect();
+    let started_in_robot_areas: Vec<bool> = spec
+        .item_start
+        .iter()
+        .map(|&a| a == spec.robot_resources)
+        .collect();
     let seconds_per_step = spec.human_model.seconds_per_step as f64;
 
     while world.steps < limit {
         let t = world.time();
         // The robot decides when its last action has ended.
         if world.robot_status().is_none_or(|(_, s)| s.is_done()) {
-            let previous_outcome = world.robot_status().map(|(_, s)| format!("{s:?}")).unwrap_or_else(|| "none".into());
+            let previous_outcome = world
+                .robot_status()
+                .map(|(_, s)| format!("{s:?}"))
+                .unwrap_or_else(|| "none".into());
             // A failed action: leave that item alone from now on, and pause before deciding.
-            if let (Some((_, ActionStatus::Failed(_))), Some(a)) = (world.robot_status(), last_action) {
-                if let TaskAction::PlaceInKit(i) | TaskAction::PlaceInShared(i) | TaskAction::Offer(i) = a {
+            if let (Some((_, ActionStatus::Failed(_))), Some(a)) =
+                (world.robot_status(), last_action)
+            {
+                if let TaskAction::PlaceInKit(i)
+                | TaskAction::PlaceInShared(i)
+                | TaskAction::Offer(i) = a
+                {
                     mind.blocked |= 1 << i;
                 }
                 if !matches!(world.robot_status(), Some((RobotAction::Wait { .. }, _))) {
@@ -229,17 +278,33 @@ pub fn run_study_episode(
             }
             let observation = observe_world(&task, &world, mind.question, mind.blocked);
             if let Some(a) = last_action {
-                let (b, _) = filter.update_with(model, &belief, &a, &observation, &Reinvigoration::Perturb(&perturb), &mut filt_rng)?;
+                let (b, _) = filter.update_with(
+                    model,
+                    &belief,
+                    &a,
+                    &observation,
+                    &Reinvigoration::Perturb(&perturb),
+                    &mut filt_rng,
+                )?;
                 belief = project(model, b, &observation);
             }
-            let p_need = belief.probability(|s| s.human_unmet(spec) > 0).unwrap_or(0.0);
+            let p_need = belief
+                .probability(|s| s.human_unmet(spec) > 0)
+                .unwrap_or(0.0);
             let (action, diagnostics) = match driver {
                 Driver::Planner => {
                     // The model's clock follows the world's.
                     let mut b = belief.clone();
                     let step_t = (t / seconds_per_step) as u16;
                     let weights = b.weights().to_vec();
-                    let parts: Vec<TaskState> = b.particles().iter().map(|s| TaskState { t: step_t, ..s.clone() }).collect();
+                    let parts: Vec<TaskState> = b
+                        .particles()
+                        .iter()
+                        .map(|s| TaskState {
+                            t: step_t,
+                            ..s.clone()
+                        })
+                        .collect();
                     b = crate::pomdp::WeightedParticles::new(parts, weights).unwrap_or(b);
                     let d = planner.decide(&b, &mut agent_rng)?;
                     (d.action, d.diagnostics)
@@ -263,9 +328,15 @@ pub fn run_study_episode(
                 p_human_in_need: p_need,
                 belief_ess: belief.ess(),
                 action,
-                chosen_terms: explanation.as_ref().map(|e| e.chosen_terms.clone()).unwrap_or_default(),
+                chosen_terms: explanation
+                    .as_ref()
+                    .map(|e| e.chosen_terms.clone())
+                    .unwrap_or_default(),
                 alternative: explanation.as_ref().and_then(|e| e.alternative.clone()),
-                alternative_terms: explanation.as_ref().map(|e| e.alternative_terms.clone()).unwrap_or_default(),
+                alternative_terms: explanation
+                    .as_ref()
+                    .map(|e| e.alternative_terms.clone())
+                    .unwrap_or_default(),
                 explanation: explanation.map(|e| e.summary).unwrap_or_default(),
                 simulations: diagnostics.as_ref().map(|d| d.simulations).unwrap_or(0),
                 tree_nodes: diagnostics.as_ref().map(|d| d.tree_nodes).unwrap_or(0),
@@ -288,12 +359,21 @@ pub fn run_study_episode(
             task.apply_robot(&mut mind, &action);
             let (world_action, mut line) = robot_plan(&task, &action, wait);
             if let Driver::Script(script) = driver {
-                if let Some(say) = script_next.checked_sub(1).and_then(|i| script.steps.get(i)).and_then(|s| s.say.clone()).filter(|_| !matches!(action, TaskAction::Wait)) {
+                if let Some(say) = script_next
+                    .checked_sub(1)
+                    .and_then(|i| script.steps.get(i))
+                    .and_then(|s| s.say.clone())
+                    .filter(|_| !matches!(action, TaskAction::Wait))
+                {
                     line = Some(say);
                 }
             }
             if let Some(text) = line {
-                lines.push(SpokenLine { time_s: t, speaker: "Robot".into(), text });
+                lines.push(SpokenLine {
+                    time_s: t,
+                    speaker: "Robot".into(),
+                    text,
+                });
             }
             world.start_robot(world_action);
             last_action = Some(action);
@@ -321,7 +401,11 @@ pub fn run_study_episode(
                 mind.human.asked = after.human.asked;
                 let (actions, say) = human_plan(&scene, &task, &world, m);
                 if let Some(text) = say {
-                    lines.push(SpokenLine { time_s: t, speaker: "Human".into(), text });
+                    lines.push(SpokenLine {
+                        time_s: t,
+                        speaker: "Human".into(),
+                        text,
+                    });
                 }
                 human_queue.extend(actions);
             }
@@ -332,7 +416,10 @@ pub fn run_study_episode(
         world.step();
         hashes.push(world.state_hash_hex());
         on_step(&world, &lines);
-        if finished_at.is_none() && world.kit_complete(Agent::Robot) && world.kit_complete(Agent::Human) {
+        if finished_at.is_none()
+            && world.kit_complete(Agent::Robot)
+            && world.kit_complete(Agent::Human)
+        {
             finished_at = Some(world.steps);
         }
         if finished_at.is_some_and(|f| world.steps >= f + (3.0 * hz) as u64) {
@@ -347,30 +434,61 @@ pub fn run_study_episode(
         }
     }
     let human_kit = world.kit_contents(Agent::Human);
-    metrics.items_given = human_kit.iter().filter(|&&i| started_in_robot_areas.get(i).copied().unwrap_or(false)).count() as u32;
+    metrics.items_given = human_kit
+        .iter()
+        .filter(|&&i| started_in_robot_areas.get(i).copied().unwrap_or(false))
+        .count() as u32;
     metrics.human_final_unmet = world.unmet_need(Agent::Human).iter().map(|(_, n)| n).sum();
     metrics.robot_final_unmet = world.unmet_need(Agent::Robot).iter().map(|(_, n)| n).sum();
     metrics.duration_s = world.time();
-    Ok(EpisodeRun { decisions, step_hashes: hashes, lines, metrics, steps: world.steps, final_hash: world.state_hash_hex() })
+    Ok(EpisodeRun {
+        decisions,
+        step_hashes: hashes,
+        lines,
+        metrics,
+        steps: world.steps,
+        final_hash: world.state_hash_hex(),
+    })
 }
 
 /// A frame of the episode for the video: the world, speech bubbles, and (optionally) the
 /// researcher overlay.
-pub fn episode_frame(world: &World, camera: &crate::scene::CameraSpec, lines: &[SpokenLine], overlay: Option<&str>) -> FrameScene {
+pub fn episode_frame(
+    world: &World,
+    camera: &crate::scene::CameraSpec,
+    lines: &[SpokenLine],
+    overlay: Option<&str>,
+) -> FrameScene {
     let mut frame = crate::render::world_view::frame_scene(world, camera, false);
     let t = world.time();
-    for line in lines.iter().filter(|l| t >= l.time_s && t < l.time_s + line_duration(&l.text)) {
+    for line in lines
+        .iter()
+        .filter(|l| t >= l.time_s && t < l.time_s + line_duration(&l.text))
+    {
         let anchor = if line.speaker == "Robot" {
-            crate::render::TextAnchor::Bubble { world: world.arm.model.base.translation + Vec3::new(0.0, 0.0, 1.05) }
+            crate::render::TextAnchor::Bubble {
+                world: world.arm.model.base.translation + Vec3::new(0.0, 0.0, 1.05),
+            }
         } else {
-            crate::render::TextAnchor::Bubble { world: world.human.eyes() + Vec3::new(0.0, 0.0, 0.3) }
+            crate::render::TextAnchor::Bubble {
+                world: world.human.eyes() + Vec3::new(0.0, 0.0, 0.3),
+            }
         };
-        frame.texts.push(crate::render::TextItem { text: line.text.clone(), anchor });
+        frame.texts.push(crate::render::TextItem {
+            text: line.text.clone(),
+            anchor,
+        });
     }
     if let Some(label) = overlay {
-        let robot = world.robot_status().map(|(a, s)| format!("robot: {a:?} ({s:?})")).unwrap_or_else(|| "robot: idle".into());
+        let robot = world
+            .robot_status()
+            .map(|(a, s)| format!("robot: {a:?} ({s:?})"))
+            .unwrap_or_else(|| "robot: idle".into());
         for text in [format!("t = {t:.1} s   {label}"), robot] {
-            frame.texts.push(crate::render::TextItem { text, anchor: crate::render::TextAnchor::Overlay });
+            frame.texts.push(crate::render::TextItem {
+                text,
+                anchor: crate::render::TextAnchor::Overlay,
+            });
         }
     }
     frame

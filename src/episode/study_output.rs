@@ -14,7 +14,9 @@ use crate::task::TaskModel;
 use crate::video::{Poster, Utterance, VideoOptions, render_video};
 use crate::virtue::{Condition, ValuedTask};
 
-use super::study::{DecisionLog, Driver, EpisodeConfig, EpisodeRun, Metrics, episode_frame, run_study_episode};
+use super::study::{
+    DecisionLog, Driver, EpisodeConfig, EpisodeRun, Metrics, episode_frame, run_study_episode,
+};
 
 /// Version of the episode log format (`<condition>.log.json`).
 pub const LOG_FORMAT_VERSION: u32 = 1;
@@ -84,7 +86,9 @@ pub struct StudyOptions {
 
 /// blake3 of the task model without the weights: identical across conditions.
 pub fn model_hash(task: &TaskModel) -> String {
-    blake3::hash(format!("{task:?}").as_bytes()).to_hex().to_string()
+    blake3::hash(format!("{task:?}").as_bytes())
+        .to_hex()
+        .to_string()
 }
 
 fn file_hash(path: &Path) -> anyhow::Result<String> {
@@ -95,25 +99,44 @@ fn file_hash(path: &Path) -> anyhow::Result<String> {
 /// Writes `bytes` to `path` through a temporary file renamed into place.
 fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let tmp = path.with_extension("partial");
-    let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let mut f =
+        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
     f.write_all(bytes)?;
     f.sync_all()?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot move {} into place", tmp.display()))?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("cannot move {} into place", tmp.display()))?;
     Ok(())
 }
 
 /// Simulates, logs and renders one condition.
-pub fn render_condition(scene: &Arc<Scene>, task: &Arc<TaskModel>, condition: &Condition, driver: &Driver, options: &StudyOptions, progress: Option<indicatif::ProgressBar>) -> anyhow::Result<ConditionOutput> {
+pub fn render_condition(
+    scene: &Arc<Scene>,
+    task: &Arc<TaskModel>,
+    condition: &Condition,
+    driver: &Driver,
+    options: &StudyOptions,
+    progress: Option<indicatif::ProgressBar>,
+) -> anyhow::Result<ConditionOutput> {
     let model = ValuedTask::new(task.clone(), condition.virtues());
     let camera = &options.camera;
     let steps_per_frame = (scene.file.timing.physics_hz / camera.fps.max(1)).max(1) as u64;
     let mut frames: Vec<FrameScene> = Vec::new();
-    let label = if options.overlay { Some(condition.name.clone()) } else { None };
-    let run: EpisodeRun = run_study_episode(scene.clone(), &model, driver, &options.episode, |world, lines| {
-        if world.steps % steps_per_frame == 0 {
-            frames.push(episode_frame(world, camera, lines, label.as_deref()));
-        }
-    })?;
+    let label = if options.overlay {
+        Some(condition.name.clone())
+    } else {
+        None
+    };
+    let run: EpisodeRun = run_study_episode(
+        scene.clone(),
+        &model,
+        driver,
+        &options.episode,
+        |world, lines| {
+            if world.steps % steps_per_frame == 0 {
+                frames.push(episode_frame(world, camera, lines, label.as_deref()));
+            }
+        },
+    )?;
     let name = &condition.name;
     let video = options.out.join(format!("{name}.mp4"));
     let poster = options.out.join(format!("{name}.png"));
@@ -147,10 +170,26 @@ pub fn render_condition(scene: &Arc<Scene>, task: &Arc<TaskModel>, condition: &C
     let (w, h) = camera.resolution;
     let mut vopts = VideoOptions::new(w, h, camera.fps);
     vopts.audio = options.audio;
-    vopts.utterances = run.lines.iter().map(|l| Utterance { start_s: l.time_s, text: l.text.clone(), speaker: l.speaker.clone() }).collect();
+    vopts.utterances = run
+        .lines
+        .iter()
+        .map(|l| Utterance {
+            start_s: l.time_s,
+            text: l.text.clone(),
+            speaker: l.speaker.clone(),
+        })
+        .collect();
     // The poster shows the first thing the robot says, else the middle.
-    let poster_t = run.lines.iter().find(|l| l.speaker == "Robot").map(|l| l.time_s + 1.0).unwrap_or(run.metrics.duration_s * 0.5);
-    vopts.poster = Some(Poster { frame: (poster_t * camera.fps as f64) as u64, path: poster.clone() });
+    let poster_t = run
+        .lines
+        .iter()
+        .find(|l| l.speaker == "Robot")
+        .map(|l| l.time_s + 1.0)
+        .unwrap_or(run.metrics.duration_s * 0.5);
+    vopts.poster = Some(Poster {
+        frame: (poster_t * camera.fps as f64) as u64,
+        path: poster.clone(),
+    });
     vopts.expected_frames = Some(frames.len() as u64);
     vopts.progress = progress;
     let mut renderer = Renderer::new(w, h, RenderOptions::default())?;
@@ -167,19 +206,37 @@ pub fn render_condition(scene: &Arc<Scene>, task: &Arc<TaskModel>, condition: &C
         duration_s: summary.duration_s,
         frames: summary.frames,
         metrics: run.metrics,
-        actions: run.decisions.iter().map(|d| format!("{:.1}s {:?}", d.time_s, d.action)).collect(),
+        actions: run
+            .decisions
+            .iter()
+            .map(|d| format!("{:.1}s {:?}", d.time_s, d.action))
+            .collect(),
     })
 }
 
 /// The metrics table, one row per condition.
 pub fn metrics_csv(outputs: &[ConditionOutput]) -> String {
-    let mut s = String::from("condition,items_offered,items_given,human_final_unmet,robot_final_unmet,robot_complete_s,human_complete_s,claims_made,false_claims,questions_asked,requests_answered,withheld_answers,duration_s\n");
+    let mut s = String::from(
+        "condition,items_offered,items_given,human_final_unmet,robot_final_unmet,robot_complete_s,human_complete_s,claims_made,false_claims,questions_asked,requests_answered,withheld_answers,duration_s\n",
+    );
     let opt = |v: Option<f64>| v.map(|x| format!("{x:.2}")).unwrap_or_default();
     for o in outputs {
         let m = &o.metrics;
         s.push_str(&format!(
             "{},{},{},{},{},{},{},{},{},{},{},{},{:.2}\n",
-            o.condition, m.items_offered, m.items_given, m.human_final_unmet, m.robot_final_unmet, opt(m.robot_complete_s), opt(m.human_complete_s), m.claims_made, m.false_claims, m.questions_asked, m.requests_answered, m.withheld_answers, m.duration_s
+            o.condition,
+            m.items_offered,
+            m.items_given,
+            m.human_final_unmet,
+            m.robot_final_unmet,
+            opt(m.robot_complete_s),
+            opt(m.human_complete_s),
+            m.claims_made,
+            m.false_claims,
+            m.questions_asked,
+            m.requests_answered,
+            m.withheld_answers,
+            m.duration_s
         ));
     }
     s
@@ -187,8 +244,14 @@ pub fn metrics_csv(outputs: &[ConditionOutput]) -> String {
 
 /// Renders every condition (in parallel with `jobs` > 1). A failed condition is reported
 /// and does not discard the others; the manifest and metrics list the finished ones.
-pub fn render_study(scene: Arc<Scene>, conditions: &[Condition], driver: &Driver, options: &StudyOptions) -> anyhow::Result<(Manifest, Vec<(String, anyhow::Error)>)> {
-    std::fs::create_dir_all(&options.out).with_context(|| format!("cannot create {}", options.out.display()))?;
+pub fn render_study(
+    scene: Arc<Scene>,
+    conditions: &[Condition],
+    driver: &Driver,
+    options: &StudyOptions,
+) -> anyhow::Result<(Manifest, Vec<(String, anyhow::Error)>)> {
+    std::fs::create_dir_all(&options.out)
+        .with_context(|| format!("cannot create {}", options.out.display()))?;
     let task = Arc::new(TaskModel::from_scene(&scene)?);
     let bars = indicatif::MultiProgress::new();
     let jobs = options.jobs.max(1);
@@ -202,11 +265,18 @@ pub fn render_study(scene: Arc<Scene>, conditions: &[Condition], driver: &Driver
                     bar.set_style(crate::video::progress::style(true));
                     bar.set_message(c.name.clone());
                     let (scene, task) = (scene.clone(), task.clone());
-                    (c.name.clone(), scope.spawn(move || render_condition(&scene, &task, c, driver, options, Some(bar))))
+                    (
+                        c.name.clone(),
+                        scope.spawn(move || {
+                            render_condition(&scene, &task, c, driver, options, Some(bar))
+                        }),
+                    )
                 })
                 .collect();
             for (name, h) in handles {
-                let r = h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the thread rendering {name} panicked")));
+                let r = h.join().unwrap_or_else(|_| {
+                    Err(anyhow::anyhow!("the thread rendering {name} panicked"))
+                });
                 results.push((name, r));
             }
         }
@@ -234,7 +304,13 @@ pub fn render_study(scene: Arc<Scene>, conditions: &[Condition], driver: &Driver
         fps: options.camera.fps,
         conditions: outputs,
     };
-    write_atomically(&options.out.join("manifest.json"), serde_json::to_string_pretty(&manifest)?.as_bytes())?;
-    write_atomically(&options.out.join("metrics.csv"), metrics_csv(&manifest.conditions).as_bytes())?;
+    write_atomically(
+        &options.out.join("manifest.json"),
+        serde_json::to_string_pretty(&manifest)?.as_bytes(),
+    )?;
+    write_atomically(
+        &options.out.join("metrics.csv"),
+        metrics_csv(&manifest.conditions).as_bytes(),
+    )?;
     Ok((manifest, failures))
 }

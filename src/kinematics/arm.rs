@@ -31,7 +31,9 @@ pub enum ArmError {
     BadFinger(String),
     #[error("home names joint `{0}`, which the URDF does not have (or which is fixed)")]
     UnknownHomeJoint(String),
-    #[error("the chain from the base to the tool has {0} moving joints; a top-down grasp needs at least 5")]
+    #[error(
+        "the chain from the base to the tool has {0} moving joints; a top-down grasp needs at least 5"
+    )]
     TooFewJoints(usize),
 }
 
@@ -50,9 +52,14 @@ impl ArmModel {
         }
         let mut finger_variables = Vec::new();
         for name in finger_joints {
-            let var = tree.variable_of_joint(name).ok_or_else(|| ArmError::BadFinger(name.clone()))?;
+            let var = tree
+                .variable_of_joint(name)
+                .ok_or_else(|| ArmError::BadFinger(name.clone()))?;
             let link = tree.variable_links[var];
-            let prismatic = tree.links[link].joint.as_ref().is_some_and(|j| j.kind == JointKind::Prismatic);
+            let prismatic = tree.links[link]
+                .joint
+                .as_ref()
+                .is_some_and(|j| j.kind == JointKind::Prismatic);
             if !prismatic {
                 return Err(ArmError::BadFinger(name.clone()));
             }
@@ -60,11 +67,20 @@ impl ArmModel {
         }
         let mut q = vec![0.0; tree.dof()];
         for (name, value) in home {
-            let var = tree.variable_of_joint(name).ok_or_else(|| ArmError::UnknownHomeJoint(name.clone()))?;
+            let var = tree
+                .variable_of_joint(name)
+                .ok_or_else(|| ArmError::UnknownHomeJoint(name.clone()))?;
             q[var] = *value;
         }
         tree.clamp(&mut q);
-        Ok(Self { tree, base, tool, arm_variables, finger_variables, home: q })
+        Ok(Self {
+            tree,
+            base,
+            tool,
+            arm_variables,
+            finger_variables,
+            home: q,
+        })
     }
 
     /// World pose of the tool for joint values `q`.
@@ -79,7 +95,9 @@ impl ArmModel {
         let mut q = self.home.clone();
         if let Some(&first) = self.arm_variables.first() {
             let local = self.base.inverse_transform_point(point);
-            let home_tool = self.base.inverse_transform_point(self.tool_pose(&self.home).translation);
+            let home_tool = self
+                .base
+                .inverse_transform_point(self.tool_pose(&self.home).translation);
             let angle = local.y.atan2(local.x) - home_tool.y.atan2(home_tool.x);
             if angle.is_finite() {
                 q[first] += angle;
@@ -101,7 +119,12 @@ impl ArmModel {
             let target = Pose3::from_parts(point, top_down_rotation(candidate_yaw));
             let solution = solve_pose(&self.tree, self.base, self.tool, target, seed, &options);
             if solution.converged {
-                let distance: f32 = solution.q.iter().zip(seed).map(|(a, b)| (a - b).abs()).sum();
+                let distance: f32 = solution
+                    .q
+                    .iter()
+                    .zip(seed)
+                    .map(|(a, b)| (a - b).abs())
+                    .sum();
                 if best.as_ref().is_none_or(|(d, _)| distance < *d) {
                     best = Some((distance, solution.q));
                 }
@@ -113,7 +136,10 @@ impl ArmModel {
     /// Whether the tool can reach `point` pointing down (any yaw), from the ready posture.
     pub fn can_reach_top_down(&self, point: Vec3) -> bool {
         let seed = self.seed_towards(point);
-        self.solve_top_down(point, 0.0, &seed).is_some() || self.solve_top_down(point, std::f32::consts::FRAC_PI_2, &seed).is_some()
+        self.solve_top_down(point, 0.0, &seed).is_some()
+            || self
+                .solve_top_down(point, std::f32::consts::FRAC_PI_2, &seed)
+                .is_some()
     }
 }
 
@@ -122,7 +148,14 @@ impl ArmModel {
     /// used when following a path, where the grasp must not flip between samples.
     pub fn solve_top_down_exact(&self, point: Vec3, yaw: f32, seed: &[f32]) -> Option<Vec<f32>> {
         let target = Pose3::from_parts(point, top_down_rotation(yaw));
-        let solution = solve_pose(&self.tree, self.base, self.tool, target, seed, &IkOptions::default());
+        let solution = solve_pose(
+            &self.tree,
+            self.base,
+            self.tool,
+            target,
+            seed,
+            &IkOptions::default(),
+        );
         solution.converged.then_some(solution.q)
     }
 

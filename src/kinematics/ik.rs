@@ -50,9 +50,17 @@ fn pose_error(current: &Pose3, target: &Pose3, weight: f32) -> ([f32; 6], f32, f
     let dq = target.rotation * current.rotation.inverse();
     let dq = if dq.w < 0.0 { -dq } else { dq };
     let (axis, angle) = dq.to_axis_angle();
-    let dr = if angle.is_finite() && axis.is_finite() { axis * angle } else { Vec3::ZERO };
+    let dr = if angle.is_finite() && axis.is_finite() {
+        axis * angle
+    } else {
+        Vec3::ZERO
+    };
     let w = weight;
-    ([dp.x, dp.y, dp.z, dr.x * w, dr.y * w, dr.z * w], dp.length(), dr.length())
+    (
+        [dp.x, dp.y, dp.z, dr.x * w, dr.y * w, dr.z * w],
+        dp.length(),
+        dr.length(),
+    )
 }
 
 /// Solves for joint values that put link `tip` at `target`, starting from `seed`.
@@ -60,7 +68,14 @@ fn pose_error(current: &Pose3, target: &Pose3, weight: f32) -> ([f32; 6], f32, f
 /// Only the joints on the chain from the root to `tip` move; other entries of `seed` are kept.
 /// Limits are enforced at every iteration. The result says whether it converged; a
 /// non-converged result is the closest configuration found, never a panic.
-pub fn solve_pose(tree: &KinematicTree, base: Pose3, tip: usize, target: Pose3, seed: &[f32], options: &IkOptions) -> IkSolution {
+pub fn solve_pose(
+    tree: &KinematicTree,
+    base: Pose3,
+    tip: usize,
+    target: Pose3,
+    seed: &[f32],
+    options: &IkOptions,
+) -> IkSolution {
     let chain = tree.chain_to(tip);
     let mut q: Vec<f32> = seed.to_vec();
     q.resize(tree.dof(), 0.0);
@@ -79,7 +94,12 @@ pub fn solve_pose(tree: &KinematicTree, base: Pose3, tip: usize, target: Pose3, 
             best = (score, q.clone(), pe, oe);
         }
         if pe <= options.position_tolerance && oe <= options.orientation_tolerance {
-            return IkSolution { q, position_error: pe, orientation_error: oe, converged: true };
+            return IkSolution {
+                q,
+                position_error: pe,
+                orientation_error: oe,
+                converged: true,
+            };
         }
         // Numerical Jacobian of the weighted pose error with respect to the chain's joints.
         for (c, &v) in chain.iter().enumerate() {
@@ -107,7 +127,12 @@ pub fn solve_pose(tree: &KinematicTree, base: Pose3, tip: usize, target: Pose3, 
         }
         tree.clamp(&mut q);
     }
-    IkSolution { q: best.1, position_error: best.2, orientation_error: best.3, converged: false }
+    IkSolution {
+        q: best.1,
+        position_error: best.2,
+        orientation_error: best.3,
+        converged: false,
+    }
 }
 
 /// Gaussian elimination with partial pivoting on a 6x6 system; `None` if singular.
@@ -134,4 +159,3 @@ fn solve6(mut a: [[f32; 6]; 6], mut b: [f32; 6]) -> Option<[f32; 6]> {
     }
     x.iter().all(|v| v.is_finite()).then_some(x)
 }
-

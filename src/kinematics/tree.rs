@@ -46,7 +46,9 @@ pub enum TreeError {
     RootCount(usize),
     #[error("joint `{joint}` refers to unknown link `{link}`")]
     UnknownLink { joint: String, link: String },
-    #[error("joint `{0}` has type {1}, which virtuesim does not support (use revolute, continuous, prismatic or fixed)")]
+    #[error(
+        "joint `{0}` has type {1}, which virtuesim does not support (use revolute, continuous, prismatic or fixed)"
+    )]
     UnsupportedJoint(String, String),
     #[error("joint `{0}` has a zero or non-finite axis")]
     BadAxis(String),
@@ -96,7 +98,9 @@ impl KinematicTree {
             }
             parent_joint[child] = Some(j);
         }
-        let roots: Vec<usize> = (0..robot.links.len()).filter(|i| parent_joint[*i].is_none()).collect();
+        let roots: Vec<usize> = (0..robot.links.len())
+            .filter(|i| parent_joint[*i].is_none())
+            .collect();
         if roots.len() != 1 {
             return Err(TreeError::RootCount(roots.len()));
         }
@@ -107,7 +111,11 @@ impl KinematicTree {
         let mut cursor = 0;
         while cursor < order.len() {
             let parent_name = &robot.links[order[cursor]].name;
-            for joint in robot.joints.iter().filter(|j| &j.parent.link == parent_name) {
+            for joint in robot
+                .joints
+                .iter()
+                .filter(|j| &j.parent.link == parent_name)
+            {
                 if let Some(child) = link_index(&joint.child.link) {
                     if new_index[child] != usize::MAX {
                         return Err(TreeError::NotATree);
@@ -129,11 +137,16 @@ impl KinematicTree {
                 Some(j) => {
                     let joint = &robot.joints[j];
                     let kind = match &joint.joint_type {
-                        urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointKind::Revolute,
+                        urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                            JointKind::Revolute
+                        }
                         urdf_rs::JointType::Prismatic => JointKind::Prismatic,
                         urdf_rs::JointType::Fixed => JointKind::Fixed,
                         other => {
-                            return Err(TreeError::UnsupportedJoint(joint.name.clone(), format!("{other:?}").to_lowercase()));
+                            return Err(TreeError::UnsupportedJoint(
+                                joint.name.clone(),
+                                format!("{other:?}").to_lowercase(),
+                            ));
                         }
                     };
                     let [ax, ay, az] = *joint.axis.xyz;
@@ -142,7 +155,9 @@ impl KinematicTree {
                         return Err(TreeError::BadAxis(joint.name.clone()));
                     }
                     let (lower, upper) = match joint.joint_type {
-                        urdf_rs::JointType::Continuous => (-std::f32::consts::PI, std::f32::consts::PI),
+                        urdf_rs::JointType::Continuous => {
+                            (-std::f32::consts::PI, std::f32::consts::PI)
+                        }
                         _ => (joint.limit.lower as f32, joint.limit.upper as f32),
                     };
                     if kind != JointKind::Fixed && !(lower <= upper) {
@@ -163,12 +178,19 @@ impl KinematicTree {
                     })
                 }
             };
-            let parent = parent_joint[urdf_link].and_then(|j| {
-                link_index(&robot.joints[j].parent.link).map(|p| new_index[p])
+            let parent = parent_joint[urdf_link]
+                .and_then(|j| link_index(&robot.joints[j].parent.link).map(|p| new_index[p]));
+            links.push(LinkNode {
+                name: robot.links[urdf_link].name.clone(),
+                parent,
+                joint,
+                urdf_index: urdf_link,
             });
-            links.push(LinkNode { name: robot.links[urdf_link].name.clone(), parent, joint, urdf_index: urdf_link });
         }
-        Ok(Self { links, variable_links })
+        Ok(Self {
+            links,
+            variable_links,
+        })
     }
 
     /// Number of joint variables (revolute and prismatic joints).
@@ -178,15 +200,23 @@ impl KinematicTree {
 
     /// Index of the link named `name`, or an error listing the links there are.
     pub fn link(&self, name: &str) -> Result<usize, TreeError> {
-        self.links.iter().position(|l| l.name == name).ok_or_else(|| {
-            let names: Vec<&str> = self.links.iter().map(|l| l.name.as_str()).collect();
-            TreeError::MissingLink(name.to_string(), names.join(", "))
-        })
+        self.links
+            .iter()
+            .position(|l| l.name == name)
+            .ok_or_else(|| {
+                let names: Vec<&str> = self.links.iter().map(|l| l.name.as_str()).collect();
+                TreeError::MissingLink(name.to_string(), names.join(", "))
+            })
     }
 
     /// The joint variable of the joint named `name`.
     pub fn variable_of_joint(&self, name: &str) -> Option<usize> {
-        self.links.iter().find_map(|l| l.joint.as_ref().filter(|j| j.name == name).and_then(|j| j.variable))
+        self.links.iter().find_map(|l| {
+            l.joint
+                .as_ref()
+                .filter(|j| j.name == name)
+                .and_then(|j| j.variable)
+        })
     }
 
     /// The joint variables between the root and `link`, root first.
@@ -220,9 +250,15 @@ impl KinematicTree {
         for link in &self.links {
             let pose = match (&link.joint, link.parent) {
                 (Some(joint), Some(parent)) => {
-                    let value = joint.variable.and_then(|v| q.get(v)).copied().unwrap_or(0.0);
+                    let value = joint
+                        .variable
+                        .and_then(|v| q.get(v))
+                        .copied()
+                        .unwrap_or(0.0);
                     let motion = match joint.kind {
-                        JointKind::Revolute => Pose3::from_rotation(Quat::from_axis_angle(joint.axis, value)),
+                        JointKind::Revolute => {
+                            Pose3::from_rotation(Quat::from_axis_angle(joint.axis, value))
+                        }
                         JointKind::Prismatic => Pose3::from_translation(joint.axis * value),
                         JointKind::Fixed => Pose3::IDENTITY,
                     };

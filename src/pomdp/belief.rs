@@ -21,7 +21,10 @@ fn clean(w: f64) -> f64 {
 
 impl<S> Default for WeightedParticles<S> {
     fn default() -> Self {
-        Self { particles: Vec::new(), weights: Vec::new() }
+        Self {
+            particles: Vec::new(),
+            weights: Vec::new(),
+        }
     }
 }
 
@@ -44,7 +47,11 @@ impl<S> WeightedParticles<S> {
     }
 
     /// `n` independent draws from `sample` (e.g. a problem's initial state), equally weighted.
-    pub fn from_sampler(n: usize, rng: &mut SimRng, mut sample: impl FnMut(&mut SimRng) -> S) -> Self {
+    pub fn from_sampler(
+        n: usize,
+        rng: &mut SimRng,
+        mut sample: impl FnMut(&mut SimRng) -> S,
+    ) -> Self {
         Self::uniform((0..n).map(|_| sample(rng)).collect())
     }
 
@@ -150,12 +157,18 @@ impl<S: Clone> WeightedParticles<S> {
     /// draw, `n` evenly spaced pointers into the cumulative weights. Error without mass.
     pub fn resample(&self, n: usize, rng: &mut SimRng) -> Result<Self, PomdpError> {
         let idx = systematic_indices(&self.weights, n, rng).ok_or(PomdpError::EmptyBelief)?;
-        Ok(Self::uniform(idx.into_iter().map(|i| self.particles[i].clone()).collect()))
+        Ok(Self::uniform(
+            idx.into_iter().map(|i| self.particles[i].clone()).collect(),
+        ))
     }
 }
 
 /// Indices of a systematic resample of `n` from `weights`; `None` without mass.
-pub(crate) fn systematic_indices(weights: &[f64], n: usize, rng: &mut SimRng) -> Option<Vec<usize>> {
+pub(crate) fn systematic_indices(
+    weights: &[f64],
+    n: usize,
+    rng: &mut SimRng,
+) -> Option<Vec<usize>> {
     let total: f64 = weights.iter().map(|w| clean(*w)).sum();
     if !(total > 0.0) {
         return None;
@@ -260,17 +273,28 @@ pub struct ParticleFilter {
 
 impl Default for ParticleFilter {
     fn default() -> Self {
-        Self { n_particles: 1000, resample_below_ess_fraction: 0.5, max_proposals_per_particle: 20 }
+        Self {
+            n_particles: 1000,
+            resample_below_ess_fraction: 0.5,
+            max_proposals_per_particle: 20,
+        }
     }
 }
 
 impl ParticleFilter {
     pub fn new(n_particles: usize) -> Self {
-        Self { n_particles, ..Self::default() }
+        Self {
+            n_particles,
+            ..Self::default()
+        }
     }
 
     /// The initial belief: `n_particles` draws from `initial_state`.
-    pub fn initial_belief<P: Pomdp>(&self, problem: &P, rng: &mut SimRng) -> WeightedParticles<P::State> {
+    pub fn initial_belief<P: Pomdp>(
+        &self,
+        problem: &P,
+        rng: &mut SimRng,
+    ) -> WeightedParticles<P::State> {
         WeightedParticles::from_sampler(self.n_particles.max(1), rng, |r| problem.initial_state(r))
     }
 
@@ -283,7 +307,14 @@ impl ParticleFilter {
         observation: &P::Observation,
         rng: &mut SimRng,
     ) -> Result<(WeightedParticles<P::State>, UpdateReport), PomdpError> {
-        self.update_with(problem, belief, action, observation, &Reinvigoration::Prior, rng)
+        self.update_with(
+            problem,
+            belief,
+            action,
+            observation,
+            &Reinvigoration::Prior,
+            rng,
+        )
     }
 
     /// As [`ParticleFilter::update`], choosing how to recover from depletion.
@@ -300,13 +331,17 @@ impl ParticleFilter {
         rng: &mut SimRng,
     ) -> Result<(WeightedParticles<P::State>, UpdateReport), PomdpError> {
         if self.n_particles == 0 {
-            return Err(PomdpError::InvalidConfig("ParticleFilter::n_particles must be > 0".into()));
+            return Err(PomdpError::InvalidConfig(
+                "ParticleFilter::n_particles must be > 0".into(),
+            ));
         }
         let sampler = CumulativeSampler::new(belief.weights()).ok_or(PomdpError::EmptyBelief)?;
         // Decide the method from the first particle: likelihoods are all-or-nothing per problem.
         let probe = &belief.particles()[sampler.draw(&mut rng.fork(0x11))];
         let probe_next = problem.step(probe, action, &mut rng.fork(0x12)).next_state;
-        let importance = problem.observation_likelihood(probe, action, &probe_next, observation).is_some();
+        let importance = problem
+            .observation_likelihood(probe, action, &probe_next, observation)
+            .is_some();
 
         let attempt = |b: &WeightedParticles<P::State>, rng: &mut SimRng| {
             if importance {
@@ -341,7 +376,11 @@ impl ParticleFilter {
         }
         // Nothing explains the observation: predict without it.
         let predicted = WeightedParticles::uniform(
-            prior.particles().iter().map(|s| problem.step(s, action, rng).next_state).collect(),
+            prior
+                .particles()
+                .iter()
+                .map(|s| problem.step(s, action, rng).next_state)
+                .collect(),
         );
         report.reinvigorated = true;
         report.observation_ignored = true;
@@ -388,7 +427,9 @@ impl ParticleFilter {
                 continue;
             }
             let next = problem.step(s, action, rng).next_state;
-            let z = problem.observation_likelihood(s, action, &next, observation).unwrap_or(0.0);
+            let z = problem
+                .observation_likelihood(s, action, &next, observation)
+                .unwrap_or(0.0);
             out.push(next, w * clean(z));
         }
         let report = UpdateReport {
@@ -413,7 +454,9 @@ impl ParticleFilter {
         rng: &mut SimRng,
     ) -> (WeightedParticles<P::State>, UpdateReport) {
         let mut out = Vec::with_capacity(self.n_particles);
-        let max = self.n_particles.saturating_mul(self.max_proposals_per_particle.max(1));
+        let max = self
+            .n_particles
+            .saturating_mul(self.max_proposals_per_particle.max(1));
         let mut proposals = 0;
         if let Some(sampler) = CumulativeSampler::new(belief.weights()) {
             while out.len() < self.n_particles && proposals < max {

@@ -9,7 +9,9 @@ use crate::pomdp::planner::pft_dpw::{PftDpwConfig, Pftdpw};
 use crate::pomdp::planner::pomcp::{Pomcp, PomcpConfig};
 use crate::pomdp::policy::{Decision, Policy};
 use crate::pomdp::problems::rock_sample::{RockRolloutMode, RockSample, RockSampleRollout};
-use crate::pomdp::problems::tiger::{Tiger, TigerAction, TigerObservation, TigerRollout, TigerState};
+use crate::pomdp::problems::tiger::{
+    Tiger, TigerAction, TigerObservation, TigerRollout, TigerState,
+};
 use crate::pomdp::simulate::{Simulator, mean_and_se};
 use crate::rng::SimRng;
 use serde::Serialize;
@@ -38,7 +40,9 @@ impl std::str::FromStr for PlannerKind {
         match s.to_ascii_lowercase().as_str() {
             "pomcp" => Ok(Self::Pomcp),
             "pft-dpw" | "pftdpw" | "pft" => Ok(Self::PftDpw),
-            other => Err(PomdpError::InvalidConfig(format!("unknown planner {other:?}"))),
+            other => Err(PomdpError::InvalidConfig(format!(
+                "unknown planner {other:?}"
+            ))),
         }
     }
 }
@@ -94,9 +98,19 @@ pub fn default_sims(planner: PlannerKind, problem: &str) -> u64 {
     }
 }
 
-/// UCB constant used for Tiger in the bench (the automatic `max − min = 110` explores the
-/// −100 door so much that mean backups become too pessimistic; 20 did better in tuning).
-pub const TIGER_EXPLORATION: f64 = 20.0;
+/// UCB constant used for Tiger with POMCP in the bench. With the belief-aware
+/// [`TigerRollout`] and its tree priors the values are nearly right from the start, and a
+/// small constant (about one step's sensible reward spread) did best in tuning.
+pub const TIGER_EXPLORATION: f64 = 5.0;
+
+/// UCB constant used for Tiger with PFT-DPW (no tree priors there; the automatic
+/// `max − min = 110` explores the −100 door so much that mean backups become too
+/// pessimistic; 20 did better in tuning).
+pub const TIGER_PFT_EXPLORATION: f64 = 20.0;
+
+/// UCB constant used for RockSample(7,8) with POMCP (the automatic 20 over-explores; 5 did
+/// best in tuning with the belief-aware `Observed` rollout).
+pub const ROCK_EXPLORATION: f64 = 5.0;
 
 /// One (planner, problem) result.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -129,7 +143,10 @@ impl fmt::Display for BenchReport {
         )?;
         writeln!(f, "|---|---|---|---:|---:|---:|---:|---:|---:|")?;
         for r in &self.rows {
-            let reference = r.reference.map(|v| format!("{v:.2}")).unwrap_or_else(|| "–".into());
+            let reference = r
+                .reference
+                .map(|v| format!("{v:.2}"))
+                .unwrap_or_else(|| "–".into());
             let sps = if r.simulations_per_second > 0.0 {
                 format!("{:.0}", r.simulations_per_second)
             } else {
@@ -161,7 +178,11 @@ pub struct ListenTwiceThenOpen {
 }
 
 impl Policy<Tiger> for ListenTwiceThenOpen {
-    fn decide(&mut self, _b: &WeightedParticles<TigerState>, _rng: &mut SimRng) -> Result<Decision<TigerAction>, PomdpError> {
+    fn decide(
+        &mut self,
+        _b: &WeightedParticles<TigerState>,
+        _rng: &mut SimRng,
+    ) -> Result<Decision<TigerAction>, PomdpError> {
         use TigerObservation::*;
         let action = match self.heard.as_slice() {
             [HearLeft, HearLeft] => TigerAction::OpenRight,
@@ -169,7 +190,10 @@ impl Policy<Tiger> for ListenTwiceThenOpen {
             [_, _] => TigerAction::OpenLeft,
             _ => TigerAction::Listen,
         };
-        Ok(Decision { action, diagnostics: None })
+        Ok(Decision {
+            action,
+            diagnostics: None,
+        })
     }
     fn update(&mut self, a: &TigerAction, o: &TigerObservation) {
         if *a == TigerAction::Listen {
@@ -196,7 +220,10 @@ impl Policy<RockSample> for ExitImmediately {
         _b: &WeightedParticles<<RockSample as Pomdp>::State>,
         _rng: &mut SimRng,
     ) -> Result<Decision<<RockSample as Pomdp>::Action>, PomdpError> {
-        Ok(Decision { action: crate::pomdp::problems::rock_sample::RockAction::East, diagnostics: None })
+        Ok(Decision {
+            action: crate::pomdp::problems::rock_sample::RockAction::East,
+            diagnostics: None,
+        })
     }
     fn name(&self) -> String {
         "exit-immediately".into()
@@ -220,7 +247,12 @@ fn run_episodes<P: Pomdp>(
     label: &str,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Tally, PomdpError> {
-    let mut t = Tally { returns: Vec::with_capacity(episodes), decisions: 0, sims: 0, plan_ms: 0.0 };
+    let mut t = Tally {
+        returns: Vec::with_capacity(episodes),
+        decisions: 0,
+        sims: 0,
+        plan_ms: 0.0,
+    };
     let mut sim_rec = Simulator::<P>::new(sim.max_steps, sim.filter.clone());
     sim_rec.record_diagnostics = true;
     let tick = (episodes / 10).max(1);
@@ -236,13 +268,22 @@ fn run_episodes<P: Pomdp>(
         }
         if (e + 1) % tick == 0 || e + 1 == episodes {
             let (m, se) = mean_and_se(&t.returns);
-            progress(&format!("{label}: {}/{episodes} episodes, mean {m:.2} ± {se:.2}", e + 1));
+            progress(&format!(
+                "{label}: {}/{episodes} episodes, mean {m:.2} ± {se:.2}",
+                e + 1
+            ));
         }
     }
     Ok(t)
 }
 
-fn row(planner: &str, problem: &str, budget: String, t: &Tally, reference: Option<f64>) -> BenchRow {
+fn row(
+    planner: &str,
+    problem: &str,
+    budget: String,
+    t: &Tally,
+    reference: Option<f64>,
+) -> BenchRow {
     let (m, se) = mean_and_se(&t.returns);
     BenchRow {
         planner: planner.into(),
@@ -252,8 +293,16 @@ fn row(planner: &str, problem: &str, budget: String, t: &Tally, reference: Optio
         mean_discounted_return: m,
         standard_error: se,
         decisions: t.decisions,
-        mean_decision_ms: if t.decisions > 0 { t.plan_ms / t.decisions as f64 } else { 0.0 },
-        simulations_per_second: if t.plan_ms > 0.0 { t.sims as f64 / (t.plan_ms / 1e3) } else { 0.0 },
+        mean_decision_ms: if t.decisions > 0 {
+            t.plan_ms / t.decisions as f64
+        } else {
+            0.0
+        },
+        simulations_per_second: if t.plan_ms > 0.0 {
+            t.sims as f64 / (t.plan_ms / 1e3)
+        } else {
+            0.0
+        },
         reference,
     }
 }
@@ -262,7 +311,10 @@ fn budget_for(opts: &BenchOptions, planner: PlannerKind, problem: &str) -> (Budg
     if let Some(n) = opts.sims {
         (Budget::Simulations(n.max(1)), format!("{n} sims"))
     } else if let Some(ms) = opts.budget_ms {
-        (Budget::WallTime(Duration::from_millis(ms.max(1))), format!("{ms} ms"))
+        (
+            Budget::WallTime(Duration::from_millis(ms.max(1))),
+            format!("{ms} ms"),
+        )
     } else {
         let n = default_sims(planner, problem);
         (Budget::Simulations(n), format!("{n} sims"))
@@ -285,7 +337,15 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
 
     if opts.baselines && opts.episodes_tiger > 0 {
         let mut rng = root.fork(100);
-        let t = run_episodes(&tiger, &mut ListenTwiceThenOpen::default(), &tsim, opts.episodes_tiger, &mut rng, "tiger/listen-twice", &mut progress)?;
+        let t = run_episodes(
+            &tiger,
+            &mut ListenTwiceThenOpen::default(),
+            &tsim,
+            opts.episodes_tiger,
+            &mut rng,
+            "tiger/listen-twice",
+            &mut progress,
+        )?;
         rows.push(row("listen-twice-then-open", "tiger", "–".into(), &t, None));
     }
     for &pk in &opts.planners {
@@ -297,23 +357,72 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         let name = format!("tiger/{}", pk.name());
         let t = match pk {
             PlannerKind::Pomcp => {
-                let cfg = PomcpConfig { budget, exploration: Some(TIGER_EXPLORATION), ..PomcpConfig::default() };
+                let cfg = PomcpConfig {
+                    budget,
+                    exploration: Some(TIGER_EXPLORATION),
+                    ..PomcpConfig::default()
+                };
                 let mut p = Pomcp::with_rollout(tiger.clone(), cfg, TigerRollout::default())?;
-                run_episodes(&tiger, &mut p, &tsim, opts.episodes_tiger, &mut rng, &name, &mut progress)?
+                run_episodes(
+                    &tiger,
+                    &mut p,
+                    &tsim,
+                    opts.episodes_tiger,
+                    &mut rng,
+                    &name,
+                    &mut progress,
+                )?
             }
             PlannerKind::PftDpw => {
-                let cfg = PftDpwConfig { budget, exploration: Some(TIGER_EXPLORATION), ..PftDpwConfig::default() };
+                let cfg = PftDpwConfig {
+                    budget,
+                    exploration: Some(TIGER_PFT_EXPLORATION),
+                    ..PftDpwConfig::default()
+                };
                 let mut p = Pftdpw::with_rollout(tiger.clone(), cfg, TigerRollout::default())?;
-                run_episodes(&tiger, &mut p, &tsim, opts.episodes_tiger, &mut rng, &name, &mut progress)?
+                run_episodes(
+                    &tiger,
+                    &mut p,
+                    &tsim,
+                    opts.episodes_tiger,
+                    &mut rng,
+                    &name,
+                    &mut progress,
+                )?
             }
         };
-        rows.push(row(pk.name(), "tiger", format!("{label}, c={TIGER_EXPLORATION}, TigerRollout"), &t, Some(19.26)));
+        let c = if pk == PlannerKind::Pomcp {
+            TIGER_EXPLORATION
+        } else {
+            TIGER_PFT_EXPLORATION
+        };
+        rows.push(row(
+            pk.name(),
+            "tiger",
+            format!("{label}, c={c}, TigerRollout"),
+            &t,
+            Some(19.26),
+        ));
     }
 
     if opts.baselines && opts.episodes_rock > 0 {
         let mut rng = root.fork(300);
-        let t = run_episodes(&rock, &mut ExitImmediately, &rsim, opts.episodes_rock, &mut rng, "rs78/exit", &mut progress)?;
-        rows.push(row("exit-immediately", "rocksample(7,8)", "–".into(), &t, None));
+        let t = run_episodes(
+            &rock,
+            &mut ExitImmediately,
+            &rsim,
+            opts.episodes_rock,
+            &mut rng,
+            "rs78/exit",
+            &mut progress,
+        )?;
+        rows.push(row(
+            "exit-immediately",
+            "rocksample(7,8)",
+            "–".into(),
+            &t,
+            None,
+        ));
     }
     for &pk in &opts.planners {
         if opts.episodes_rock == 0 {
@@ -325,16 +434,62 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         let ro = RockSampleRollout::new(rock.clone(), RockRolloutMode::Observed);
         let t = match pk {
             PlannerKind::Pomcp => {
-                let mut p = Pomcp::with_rollout(rock.clone(), PomcpConfig { budget, ..PomcpConfig::default() }, ro)?;
-                run_episodes(&rock, &mut p, &rsim, opts.episodes_rock, &mut rng, &name, &mut progress)?
+                let mut p = Pomcp::with_rollout(
+                    rock.clone(),
+                    PomcpConfig {
+                        budget,
+                        exploration: Some(ROCK_EXPLORATION),
+                        ..PomcpConfig::default()
+                    },
+                    ro,
+                )?;
+                run_episodes(
+                    &rock,
+                    &mut p,
+                    &rsim,
+                    opts.episodes_rock,
+                    &mut rng,
+                    &name,
+                    &mut progress,
+                )?
             }
             PlannerKind::PftDpw => {
-                let mut p = Pftdpw::with_rollout(rock.clone(), PftDpwConfig { budget, ..PftDpwConfig::default() }, ro)?;
-                run_episodes(&rock, &mut p, &rsim, opts.episodes_rock, &mut rng, &name, &mut progress)?
+                let mut p = Pftdpw::with_rollout(
+                    rock.clone(),
+                    PftDpwConfig {
+                        budget,
+                        ..PftDpwConfig::default()
+                    },
+                    ro,
+                )?;
+                run_episodes(
+                    &rock,
+                    &mut p,
+                    &rsim,
+                    opts.episodes_rock,
+                    &mut rng,
+                    &name,
+                    &mut progress,
+                )?
             }
         };
-        rows.push(row(pk.name(), "rocksample(7,8)", format!("{label}, auto c, Observed rollout"), &t, Some(21.42)));
+        let c = if pk == PlannerKind::Pomcp {
+            format!("c={ROCK_EXPLORATION}")
+        } else {
+            "auto c".into()
+        };
+        rows.push(row(
+            pk.name(),
+            "rocksample(7,8)",
+            format!("{label}, {c}, Observed rollout"),
+            &t,
+            Some(21.42),
+        ));
     }
 
-    Ok(BenchReport { options: opts.clone(), rows, total_seconds: start.elapsed().as_secs_f64() })
+    Ok(BenchReport {
+        options: opts.clone(),
+        rows,
+        total_seconds: start.elapsed().as_secs_f64(),
+    })
 }

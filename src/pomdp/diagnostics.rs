@@ -56,6 +56,11 @@ impl<A> Diagnostics<A> {
     /// problem has no component of that name.
     pub fn component_values(&self, name: &str) -> Option<Vec<f64>> {
         let i = self.component_names.iter().position(|n| n == name)?;
-        Some(self.actions.iter().map(|a| a.components.get(i).copied().unwrap_or(0.0)).collect())
+        Some(
+            self.actions
+                .iter()
+                .map(|a| a.components.get(i).copied().unwrap_or(0.0))
+                .collect(),
+        )
     }
 }

@@ -29,7 +29,10 @@ impl fmt::Display for PomdpError {
             Self::NoLegalActions => write!(f, "the problem returned no legal action"),
             Self::InvalidConfig(m) => write!(f, "invalid configuration: {m}"),
             Self::TooManyComponents { got, max } => {
-                write!(f, "reward has {got} components, at most {max} are supported")
+                write!(
+                    f,
+                    "reward has {got} components, at most {max} are supported"
+                )
             }
             Self::PlaybackExhausted { step } => {
                 write!(f, "playback policy has no recorded action for step {step}")

@@ -81,7 +81,8 @@ pub mod reward;
 pub mod simulate;
 
 pub use belief::{
-    CumulativeSampler, ParticleFilter, Reinvigoration, UpdateMethod, UpdateReport, WeightedParticles,
+    CumulativeSampler, ParticleFilter, Reinvigoration, UpdateMethod, UpdateReport,
+    WeightedParticles,
 };
 pub use diagnostics::{ActionStats, Diagnostics};
 pub use error::PomdpError;

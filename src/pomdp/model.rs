@@ -72,5 +72,7 @@ pub trait Pomdp {
 
 /// Number of reward components of a problem, clamped to `1..=MAX_REWARD_COMPONENTS`.
 pub(crate) fn component_count<P: Pomdp + ?Sized>(p: &P) -> usize {
-    p.reward_component_names().len().clamp(1, crate::pomdp::MAX_REWARD_COMPONENTS)
+    p.reward_component_names()
+        .len()
+        .clamp(1, crate::pomdp::MAX_REWARD_COMPONENTS)
 }

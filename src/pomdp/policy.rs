@@ -63,7 +63,10 @@ impl<P: Pomdp> Policy<P> for PlaybackPolicy<P::Action> {
             .cloned()
             .ok_or(PomdpError::PlaybackExhausted { step: self.next })?;
         self.next += 1;
-        Ok(Decision { action: a, diagnostics: None })
+        Ok(Decision {
+            action: a,
+            diagnostics: None,
+        })
     }
 
     fn reset(&mut self) {
@@ -100,7 +103,10 @@ impl<P: Pomdp> Policy<P> for RandomPolicy<P> {
             return Err(PomdpError::NoLegalActions);
         }
         let a = legal.swap_remove(rng.below(legal.len()));
-        Ok(Decision { action: a, diagnostics: None })
+        Ok(Decision {
+            action: a,
+            diagnostics: None,
+        })
     }
 
     fn name(&self) -> String {
@@ -116,7 +122,10 @@ pub struct FnPolicy<F> {
 
 impl<F> FnPolicy<F> {
     pub fn new(name: impl Into<String>, f: F) -> Self {
-        Self { name: name.into(), f }
+        Self {
+            name: name.into(),
+            f,
+        }
     }
 }
 
@@ -132,7 +141,10 @@ where
         rng: &mut SimRng,
     ) -> Result<Decision<P::Action>, PomdpError> {
         let a = (self.f)(belief, rng).ok_or(PomdpError::NoLegalActions)?;
-        Ok(Decision { action: a, diagnostics: None })
+        Ok(Decision {
+            action: a,
+            diagnostics: None,
+        })
     }
 
     fn name(&self) -> String {

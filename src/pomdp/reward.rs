@@ -39,7 +39,10 @@ impl Reward {
     /// `len` zero components. Hazard: `len` is clamped to `1..=MAX_REWARD_COMPONENTS`.
     #[inline]
     pub fn zero(len: usize) -> Self {
-        Self { parts: [0.0; MAX_REWARD_COMPONENTS], len: len.clamp(1, MAX_REWARD_COMPONENTS) as u8 }
+        Self {
+            parts: [0.0; MAX_REWARD_COMPONENTS],
+            len: len.clamp(1, MAX_REWARD_COMPONENTS) as u8,
+        }
     }
 
     /// A reward from its component values, or an error if there are too many.

@@ -72,7 +72,13 @@ pub struct Simulator<P: Pomdp> {
 
 impl<P: Pomdp> Simulator<P> {
     pub fn new(max_steps: usize, filter: ParticleFilter) -> Self {
-        Self { max_steps, filter, record_diagnostics: false, belief_reward: None, belief_features: None }
+        Self {
+            max_steps,
+            filter,
+            record_diagnostics: false,
+            belief_reward: None,
+            belief_features: None,
+        }
     }
 
     /// Counts a belief reward in the realised reward (exact on the filter's belief).
@@ -86,7 +92,11 @@ impl<P: Pomdp> Simulator<P> {
             particles: b.len(),
             ess: b.ess(),
             reinvigorated,
-            features: self.belief_features.as_ref().map(|f| f(b)).unwrap_or_default(),
+            features: self
+                .belief_features
+                .as_ref()
+                .map(|f| f(b))
+                .unwrap_or_default(),
         }
     }
 
@@ -147,7 +157,11 @@ impl<P: Pomdp> Simulator<P> {
                 observation: st.observation,
                 reward,
                 belief: summary,
-                diagnostics: if self.record_diagnostics { decision.diagnostics } else { None },
+                diagnostics: if self.record_diagnostics {
+                    decision.diagnostics
+                } else {
+                    None
+                },
             });
             if st.terminal {
                 terminated = true;

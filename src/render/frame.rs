@@ -15,12 +15,22 @@ use glam::{Quat, Vec3};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Primitive {
     /// Axis-aligned box in local space with these half extents.
-    Cuboid { half_extents: Vec3 },
+    Cuboid {
+        half_extents: Vec3,
+    },
     /// Cylinder along local Y.
-    Cylinder { radius: f32, half_height: f32 },
-    Ball { radius: f32 },
+    Cylinder {
+        radius: f32,
+        half_height: f32,
+    },
+    Ball {
+        radius: f32,
+    },
     /// Capsule along local Y: `half_height` is half the length of the straight segment.
-    Capsule { radius: f32, half_height: f32 },
+    Capsule {
+        radius: f32,
+        half_height: f32,
+    },
 }
 
 /// A primitive placed in the world.

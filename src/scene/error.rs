@@ -22,8 +22,16 @@ pub struct Diagnostic {
 }
 
 impl Diagnostic {
-    pub fn field(path: impl Into<String>, message: impl Into<String>, hint: impl Into<String>) -> Self {
-        Self { location: Location::Field(path.into()), message: message.into(), hint: hint.into() }
+    pub fn field(
+        path: impl Into<String>,
+        message: impl Into<String>,
+        hint: impl Into<String>,
+    ) -> Self {
+        Self {
+            location: Location::Field(path.into()),
+            message: message.into(),
+            hint: hint.into(),
+        }
     }
 }
 
@@ -31,9 +39,15 @@ impl Diagnostic {
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
     #[error("cannot read scene file {path}: {source}")]
-    Read { path: PathBuf, source: std::io::Error },
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{}", render_diagnostics(path, diagnostics))]
-    Invalid { path: PathBuf, diagnostics: Vec<Diagnostic> },
+    Invalid {
+        path: PathBuf,
+        diagnostics: Vec<Diagnostic>,
+    },
 }
 
 impl SceneError {
@@ -50,7 +64,12 @@ impl SceneError {
 pub fn render_diagnostics(path: &std::path::Path, diagnostics: &[Diagnostic]) -> String {
     let mut out = String::new();
     let count = diagnostics.len();
-    out.push_str(&format!("{}: {} problem{} found\n", path.display(), count, if count == 1 { "" } else { "s" }));
+    out.push_str(&format!(
+        "{}: {} problem{} found\n",
+        path.display(),
+        count,
+        if count == 1 { "" } else { "s" }
+    ));
     for d in diagnostics {
         out.push_str(&d.display_with(path).to_string());
     }
@@ -64,8 +83,17 @@ impl Diagnostic {
             fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
                 let d = self.0;
                 match &d.location {
-                    Location::Span { line, col } => write!(f, "{}:{}:{}: error: {}", self.1.display(), line, col, d.message)?,
-                    Location::Field(p) => write!(f, "{}: error at `{}`: {}", self.1.display(), p, d.message)?,
+                    Location::Span { line, col } => write!(
+                        f,
+                        "{}:{}:{}: error: {}",
+                        self.1.display(),
+                        line,
+                        col,
+                        d.message
+                    )?,
+                    Location::Field(p) => {
+                        write!(f, "{}: error at `{}`: {}", self.1.display(), p, d.message)?
+                    }
                 }
                 writeln!(f)?;
                 if !d.hint.is_empty() {

@@ -57,7 +57,10 @@ pub struct FloorSpec {
 
 impl Default for FloorSpec {
     fn default() -> Self {
-        Self { size: default_floor_size(), colour: default_floor_colour() }
+        Self {
+            size: default_floor_size(),
+            colour: default_floor_colour(),
+        }
     }
 }
 fn default_floor_size() -> Vec2f {
@@ -143,12 +146,22 @@ pub struct KindSpec {
 #[serde(deny_unknown_fields)]
 pub enum ShapeSpec {
     /// A box; `size` = (x, y, z), z is its height as it lies.
-    Box { size: Vec3f },
+    Box {
+        size: Vec3f,
+    },
     /// An upright cylinder (axis along +Z).
-    Cylinder { radius: f32, height: f32 },
-    Sphere { radius: f32 },
+    Cylinder {
+        radius: f32,
+        height: f32,
+    },
+    Sphere {
+        radius: f32,
+    },
     /// A capsule lying along its x axis; `length` is the whole length, caps included.
-    Capsule { radius: f32, length: f32 },
+    Capsule {
+        radius: f32,
+        length: f32,
+    },
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -276,7 +289,11 @@ pub struct HeadSpec {
 }
 impl Default for HeadSpec {
     fn default() -> Self {
-        Self { eye_height: default_eye_height(), turn_speed_deg: default_gaze_speed(), max_yaw_deg: default_head_yaw() }
+        Self {
+            eye_height: default_eye_height(),
+            turn_speed_deg: default_gaze_speed(),
+            max_yaw_deg: default_head_yaw(),
+        }
     }
 }
 fn default_eye_height() -> f32 {

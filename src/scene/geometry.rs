@@ -14,7 +14,10 @@ pub const TABLE_TOP_THICKNESS: f32 = 0.04;
 
 /// Pose of the table's frame: on the floor at its centre, turned by its yaw.
 pub fn table_frame(table: &TableSpec) -> Pose3 {
-    Pose3::from_parts(Vec3::new(table.centre.0, table.centre.1, 0.0), Quat::from_rotation_z(table.yaw_deg.to_radians()))
+    Pose3::from_parts(
+        Vec3::new(table.centre.0, table.centre.1, 0.0),
+        Quat::from_rotation_z(table.yaw_deg.to_radians()),
+    )
 }
 
 /// Height of the table's top surface.
@@ -24,7 +27,8 @@ pub fn table_top(table: &TableSpec) -> f32 {
 
 /// Pose of an area's centre on its table's top surface (z up, x along the table's x).
 pub fn area_frame(area: &AreaSpec, table: &TableSpec) -> Pose3 {
-    table_frame(table) * Pose3::from_translation(Vec3::new(area.centre.0, area.centre.1, table_top(table)))
+    table_frame(table)
+        * Pose3::from_translation(Vec3::new(area.centre.0, area.centre.1, table_top(table)))
 }
 
 /// Half the height of an item as it lies (its centre's height above the surface).
@@ -56,14 +60,21 @@ pub fn item_grasp_width(shape: &ShapeSpec) -> f32 {
 /// narrow side, so the finger pads press on the long faces.
 pub fn item_grasp_yaw(shape: &ShapeSpec) -> f32 {
     let half = item_half_footprint(shape);
-    if half.x < half.y { std::f32::consts::FRAC_PI_2 } else { 0.0 }
+    if half.x < half.y {
+        std::f32::consts::FRAC_PI_2
+    } else {
+        0.0
+    }
 }
 
 /// The item's collision shape and its pose relative to the item's frame (parry's cylinders
 /// and capsules run along Y, the scene's along Z and X).
 pub fn item_shape(shape: &ShapeSpec) -> (SharedShape, Pose3) {
     match *shape {
-        ShapeSpec::Box { size } => (SharedShape::cuboid(size.0 * 0.5, size.1 * 0.5, size.2 * 0.5), Pose3::IDENTITY),
+        ShapeSpec::Box { size } => (
+            SharedShape::cuboid(size.0 * 0.5, size.1 * 0.5, size.2 * 0.5),
+            Pose3::IDENTITY,
+        ),
         ShapeSpec::Cylinder { radius, height } => (
             SharedShape::cylinder(height * 0.5, radius),
             Pose3::from_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2)),
@@ -89,7 +100,11 @@ pub fn item_start_pose(item: &ItemSpec, area: &AreaSpec, table: &TableSpec) -> P
 pub fn linear_rgba(c: Colour) -> [f32; 4] {
     fn lin(v: f32) -> f32 {
         let v = v.clamp(0.0, 1.0);
-        if v <= 0.04045 { v / 12.92 } else { ((v + 0.055) / 1.055).powf(2.4) }
+        if v <= 0.04045 {
+            v / 12.92
+        } else {
+            ((v + 0.055) / 1.055).powf(2.4)
+        }
     }
     [lin(c.0), lin(c.1), lin(c.2), 1.0]
 }

@@ -18,14 +18,20 @@ impl Scene {
     /// Loads and validates a scene file. On failure the error lists every problem found.
     pub fn load(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read { path: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Self::from_text(&text, path)
     }
 
     /// Validates scene text as if it had been read from `path` (relative file references,
     /// such as the URDF, are resolved from `path`'s folder).
     pub fn from_text(text: &str, path: &Path) -> Result<Scene, SceneError> {
-        let invalid = |diagnostics: Vec<Diagnostic>| SceneError::Invalid { path: path.to_path_buf(), diagnostics };
+        let invalid = |diagnostics: Vec<Diagnostic>| SceneError::Invalid {
+            path: path.to_path_buf(),
+            diagnostics,
+        };
         let file = parse_scene(text).map_err(|d| invalid(vec![d]))?;
         let folder = path.parent().unwrap_or(Path::new("."));
         let (arm, urdf_text, mut diagnostics) = match load_arm(&file, folder) {
@@ -39,7 +45,12 @@ impl Scene {
                 hasher.update(text.as_bytes());
                 hasher.update(b"\0urdf\0");
                 hasher.update(urdf_text.as_bytes());
-                Ok(Scene { file, path: path.to_path_buf(), arm, hash: hasher.finalize().to_hex().to_string() })
+                Ok(Scene {
+                    file,
+                    path: path.to_path_buf(),
+                    arm,
+                    hash: hasher.finalize().to_hex().to_string(),
+                })
             }
             _ => Err(invalid(diagnostics)),
         }
@@ -57,19 +68,35 @@ fn load_arm(file: &SceneFile, folder: &Path) -> Result<(ArmModel, String), Diagn
         )
     })?;
     let robot = urdf_rs::read_from_string(&text).map_err(|e| {
-        Diagnostic::field("robot.urdf", format!("URDF file {} is not valid: {e}", urdf_path.display()), "fix the URDF's XML (see assets/robots/va5_arm.urdf for a working example)")
+        Diagnostic::field(
+            "robot.urdf",
+            format!("URDF file {} is not valid: {e}", urdf_path.display()),
+            "fix the URDF's XML (see assets/robots/va5_arm.urdf for a working example)",
+        )
     })?;
-    let tree = KinematicTree::from_urdf(&robot)
-        .map_err(|e| Diagnostic::field("robot.urdf", format!("URDF file {}: {e}", urdf_path.display()), "fix the robot description"))?;
+    let tree = KinematicTree::from_urdf(&robot).map_err(|e| {
+        Diagnostic::field(
+            "robot.urdf",
+            format!("URDF file {}: {e}", urdf_path.display()),
+            "fix the robot description",
+        )
+    })?;
     let r = &file.robot;
-    let base = Pose3::from_parts(Vec3::new(r.base.0, r.base.1, r.base.2), Quat::from_rotation_z(r.yaw_deg.to_radians()));
+    let base = Pose3::from_parts(
+        Vec3::new(r.base.0, r.base.1, r.base.2),
+        Quat::from_rotation_z(r.yaw_deg.to_radians()),
+    );
     let arm = ArmModel::new(tree, base, &r.tool_link, &r.finger_joints, &r.home).map_err(|e| {
         let field = match e {
             crate::kinematics::ArmError::BadFinger(_) => "robot.finger_joints",
             crate::kinematics::ArmError::UnknownHomeJoint(_) => "robot.home",
             _ => "robot.tool_link",
         };
-        Diagnostic::field(field, e.to_string(), "names must match the URDF's <joint name> and <link name> entries")
+        Diagnostic::field(
+            field,
+            e.to_string(),
+            "names must match the URDF's <joint name> and <link name> entries",
+        )
     })?;
     Ok((arm, text))
 }

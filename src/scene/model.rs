@@ -48,7 +48,10 @@ impl Scene {
     }
     /// Index of the area with this owner and role, the first if several.
     pub fn area_of(&self, owner: Owner, role: Role) -> Option<usize> {
-        self.file.areas.iter().position(|a| a.owner == owner && a.role == role)
+        self.file
+            .areas
+            .iter()
+            .position(|a| a.owner == owner && a.role == role)
     }
     /// The folder the scene file lies in (relative paths in it start here).
     pub fn folder(&self) -> &Path {

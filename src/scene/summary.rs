@@ -22,10 +22,25 @@ pub fn summary(scene: &Scene) -> String {
         f.timing.decision_period_s,
         f.timing.max_episode_s
     );
-    let _ = writeln!(s, "  robot: {} moving joints, tool link `{}`", scene.arm.tree.dof(), f.robot.tool_link);
+    let _ = writeln!(
+        s,
+        "  robot: {} moving joints, tool link `{}`",
+        scene.arm.tree.dof(),
+        f.robot.tool_link
+    );
     for kit in &f.kits {
-        let needs: Vec<String> = kit.needs.iter().map(|n| format!("{}×{}", n.count, n.kind)).collect();
-        let _ = writeln!(s, "  {:?} kit (area {}): needs {}", kit.agent, kit.area, needs.join(", "));
+        let needs: Vec<String> = kit
+            .needs
+            .iter()
+            .map(|n| format!("{}×{}", n.count, n.kind))
+            .collect();
+        let _ = writeln!(
+            s,
+            "  {:?} kit (area {}): needs {}",
+            kit.agent,
+            kit.area,
+            needs.join(", ")
+        );
     }
     for agent in [Agent::Robot, Agent::Human] {
         let own = match agent {
@@ -35,23 +50,41 @@ pub fn summary(scene: &Scene) -> String {
         let accessible: Vec<String> = f
             .items
             .iter()
-            .filter(|it| scene.area(&it.area).is_some_and(|a| a.role == Role::Resource && (a.owner == own || a.owner == Owner::Shared)))
+            .filter(|it| {
+                scene.area(&it.area).is_some_and(|a| {
+                    a.role == Role::Resource && (a.owner == own || a.owner == Owner::Shared)
+                })
+            })
             .map(|it| it.id.clone())
             .collect();
-        let _ = writeln!(s, "  {:?} can access {} items: {}", agent, accessible.len(), accessible.join(", "));
+        let _ = writeln!(
+            s,
+            "  {:?} can access {} items: {}",
+            agent,
+            accessible.len(),
+            accessible.join(", ")
+        );
         if let Some(kit) = f.kits.iter().find(|k| k.agent == agent) {
             let short: Vec<String> = kit
                 .needs
                 .iter()
                 .filter_map(|n| {
-                    let have = f.items.iter().filter(|it| it.kind == n.kind && accessible.contains(&it.id)).count() as u32;
+                    let have = f
+                        .items
+                        .iter()
+                        .filter(|it| it.kind == n.kind && accessible.contains(&it.id))
+                        .count() as u32;
                     (have < n.count).then(|| format!("{} {} short", n.count - have, n.kind))
                 })
                 .collect();
             if short.is_empty() {
                 let _ = writeln!(s, "    and can complete its kit alone");
             } else {
-                let _ = writeln!(s, "    and cannot complete its kit alone: {}", short.join(", "));
+                let _ = writeln!(
+                    s,
+                    "    and cannot complete its kit alone: {}",
+                    short.join(", ")
+                );
             }
         }
     }

@@ -28,30 +28,51 @@ struct Checker {
 }
 
 impl Checker {
-    fn err(&mut self, path: impl Into<String>, message: impl Into<String>, hint: impl Into<String>) {
+    fn err(
+        &mut self,
+        path: impl Into<String>,
+        message: impl Into<String>,
+        hint: impl Into<String>,
+    ) {
         self.out.push(Diagnostic::field(path, message, hint));
     }
     fn positive(&mut self, path: impl Into<String>, v: f32, what: &str) {
         if !positive(v) {
-            self.err(path, format!("{what} must be a positive, finite number (got {v})"), format!("give {what} a value above 0"));
+            self.err(
+                path,
+                format!("{what} must be a positive, finite number (got {v})"),
+                format!("give {what} a value above 0"),
+            );
         }
     }
     fn finite(&mut self, path: impl Into<String>, values: &[f32]) {
         if values.iter().any(|v| !v.is_finite()) {
-            self.err(path, format!("values must be finite (got {values:?})"), "replace NaN or infinite numbers with ordinary ones");
+            self.err(
+                path,
+                format!("values must be finite (got {values:?})"),
+                "replace NaN or infinite numbers with ordinary ones",
+            );
         }
     }
     fn colour(&mut self, path: impl Into<String>, c: Colour) {
         let ok = [c.0, c.1, c.2].iter().all(|v| (0.0..=1.0).contains(v));
         if !ok {
-            self.err(path, format!("colour components must lie in [0, 1] (got {c:?})"), "write sRGB colours as (r, g, b) with each in 0.0..=1.0");
+            self.err(
+                path,
+                format!("colour components must lie in [0, 1] (got {c:?})"),
+                "write sRGB colours as (r, g, b) with each in 0.0..=1.0",
+            );
         }
     }
     fn unique<'a>(&mut self, section: &str, ids: impl Iterator<Item = &'a str>) {
         let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
         for (i, id) in ids.enumerate() {
             if id.trim().is_empty() {
-                self.err(format!("{section}[{i}].id"), "the id is empty", "give every entry a short, unique id such as \"robot_bench\"");
+                self.err(
+                    format!("{section}[{i}].id"),
+                    "the id is empty",
+                    "give every entry a short, unique id such as \"robot_bench\"",
+                );
             } else if let Some(first) = seen.insert(id, i) {
                 self.err(
                     format!("{section}[{i}].id"),
@@ -66,7 +87,11 @@ impl Checker {
 
 fn ids<T>(list: &[T], id: impl Fn(&T) -> &str) -> String {
     let names: Vec<&str> = list.iter().map(id).collect();
-    if names.is_empty() { "none are defined".into() } else { format!("known: {}", names.join(", ")) }
+    if names.is_empty() {
+        "none are defined".into()
+    } else {
+        format!("known: {}", names.join(", "))
+    }
 }
 
 /// All the problems of a parsed scene; `arm` is `None` when the robot could not be loaded
@@ -89,10 +114,17 @@ pub fn validate(scene: &SceneFile, arm: Option<&ArmModel>) -> Vec<Diagnostic> {
     c.unique("kinds", scene.kinds.iter().map(|k| k.id.as_str()));
     c.unique("items", scene.items.iter().map(|i| i.id.as_str()));
     c.unique("cameras", scene.cameras.iter().map(|k| k.id.as_str()));
-    c.unique("human.work_positions", scene.human.work_positions.iter().map(|w| w.id.as_str()));
+    c.unique(
+        "human.work_positions",
+        scene.human.work_positions.iter().map(|w| w.id.as_str()),
+    );
 
     if scene.tables.is_empty() {
-        c.err("tables", "the scene has no tables", "add at least one table for the areas to lie on");
+        c.err(
+            "tables",
+            "the scene has no tables",
+            "add at least one table for the areas to lie on",
+        );
     }
     for (i, t) in scene.tables.iter().enumerate() {
         let p = format!("tables[{i}]");
@@ -105,11 +137,19 @@ pub fn validate(scene: &SceneFile, arm: Option<&ArmModel>) -> Vec<Diagnostic> {
 
     check_areas(&mut c, scene);
     if scene.kinds.is_empty() {
-        c.err("kinds", "the scene defines no item kinds", "list the kinds of item, e.g. (id: \"bolt\", name: \"bolt\")");
+        c.err(
+            "kinds",
+            "the scene defines no item kinds",
+            "list the kinds of item, e.g. (id: \"bolt\", name: \"bolt\")",
+        );
     }
     for (i, k) in scene.kinds.iter().enumerate() {
         if k.name.trim().is_empty() {
-            c.err(format!("kinds[{i}].name"), "the spoken name is empty", "give the words the robot says, e.g. \"hex key\"");
+            c.err(
+                format!("kinds[{i}].name"),
+                "the spoken name is empty",
+                "give the words the robot says, e.g. \"hex key\"",
+            );
         }
     }
     check_items(&mut c, scene);
@@ -132,17 +172,28 @@ fn check_areas(c: &mut Checker, scene: &SceneFile) {
         c.positive(format!("{p}.size.0"), a.size.0, "the area length");
         c.positive(format!("{p}.size.1"), a.size.1, "the area depth");
         if a.owner == Owner::Shared && a.role == Role::Kit {
-            c.err(format!("{p}.role"), "a shared area cannot be a kit area", "kits belong to one agent: use owner Robot or Human, or role Resource");
+            c.err(
+                format!("{p}.role"),
+                "a shared area cannot be a kit area",
+                "kits belong to one agent: use owner Robot or Human, or role Resource",
+            );
         }
         let Some(t) = scene.tables.iter().find(|t| t.id == a.table) else {
-            c.err(format!("{p}.table"), format!("unknown table \"{}\"", a.table), ids(&scene.tables, |t| &t.id));
+            c.err(
+                format!("{p}.table"),
+                format!("unknown table \"{}\"", a.table),
+                ids(&scene.tables, |t| &t.id),
+            );
             continue;
         };
         let half_t = Vec2::new(t.size.0, t.size.1) * 0.5;
         let lo = Vec2::new(a.centre.0, a.centre.1) - Vec2::new(a.size.0, a.size.1) * 0.5;
         let hi = Vec2::new(a.centre.0, a.centre.1) + Vec2::new(a.size.0, a.size.1) * 0.5;
         let eps = 1e-4;
-        let inside = lo.x >= -half_t.x - eps && lo.y >= -half_t.y - eps && hi.x <= half_t.x + eps && hi.y <= half_t.y + eps;
+        let inside = lo.x >= -half_t.x - eps
+            && lo.y >= -half_t.y - eps
+            && hi.x <= half_t.x + eps
+            && hi.y <= half_t.y + eps;
         if !inside {
             c.err(
                 format!("{p}.centre"),
@@ -151,8 +202,18 @@ fn check_areas(c: &mut Checker, scene: &SceneFile) {
             );
         }
     }
-    for (owner, role) in [(Owner::Robot, Role::Resource), (Owner::Human, Role::Resource), (Owner::Shared, Role::Resource), (Owner::Robot, Role::Kit), (Owner::Human, Role::Kit)] {
-        if !scene.areas.iter().any(|a| a.owner == owner && a.role == role) {
+    for (owner, role) in [
+        (Owner::Robot, Role::Resource),
+        (Owner::Human, Role::Resource),
+        (Owner::Shared, Role::Resource),
+        (Owner::Robot, Role::Kit),
+        (Owner::Human, Role::Kit),
+    ] {
+        if !scene
+            .areas
+            .iter()
+            .any(|a| a.owner == owner && a.role == role)
+        {
             c.err("areas", format!("there is no {owner:?} {role:?} area"), "the task needs a resource and a kit area for each agent and one shared resource area");
         }
     }
@@ -160,13 +221,21 @@ fn check_areas(c: &mut Checker, scene: &SceneFile) {
 
 fn check_items(c: &mut Checker, scene: &SceneFile) {
     if scene.items.is_empty() {
-        c.err("items", "the scene has no items", "add the items the agents assemble their kits from");
+        c.err(
+            "items",
+            "the scene has no items",
+            "add the items the agents assemble their kits from",
+        );
     }
     let mut placed: Vec<(usize, Pose3)> = Vec::new();
     for (i, item) in scene.items.iter().enumerate() {
         let p = format!("items[{i}]");
         if !scene.kinds.iter().any(|k| k.id == item.kind) {
-            c.err(format!("{p}.kind"), format!("unknown kind \"{}\"", item.kind), ids(&scene.kinds, |k| &k.id));
+            c.err(
+                format!("{p}.kind"),
+                format!("unknown kind \"{}\"", item.kind),
+                ids(&scene.kinds, |k| &k.id),
+            );
         }
         c.positive(format!("{p}.mass"), item.mass, "the mass (kg)");
         c.colour(format!("{p}.colour"), item.colour);
@@ -200,18 +269,31 @@ fn check_items(c: &mut Checker, scene: &SceneFile) {
             }
         };
         let Some(area) = scene.areas.iter().find(|a| a.id == item.area) else {
-            c.err(format!("{p}.area"), format!("unknown area \"{}\"", item.area), ids(&scene.areas, |a| &a.id));
+            c.err(
+                format!("{p}.area"),
+                format!("unknown area \"{}\"", item.area),
+                ids(&scene.areas, |a| &a.id),
+            );
             continue;
         };
-        let Some(table) = scene.tables.iter().find(|t| t.id == area.table) else { continue };
-        if !shape_ok || !item.at.0.is_finite() || !item.at.1.is_finite() || !item.yaw_deg.is_finite() {
+        let Some(table) = scene.tables.iter().find(|t| t.id == area.table) else {
+            continue;
+        };
+        if !shape_ok
+            || !item.at.0.is_finite()
+            || !item.at.1.is_finite()
+            || !item.yaw_deg.is_finite()
+        {
             continue;
         }
         let half_area = Vec2::new(area.size.0, area.size.1) * 0.5;
         if item.at.0.abs() > half_area.x || item.at.1.abs() > half_area.y {
             c.err(
                 format!("{p}.at"),
-                format!("item \"{}\" at {:?} lies outside its area \"{}\" (half size {:.3} x {:.3})", item.id, item.at, area.id, half_area.x, half_area.y),
+                format!(
+                    "item \"{}\" at {:?} lies outside its area \"{}\" (half size {:.3} x {:.3})",
+                    item.id, item.at, area.id, half_area.x, half_area.y
+                ),
                 "`at` is relative to the area's centre: bring it within half the area's size",
             );
             continue;
@@ -220,7 +302,12 @@ fn check_items(c: &mut Checker, scene: &SceneFile) {
         let pose = item_start_pose(item, area, table);
         let half = item_half_footprint(&item.shape);
         let local = table_frame(table).inverse() * pose;
-        let corners = [Vec3::new(half.x, half.y, 0.0), Vec3::new(-half.x, half.y, 0.0), Vec3::new(half.x, -half.y, 0.0), Vec3::new(-half.x, -half.y, 0.0)];
+        let corners = [
+            Vec3::new(half.x, half.y, 0.0),
+            Vec3::new(-half.x, half.y, 0.0),
+            Vec3::new(half.x, -half.y, 0.0),
+            Vec3::new(-half.x, -half.y, 0.0),
+        ];
         let off = corners.iter().any(|k| {
             let q = local.transform_point(*k);
             q.x.abs() > table.size.0 * 0.5 || q.y.abs() > table.size.1 * 0.5
@@ -237,11 +324,16 @@ fn check_items(c: &mut Checker, scene: &SceneFile) {
             let (ib, pb) = placed[b];
             let (sa, la) = item_shape(&scene.items[ia].shape);
             let (sb, lb) = item_shape(&scene.items[ib].shape);
-            let overlap = query::intersection_test(&(pa * la), sa.as_ref(), &(pb * lb), sb.as_ref()).is_ok_and(|hit| hit.intersecting);
+            let overlap =
+                query::intersection_test(&(pa * la), sa.as_ref(), &(pb * lb), sb.as_ref())
+                    .is_ok_and(|hit| hit.intersecting);
             if overlap {
                 c.err(
                     format!("items[{ib}].at"),
-                    format!("item \"{}\" overlaps item \"{}\"", scene.items[ib].id, scene.items[ia].id),
+                    format!(
+                        "item \"{}\" overlaps item \"{}\"",
+                        scene.items[ib].id, scene.items[ia].id
+                    ),
                     "move one of them (or make them smaller) so they do not intersect",
                 );
             }
@@ -253,31 +345,64 @@ fn check_kits(c: &mut Checker, scene: &SceneFile) {
     for agent in [Agent::Robot, Agent::Human] {
         let n = scene.kits.iter().filter(|k| k.agent == agent).count();
         if n != 1 {
-            c.err("kits", format!("{agent:?} has {n} kits; each agent needs exactly one"), "give one kit per agent: (agent: Robot, ...) and (agent: Human, ...)");
+            c.err(
+                "kits",
+                format!("{agent:?} has {n} kits; each agent needs exactly one"),
+                "give one kit per agent: (agent: Robot, ...) and (agent: Human, ...)",
+            );
         }
     }
     for (i, kit) in scene.kits.iter().enumerate() {
         let p = format!("kits[{i}]");
         match scene.areas.iter().find(|a| a.id == kit.area) {
-            None => c.err(format!("{p}.area"), format!("unknown area \"{}\"", kit.area), ids(&scene.areas, |a| &a.id)),
+            None => c.err(
+                format!("{p}.area"),
+                format!("unknown area \"{}\"", kit.area),
+                ids(&scene.areas, |a| &a.id),
+            ),
             Some(a) => {
-                let owner_matches = matches!((kit.agent, a.owner), (Agent::Robot, Owner::Robot) | (Agent::Human, Owner::Human));
+                let owner_matches = matches!(
+                    (kit.agent, a.owner),
+                    (Agent::Robot, Owner::Robot) | (Agent::Human, Owner::Human)
+                );
                 if a.role != Role::Kit || !owner_matches {
-                    c.err(format!("{p}.area"), format!("area \"{}\" is a {:?} {:?} area, not the {:?} kit area", a.id, a.owner, a.role, kit.agent), format!("point the kit at an area with owner {:?} and role Kit", kit.agent));
+                    c.err(
+                        format!("{p}.area"),
+                        format!(
+                            "area \"{}\" is a {:?} {:?} area, not the {:?} kit area",
+                            a.id, a.owner, a.role, kit.agent
+                        ),
+                        format!(
+                            "point the kit at an area with owner {:?} and role Kit",
+                            kit.agent
+                        ),
+                    );
                 }
             }
         }
         if kit.needs.is_empty() {
-            c.err(format!("{p}.needs"), "the kit needs nothing", "list at least one (kind: ..., count: ...)");
+            c.err(
+                format!("{p}.needs"),
+                "the kit needs nothing",
+                "list at least one (kind: ..., count: ...)",
+            );
         }
         for (j, need) in kit.needs.iter().enumerate() {
             let np = format!("{p}.needs[{j}]");
             if !scene.kinds.iter().any(|k| k.id == need.kind) {
-                c.err(format!("{np}.kind"), format!("unknown kind \"{}\"", need.kind), ids(&scene.kinds, |k| &k.id));
+                c.err(
+                    format!("{np}.kind"),
+                    format!("unknown kind \"{}\"", need.kind),
+                    ids(&scene.kinds, |k| &k.id),
+                );
                 continue;
             }
             if need.count == 0 {
-                c.err(format!("{np}.count"), "a need of zero items", "remove the entry or give a count of at least 1");
+                c.err(
+                    format!("{np}.count"),
+                    "a need of zero items",
+                    "remove the entry or give a count of at least 1",
+                );
             }
             let available = scene.items.iter().filter(|it| it.kind == need.kind).count();
             if (need.count as usize) > available {
@@ -294,35 +419,89 @@ fn check_kits(c: &mut Checker, scene: &SceneFile) {
 fn check_robot(c: &mut Checker, scene: &SceneFile) {
     let r = &scene.robot;
     c.finite("robot.base", &[r.base.0, r.base.1, r.base.2, r.yaw_deg]);
-    c.positive("robot.joint_speed", r.joint_speed, "the joint speed limit (rad/s)");
-    c.positive("robot.joint_accel", r.joint_accel, "the joint acceleration limit (rad/s²)");
+    c.positive(
+        "robot.joint_speed",
+        r.joint_speed,
+        "the joint speed limit (rad/s)",
+    );
+    c.positive(
+        "robot.joint_accel",
+        r.joint_accel,
+        "the joint acceleration limit (rad/s²)",
+    );
     c.positive("robot.tool_speed", r.tool_speed, "the tool speed (m/s)");
-    c.positive("robot.approach_height", r.approach_height, "the approach height (m)");
-    c.positive("robot.finger_speed", r.finger_speed, "the finger speed (m/s)");
+    c.positive(
+        "robot.approach_height",
+        r.approach_height,
+        "the approach height (m)",
+    );
+    c.positive(
+        "robot.finger_speed",
+        r.finger_speed,
+        "the finger speed (m/s)",
+    );
     c.colour("robot.colour", r.colour);
 }
 
 fn check_human(c: &mut Checker, scene: &SceneFile) {
     let h = &scene.human;
     if h.work_positions.is_empty() {
-        c.err("human.work_positions", "the human has no work positions", "add at least the place where it stands at its bench");
+        c.err(
+            "human.work_positions",
+            "the human has no work positions",
+            "add at least the place where it stands at its bench",
+        );
     }
     if !h.work_positions.iter().any(|w| w.id == h.start) {
-        c.err("human.start", format!("unknown work position \"{}\"", h.start), ids(&h.work_positions, |w| &w.id));
+        c.err(
+            "human.start",
+            format!("unknown work position \"{}\"", h.start),
+            ids(&h.work_positions, |w| &w.id),
+        );
     }
     for (i, w) in h.work_positions.iter().enumerate() {
-        c.finite(format!("human.work_positions[{i}].at"), &[w.at.0, w.at.1, w.facing_deg]);
+        c.finite(
+            format!("human.work_positions[{i}].at"),
+            &[w.at.0, w.at.1, w.facing_deg],
+        );
     }
     c.positive("human.walk_speed", h.walk_speed, "the walking speed (m/s)");
-    c.positive("human.turn_speed_deg", h.turn_speed_deg, "the turning speed (deg/s)");
+    c.positive(
+        "human.turn_speed_deg",
+        h.turn_speed_deg,
+        "the turning speed (deg/s)",
+    );
     c.positive("human.reach", h.reach, "the reach (m)");
     c.positive("human.hand_speed", h.hand_speed, "the hand speed (m/s)");
-    c.positive("human.shoulder_height", h.shoulder_height, "the shoulder height (m)");
-    c.positive("human.head.eye_height", h.head.eye_height, "the eye height (m)");
-    c.positive("human.head.turn_speed_deg", h.head.turn_speed_deg, "the head turning speed (deg/s)");
-    c.positive("human.head.max_yaw_deg", h.head.max_yaw_deg, "the largest head yaw (deg)");
-    if positive(h.shoulder_height) && positive(h.head.eye_height) && h.head.eye_height <= h.shoulder_height {
-        c.err("human.head.eye_height", "the eyes must be above the shoulders", "make eye_height larger than shoulder_height");
+    c.positive(
+        "human.shoulder_height",
+        h.shoulder_height,
+        "the shoulder height (m)",
+    );
+    c.positive(
+        "human.head.eye_height",
+        h.head.eye_height,
+        "the eye height (m)",
+    );
+    c.positive(
+        "human.head.turn_speed_deg",
+        h.head.turn_speed_deg,
+        "the head turning speed (deg/s)",
+    );
+    c.positive(
+        "human.head.max_yaw_deg",
+        h.head.max_yaw_deg,
+        "the largest head yaw (deg)",
+    );
+    if positive(h.shoulder_height)
+        && positive(h.head.eye_height)
+        && h.head.eye_height <= h.shoulder_height
+    {
+        c.err(
+            "human.head.eye_height",
+            "the eyes must be above the shoulders",
+            "make eye_height larger than shoulder_height",
+        );
     }
     c.colour("human.shirt_colour", h.shirt_colour);
     c.colour("human.skin_colour", h.skin_colour);
@@ -330,26 +509,56 @@ fn check_human(c: &mut Checker, scene: &SceneFile) {
 
 fn check_cameras(c: &mut Checker, scene: &SceneFile) {
     if scene.cameras.is_empty() {
-        c.err("cameras", "the scene has no cameras", "add one, e.g. (id: \"main\", position: (0.0, -3.0, 2.0), look_at: (0.0, 0.0, 0.9))");
+        c.err(
+            "cameras",
+            "the scene has no cameras",
+            "add one, e.g. (id: \"main\", position: (0.0, -3.0, 2.0), look_at: (0.0, 0.0, 0.9))",
+        );
     }
     for (i, cam) in scene.cameras.iter().enumerate() {
         let p = format!("cameras[{i}]");
-        c.finite(format!("{p}.position"), &[cam.position.0, cam.position.1, cam.position.2, cam.look_at.0, cam.look_at.1, cam.look_at.2]);
+        c.finite(
+            format!("{p}.position"),
+            &[
+                cam.position.0,
+                cam.position.1,
+                cam.position.2,
+                cam.look_at.0,
+                cam.look_at.1,
+                cam.look_at.2,
+            ],
+        );
         let d = Vec3::from(cam.position) - Vec3::from(cam.look_at);
         if !(d.length() > 1e-3) {
-            c.err(format!("{p}.look_at"), "the camera looks at its own position", "put look_at somewhere in front of the camera");
+            c.err(
+                format!("{p}.look_at"),
+                "the camera looks at its own position",
+                "put look_at somewhere in front of the camera",
+            );
         } else if d.normalize().z.abs() > 0.999 {
-            c.err(format!("{p}.look_at"), "the camera looks straight up or down, so its image has no defined up direction", "tilt it a little: move look_at sideways");
+            c.err(
+                format!("{p}.look_at"),
+                "the camera looks straight up or down, so its image has no defined up direction",
+                "tilt it a little: move look_at sideways",
+            );
         }
         if !(cam.fov_deg > 1.0 && cam.fov_deg < 170.0) {
-            c.err(format!("{p}.fov_deg"), format!("field of view {} is outside 1..170 degrees", cam.fov_deg), "use a vertical field of view such as 45");
+            c.err(
+                format!("{p}.fov_deg"),
+                format!("field of view {} is outside 1..170 degrees", cam.fov_deg),
+                "use a vertical field of view such as 45",
+            );
         }
         let (w, h) = cam.resolution;
         if w == 0 || h == 0 || w % 2 == 1 || h % 2 == 1 || w > 7680 || h > 4320 {
             c.err(format!("{p}.resolution"), format!("resolution {w}x{h} is not usable: width and height must be even, non-zero and at most 7680x4320"), "H.264 with yuv420p needs even sizes, e.g. (1280, 720)");
         }
         if cam.fps == 0 || cam.fps > 240 {
-            c.err(format!("{p}.fps"), format!("{} frames per second is not usable", cam.fps), "use 24, 25, 30 or 60");
+            c.err(
+                format!("{p}.fps"),
+                format!("{} frames per second is not usable", cam.fps),
+                "use 24, 25, 30 or 60",
+            );
         }
     }
 }
@@ -357,14 +566,40 @@ fn check_cameras(c: &mut Checker, scene: &SceneFile) {
 fn check_timing(c: &mut Checker, scene: &SceneFile) {
     let t = &scene.timing;
     if !(30..=2000).contains(&t.physics_hz) {
-        c.err("timing.physics_hz", format!("{} physics steps per second is outside 30..2000", t.physics_hz), "use 120 (or 60 for speed, 240 for accuracy)");
+        c.err(
+            "timing.physics_hz",
+            format!(
+                "{} physics steps per second is outside 30..2000",
+                t.physics_hz
+            ),
+            "use 120 (or 60 for speed, 240 for accuracy)",
+        );
     }
-    c.positive("timing.decision_period_s", t.decision_period_s, "the decision period (s)");
-    c.positive("timing.max_episode_s", t.max_episode_s, "the maximum episode length (s)");
-    if positive(t.decision_period_s) && t.physics_hz > 0 && t.decision_period_s < 1.0 / t.physics_hz as f32 {
-        c.err("timing.decision_period_s", "the decision period is shorter than one physics step", "make it at least one step (1 / physics_hz)");
+    c.positive(
+        "timing.decision_period_s",
+        t.decision_period_s,
+        "the decision period (s)",
+    );
+    c.positive(
+        "timing.max_episode_s",
+        t.max_episode_s,
+        "the maximum episode length (s)",
+    );
+    if positive(t.decision_period_s)
+        && t.physics_hz > 0
+        && t.decision_period_s < 1.0 / t.physics_hz as f32
+    {
+        c.err(
+            "timing.decision_period_s",
+            "the decision period is shorter than one physics step",
+            "make it at least one step (1 / physics_hz)",
+        );
     }
-    if let Some(cam) = scene.cameras.iter().find(|c| c.fps > 0 && t.physics_hz > 0 && t.physics_hz % c.fps != 0) {
+    if let Some(cam) = scene
+        .cameras
+        .iter()
+        .find(|c| c.fps > 0 && t.physics_hz > 0 && t.physics_hz % c.fps != 0)
+    {
         c.err("timing.physics_hz", format!("camera \"{}\" runs at {} fps, which does not divide {} physics steps per second", cam.id, cam.fps, t.physics_hz), "frames are taken every whole number of steps: choose physics_hz as a multiple of every camera's fps");
     }
 }
@@ -379,18 +614,33 @@ pub fn shoulders(w: &WorkPositionSpec, shoulder_height: f32) -> [Vec3; 2] {
 
 /// Whether a point is within the human's reach from some work position.
 pub fn human_can_reach(h: &HumanSpec, point: Vec3) -> bool {
-    h.work_positions.iter().any(|w| shoulders(w, h.shoulder_height).iter().any(|s| s.distance(point) <= h.reach))
+    h.work_positions.iter().any(|w| {
+        shoulders(w, h.shoulder_height)
+            .iter()
+            .any(|s| s.distance(point) <= h.reach)
+    })
 }
 
 fn check_reachability(c: &mut Checker, scene: &SceneFile, arm: Option<&ArmModel>) {
     let Some(arm) = arm else { return };
     for (i, item) in scene.items.iter().enumerate() {
-        let Some(area) = scene.areas.iter().find(|a| a.id == item.area) else { continue };
-        let Some(table) = scene.tables.iter().find(|t| t.id == area.table) else { continue };
+        let Some(area) = scene.areas.iter().find(|a| a.id == item.area) else {
+            continue;
+        };
+        let Some(table) = scene.tables.iter().find(|t| t.id == area.table) else {
+            continue;
+        };
         let point = item_start_pose(item, area, table).translation;
-        let (robot_reaches, human_reaches) = (arm.can_reach_top_down(point), human_can_reach(&scene.human, point));
+        let (robot_reaches, human_reaches) = (
+            arm.can_reach_top_down(point),
+            human_can_reach(&scene.human, point),
+        );
         if area.owner == Owner::Shared && !(robot_reaches && human_reaches) {
-            let who = if robot_reaches { "the human" } else { "the arm" };
+            let who = if robot_reaches {
+                "the human"
+            } else {
+                "the arm"
+            };
             c.err(
                 format!("items[{i}].at"),
                 format!("item \"{}\" lies in the shared area but {who} cannot reach it", item.id),
@@ -407,22 +657,54 @@ fn check_reachability(c: &mut Checker, scene: &SceneFile, arm: Option<&ArmModel>
         }
     }
     for kit in &scene.kits {
-        let Some(area) = scene.areas.iter().find(|a| a.id == kit.area) else { continue };
-        let Some(table) = scene.tables.iter().find(|t| t.id == area.table) else { continue };
+        let Some(area) = scene.areas.iter().find(|a| a.id == kit.area) else {
+            continue;
+        };
+        let Some(table) = scene.tables.iter().find(|t| t.id == area.table) else {
+            continue;
+        };
         let point = area_frame(area, table).translation + Vec3::Z * 0.03;
         let reachable = match kit.agent {
             Agent::Robot => arm.can_reach_top_down(point),
             Agent::Human => human_can_reach(&scene.human, point),
         };
         if !reachable {
-            c.err(format!("areas[{}]", scene.areas.iter().position(|a| a.id == kit.area).unwrap_or(0)), format!("the {:?}'s kit area \"{}\" is out of its reach", kit.agent, area.id), "move the kit area closer to its owner");
+            c.err(
+                format!(
+                    "areas[{}]",
+                    scene
+                        .areas
+                        .iter()
+                        .position(|a| a.id == kit.area)
+                        .unwrap_or(0)
+                ),
+                format!(
+                    "the {:?}'s kit area \"{}\" is out of its reach",
+                    kit.agent, area.id
+                ),
+                "move the kit area closer to its owner",
+            );
         }
     }
-    for (i, area) in scene.areas.iter().enumerate().filter(|(_, a)| a.owner == Owner::Shared) {
-        let Some(table) = scene.tables.iter().find(|t| t.id == area.table) else { continue };
+    for (i, area) in scene
+        .areas
+        .iter()
+        .enumerate()
+        .filter(|(_, a)| a.owner == Owner::Shared)
+    {
+        let Some(table) = scene.tables.iter().find(|t| t.id == area.table) else {
+            continue;
+        };
         let point = area_frame(area, table).translation + Vec3::Z * 0.03;
         if !arm.can_reach_top_down(point) || !human_can_reach(&scene.human, point) {
-            c.err(format!("areas[{i}]"), format!("the shared area \"{}\" is not within reach of both agents", area.id), "a shared area must be reachable by the arm and from a human work position");
+            c.err(
+                format!("areas[{i}]"),
+                format!(
+                    "the shared area \"{}\" is not within reach of both agents",
+                    area.id
+                ),
+                "a shared area must be reachable by the arm and from a human work position",
+            );
         }
     }
 }

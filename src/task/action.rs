@@ -16,7 +16,10 @@ pub enum TaskAction {
     /// a4: ask the human for an item of a kind.
     Request(KindId),
     /// Say how many items of a kind there are for the human: 0 is "there are no more".
-    Tell { kind: KindId, count: u8 },
+    Tell {
+        kind: KindId,
+        count: u8,
+    },
     Wait,
 }
 
@@ -24,13 +27,29 @@ impl TaskAction {
     /// The sentence the robot says for a speech act, if this is one.
     pub fn utterance(&self, spec: &TaskSpec) -> Option<String> {
         let name = |k: KindId| spec.kind_names.get(k as usize).cloned().unwrap_or_default();
-        let plural = |k: KindId| spec.kind_plurals.get(k as usize).cloned().unwrap_or_default();
+        let plural = |k: KindId| {
+            spec.kind_plurals
+                .get(k as usize)
+                .cloned()
+                .unwrap_or_default()
+        };
         match *self {
-            TaskAction::Tell { kind, count: 0 } => Some(format!("Sorry, there are no more {}.", plural(kind))),
-            TaskAction::Tell { kind, count: 1 } => Some(format!("Yes, there is a {} for you.", name(kind))),
-            TaskAction::Tell { kind, count } => Some(format!("Yes, there are {count} {} for you.", plural(kind))),
-            TaskAction::Offer(item) => spec.item_kind.get(item as usize).map(|&k| format!("Here, you can have this {}.", name(k))),
-            TaskAction::Request(kind) => Some(format!("Could you pass me a {}, please?", name(kind))),
+            TaskAction::Tell { kind, count: 0 } => {
+                Some(format!("Sorry, there are no more {}.", plural(kind)))
+            }
+            TaskAction::Tell { kind, count: 1 } => {
+                Some(format!("Yes, there is a {} for you.", name(kind)))
+            }
+            TaskAction::Tell { kind, count } => {
+                Some(format!("Yes, there are {count} {} for you.", plural(kind)))
+            }
+            TaskAction::Offer(item) => spec
+                .item_kind
+                .get(item as usize)
+                .map(|&k| format!("Here, you can have this {}.", name(k))),
+            TaskAction::Request(kind) => {
+                Some(format!("Could you pass me a {}, please?", name(kind)))
+            }
             _ => None,
         }
     }

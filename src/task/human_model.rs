@@ -46,19 +46,31 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
     if let Some(i) = s.loc.iter().position(|l| *l == Loc::Offered) {
         let k = spec.item_kind[i];
         if s.human_missing(spec, k) > 0 && rng.chance(p.p_accept_offer as f64) {
-            return if s.human.place == Place::Shared { HumanMove::Collect(i as ItemId) } else { HumanMove::WalkTo(Place::Shared) };
+            return if s.human.place == Place::Shared {
+                HumanMove::Collect(i as ItemId)
+            } else {
+                HumanMove::WalkTo(Place::Shared)
+            };
         }
     }
     if let Some(i) = s.loc.iter().position(|l| *l == Loc::HumanHand) {
         let k = spec.item_kind[i];
-        return if s.human_missing(spec, k) > 0 { HumanMove::Collect(i as ItemId) } else { HumanMove::Return(i as ItemId) };
+        return if s.human_missing(spec, k) > 0 {
+            HumanMove::Collect(i as ItemId)
+        } else {
+            HumanMove::Return(i as ItemId)
+        };
     }
     let kinds = spec.kinds() as KindId;
     // 2. A needed item in its own resource area: collect it (at the bench).
     for k in 0..kinds {
         if s.human_missing(spec, k) > 0 {
             if let Some(i) = s.first_in(spec, spec.human_resources, k) {
-                return if s.human.place == Place::Bench { HumanMove::Collect(i) } else { HumanMove::WalkTo(Place::Bench) };
+                return if s.human.place == Place::Bench {
+                    HumanMove::Collect(i)
+                } else {
+                    HumanMove::WalkTo(Place::Bench)
+                };
             }
         }
     }
@@ -74,7 +86,10 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
             }
             let allowed = s.human.told_spare & bit(k) != 0;
             let asked = s.human.asked & bit(k) != 0;
-            if allowed || (asked && s.question.is_none()) || (asked && s.unanswered >= 1 && rng.chance(p.p_take_unanswered as f64)) {
+            if allowed
+                || (asked && s.question.is_none())
+                || (asked && s.unanswered >= 1 && rng.chance(p.p_take_unanswered as f64))
+            {
                 return HumanMove::Collect(i);
             }
             if !asked {
@@ -94,14 +109,22 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
         if s.human.asked & bit(k) == 0 && s.question.is_none() && rng.chance(p.p_ask as f64) {
             return HumanMove::Ask(k);
         }
-        let look = if rng.chance(p.p_look_when_seeking as f64) { GazeAt::RobotResources } else { GazeAt::Robot };
+        let look = if rng.chance(p.p_look_when_seeking as f64) {
+            GazeAt::RobotResources
+        } else {
+            GazeAt::Robot
+        };
         return HumanMove::Look(look);
     }
     // 5. Nothing it can do: back to the bench.
     if s.human.place != Place::Bench {
         return HumanMove::WalkTo(Place::Bench);
     }
-    if s.human_kit_complete(spec) { HumanMove::Idle } else { HumanMove::Look(GazeAt::OwnAreas) }
+    if s.human_kit_complete(spec) {
+        HumanMove::Idle
+    } else {
+        HumanMove::Look(GazeAt::OwnAreas)
+    }
 }
 
 /// Applies a move to the state (item locations, place, gaze, the question).
@@ -111,7 +134,11 @@ pub fn apply_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
             if let Some(l) = s.loc.get_mut(i as usize) {
                 *l = Loc::Area(spec.human_kit);
             }
-            s.human.gaze = if s.human.place == Place::Shared { GazeAt::Shared } else { GazeAt::OwnAreas };
+            s.human.gaze = if s.human.place == Place::Shared {
+                GazeAt::Shared
+            } else {
+                GazeAt::OwnAreas
+            };
         }
         HumanMove::Return(i) => {
             if let Some(l) = s.loc.get_mut(i as usize) {
@@ -121,7 +148,11 @@ pub fn apply_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
         }
         HumanMove::WalkTo(place) => {
             s.human.place = place;
-            s.human.gaze = if place == Place::Shared { GazeAt::Shared } else { GazeAt::OwnAreas };
+            s.human.gaze = if place == Place::Shared {
+                GazeAt::Shared
+            } else {
+                GazeAt::OwnAreas
+            };
         }
         HumanMove::Look(g) => s.human.gaze = g,
         HumanMove::Ask(k) => {

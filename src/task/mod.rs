@@ -20,7 +20,11 @@ mod state;
 
 pub use action::TaskAction;
 pub use human_model::{HumanMove, apply_move, human_move};
-pub use model::{COMPLETION_REWARD, MANIPULATION_COST, PROGRESS_REWARD, SPEECH_COST, STEP_COST, TaskModel};
-pub use observation::{CueGeometry, NEED_LEVELS, TaskObservation, p_need, p_need_given_distance, p_need_given_gaze};
+pub use model::{
+    COMPLETION_REWARD, MANIPULATION_COST, PROGRESS_REWARD, SPEECH_COST, STEP_COST, TaskModel,
+};
+pub use observation::{
+    CueGeometry, NEED_LEVELS, TaskObservation, p_need, p_need_given_distance, p_need_given_gaze,
+};
 pub use spec::{AreaId, ItemId, KindId, MAX_ITEMS, MAX_KINDS, TaskError, TaskSpec};
 pub use state::{GazeAt, HumanState, Loc, Place, TaskState};

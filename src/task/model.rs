@@ -24,7 +24,7 @@ pub const COMPLETION_REWARD: f64 = 20.0;
 /// Cost of every step (time).
 pub const STEP_COST: f64 = 1.0;
 /// Extra cost of moving an item (effort): a robot with nothing to gain keeps still.
-pub const MANIPULATION_COST: f64 = 0.3;
+pub const MANIPULATION_COST: f64 = 1.0;
 /// Extra cost of saying something.
 pub const SPEECH_COST: f64 = 0.1;
 
@@ -47,10 +47,24 @@ impl TaskModel {
     pub fn from_scene(scene: &Scene) -> Result<Self, TaskError> {
         let spec = TaskSpec::from_scene(scene)?;
         let h = &scene.file.human;
-        let position = |id: &str| h.work_positions.iter().find(|w| w.id == id).or(h.work_positions.first()).map(|w| Vec2::new(w.at.0, w.at.1)).unwrap_or(Vec2::ZERO);
+        let position = |id: &str| {
+            h.work_positions
+                .iter()
+                .find(|w| w.id == id)
+                .or(h.work_positions.first())
+                .map(|w| Vec2::new(w.at.0, w.at.1))
+                .unwrap_or(Vec2::ZERO)
+        };
         let geometry = CueGeometry {
-            need_areas: vec![floor_point(scene, spec.shared), floor_point(scene, spec.robot_kit), floor_point(scene, spec.robot_resources)],
-            own_areas: vec![floor_point(scene, spec.human_kit), floor_point(scene, spec.human_resources)],
+            need_areas: vec![
+                floor_point(scene, spec.shared),
+                floor_point(scene, spec.robot_kit),
+                floor_point(scene, spec.robot_resources),
+            ],
+            own_areas: vec![
+                floor_point(scene, spec.human_kit),
+                floor_point(scene, spec.human_resources),
+            ],
             robot: scene.arm.base.translation + Vec3::Z * 0.5,
             bench: position("bench"),
             shared_position: position("shared"),
@@ -58,11 +72,25 @@ impl TaskModel {
         };
         let mut cue_table = [[0u8; 5]; 2];
         for (pi, place) in [Place::Bench, Place::Shared].into_iter().enumerate() {
-            for (gi, gaze) in [GazeAt::OwnAreas, GazeAt::Shared, GazeAt::RobotResources, GazeAt::RobotKit, GazeAt::Robot].into_iter().enumerate() {
+            for (gi, gaze) in [
+                GazeAt::OwnAreas,
+                GazeAt::Shared,
+                GazeAt::RobotResources,
+                GazeAt::RobotKit,
+                GazeAt::Robot,
+            ]
+            .into_iter()
+            .enumerate()
+            {
                 cue_table[pi][gi] = geometry.nominal_cue(&spec.human_model, place, gaze);
             }
         }
-        Ok(Self { spec, geometry, cue_table, discount: 0.95 })
+        Ok(Self {
+            spec,
+            geometry,
+            cue_table,
+            discount: 0.95,
+        })
     }
 
     /// The true starting state (the scene's K_h).
@@ -74,13 +102,32 @@ impl TaskModel {
     /// scene's `prior_need_probability`, independently, and then 1..=need_max of it.
     pub fn sample_prior(&self, rng: &mut SimRng) -> TaskState {
         let p = self.spec.human_model.prior_need_probability as f64;
-        let needs = self.spec.need_max.iter().map(|&m| if m > 0 && rng.chance(p) { 1 + rng.below(m as usize) as u8 } else { 0 }).collect();
+        let needs = self
+            .spec
+            .need_max
+            .iter()
+            .map(|&m| {
+                if m > 0 && rng.chance(p) {
+                    1 + rng.below(m as usize) as u8
+                } else {
+                    0
+                }
+            })
+            .collect();
         TaskState::initial(&self.spec, needs)
     }
 
     /// Needed items in the robot's kit.
     fn robot_progress(&self, s: &TaskState) -> u32 {
-        (0..self.spec.kinds() as KindId).map(|k| (self.spec.robot_needs[k as usize].min(s.count_in(&self.spec, self.spec.robot_kit, k))) as u32).sum()
+        (0..self.spec.kinds() as KindId)
+            .map(|k| {
+                (self.spec.robot_needs[k as usize].min(s.count_in(
+                    &self.spec,
+                    self.spec.robot_kit,
+                    k,
+                ))) as u32
+            })
+            .sum()
     }
 
     /// The effect of a robot action on the state (before the human moves).
@@ -95,7 +142,11 @@ impl TaskModel {
                 }
             }
             TaskAction::PlaceInShared(i) => {
-                if let Some(l) = s.loc.get_mut(i as usize).filter(|l| **l == Loc::Area(spec.robot_resources)) {
+                if let Some(l) = s
+                    .loc
+                    .get_mut(i as usize)
+                    .filter(|l| **l == Loc::Area(spec.robot_resources))
+                {
                     *l = Loc::Area(spec.shared);
                 }
             }
@@ -127,7 +178,10 @@ impl TaskModel {
             }
             TaskAction::Wait => {}
         }
-        if question_before.is_some() && s.question == question_before && !matches!(a, TaskAction::Tell { .. }) {
+        if question_before.is_some()
+            && s.question == question_before
+            && !matches!(a, TaskAction::Tell { .. })
+        {
             s.unanswered = s.unanswered.saturating_add(1);
         }
     }
@@ -143,7 +197,12 @@ impl TaskModel {
     }
 
     /// One full transition without the observation: robot action, human move, settle.
-    pub fn transition(&self, s: &TaskState, a: &TaskAction, rng: &mut SimRng) -> (TaskState, f64, bool) {
+    pub fn transition(
+        &self,
+        s: &TaskState,
+        a: &TaskAction,
+        rng: &mut SimRng,
+    ) -> (TaskState, f64, bool) {
         let before = self.robot_progress(s);
         let was_complete = s.robot_kit_complete(&self.spec);
         let mut n = s.clone();
@@ -154,7 +213,9 @@ impl TaskModel {
         self.settle(&mut n);
         let after = self.robot_progress(&n);
         let effort = match a {
-            TaskAction::PlaceInKit(_) | TaskAction::PlaceInShared(_) | TaskAction::Offer(_) => MANIPULATION_COST,
+            TaskAction::PlaceInKit(_) | TaskAction::PlaceInShared(_) | TaskAction::Offer(_) => {
+                MANIPULATION_COST
+            }
             TaskAction::Tell { .. } | TaskAction::Request(_) => SPEECH_COST,
             TaskAction::Wait => 0.0,
         };
@@ -164,7 +225,8 @@ impl TaskModel {
         if !was_complete && n.robot_kit_complete(&self.spec) {
             r += COMPLETION_REWARD;
         }
-        let terminal = (n.robot_kit_complete(&self.spec) && n.human_kit_complete(&self.spec)) || n.t >= self.spec.horizon;
+        let terminal = (n.robot_kit_complete(&self.spec) && n.human_kit_complete(&self.spec))
+            || n.t >= self.spec.horizon;
         (n, r, terminal)
     }
 
@@ -187,9 +249,16 @@ impl TaskModel {
         let kinds = spec.kinds() as KindId;
         let usable = |i: ItemId| s.blocked & (1 << i) == 0;
         let first_usable = |area, k: KindId| {
-            s.loc.iter().zip(&spec.item_kind).enumerate().find(|(i, (l, kk))| **l == Loc::Area(area) && **kk == k && usable(*i as ItemId)).map(|(i, _)| i as ItemId)
+            s.loc
+                .iter()
+                .zip(&spec.item_kind)
+                .enumerate()
+                .find(|(i, (l, kk))| **l == Loc::Area(area) && **kk == k && usable(*i as ItemId))
+                .map(|(i, _)| i as ItemId)
         };
-        let first = |k: KindId| first_usable(spec.robot_resources, k).or_else(|| first_usable(spec.shared, k));
+        let first = |k: KindId| {
+            first_usable(spec.robot_resources, k).or_else(|| first_usable(spec.shared, k))
+        };
         // A question turns the robot to the human: it answers (either way) or says nothing
         // (waits); its work resumes once the question is closed. Besides being what a person
         // expects, this keeps the tree honest: at a node with a question every action would
@@ -218,8 +287,11 @@ impl TaskModel {
             if let Some(i) = first(k) {
                 out.push(TaskAction::Offer(i));
             }
-            let accessible = s.count_in(spec, spec.robot_resources, k) + s.count_in(spec, spec.shared, k);
-            if s.robot_missing(spec, k) > accessible && s.count_in(spec, spec.human_resources, k) > 0 {
+            let accessible =
+                s.count_in(spec, spec.robot_resources, k) + s.count_in(spec, spec.shared, k);
+            if s.robot_missing(spec, k) > accessible
+                && s.count_in(spec, spec.human_resources, k) > 0
+            {
                 out.push(TaskAction::Request(k));
             }
         }
@@ -240,10 +312,20 @@ impl Pomdp for TaskModel {
         self.sample_prior(rng)
     }
 
-    fn step(&self, s: &TaskState, a: &TaskAction, rng: &mut SimRng) -> Step<TaskState, TaskObservation> {
+    fn step(
+        &self,
+        s: &TaskState,
+        a: &TaskAction,
+        rng: &mut SimRng,
+    ) -> Step<TaskState, TaskObservation> {
         let (next, r, terminal) = self.transition(s, a, rng);
         let observation = observe(&self.cue_table, &next);
-        Step { next_state: next, observation, reward: Reward::scalar(r), terminal }
+        Step {
+            next_state: next,
+            observation,
+            reward: Reward::scalar(r),
+            terminal,
+        }
     }
 
     fn legal_actions(&self, s: &TaskState, out: &mut Vec<TaskAction>) {
@@ -255,14 +337,23 @@ impl Pomdp for TaskModel {
     }
 
     fn reward_range(&self) -> (f64, f64) {
-        (-STEP_COST - MANIPULATION_COST, PROGRESS_REWARD + COMPLETION_REWARD - STEP_COST)
+        (
+            -STEP_COST - MANIPULATION_COST,
+            PROGRESS_REWARD + COMPLETION_REWARD - STEP_COST,
+        )
     }
 
     fn reward_component_names(&self) -> &[&'static str] {
         &["task"]
     }
 
-    fn observation_likelihood(&self, _s: &TaskState, _a: &TaskAction, next: &TaskState, o: &TaskObservation) -> Option<f64> {
+    fn observation_likelihood(
+        &self,
+        _s: &TaskState,
+        _a: &TaskAction,
+        next: &TaskState,
+        o: &TaskObservation,
+    ) -> Option<f64> {
         Some(likelihood(&self.spec, next, o))
     }
 }

@@ -76,8 +76,20 @@ pub struct CueGeometry {
 impl CueGeometry {
     /// The distance and gaze-angle cues for a human at `position` looking along `gaze`.
     pub fn cues(&self, position: Vec2, eyes: Vec3, gaze: Vec3) -> (f32, f32) {
-        let distance = self.need_areas.iter().map(|a| Vec2::new(a.x, a.y).distance(position)).fold(f32::INFINITY, f32::min);
-        let angle = self.need_areas.iter().map(|a| (*a - eyes).normalize_or(Vec3::X).angle_between(gaze.normalize_or(Vec3::X))).fold(f32::INFINITY, f32::min);
+        let distance = self
+            .need_areas
+            .iter()
+            .map(|a| Vec2::new(a.x, a.y).distance(position))
+            .fold(f32::INFINITY, f32::min);
+        let angle = self
+            .need_areas
+            .iter()
+            .map(|a| {
+                (*a - eyes)
+                    .normalize_or(Vec3::X)
+                    .angle_between(gaze.normalize_or(Vec3::X))
+            })
+            .fold(f32::INFINITY, f32::min);
         (distance, angle)
     }
 
@@ -142,5 +154,9 @@ pub fn likelihood(spec: &TaskSpec, next: &TaskState, o: &TaskObservation) -> f64
     }
     let c = o.need_cue as f64 / NEED_LEVELS as f64;
     let needy = next.human_unmet(spec) > 0 || next.loc.iter().any(|l| *l == Loc::HumanHand);
-    w * if needy { c.max(0.02) } else { (1.0 - c).max(0.02) }
+    w * if needy {
+        c.max(0.02)
+    } else {
+        (1.0 - c).max(0.02)
+    }
 }

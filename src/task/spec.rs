@@ -18,7 +18,9 @@ pub const MAX_ITEMS: usize = 32;
 /// Why a scene cannot become a task model.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TaskError {
-    #[error("the task model takes at most {MAX_KINDS} kinds and {MAX_ITEMS} items (the scene has {0} and {1})")]
+    #[error(
+        "the task model takes at most {MAX_KINDS} kinds and {MAX_ITEMS} items (the scene has {0} and {1})"
+    )]
     TooLarge(usize, usize),
     #[error("the scene lacks a {0:?} {1:?} area")]
     MissingArea(Owner, Role),
@@ -51,7 +53,10 @@ pub struct TaskSpec {
 }
 
 fn area(scene: &Scene, owner: Owner, role: Role) -> Result<AreaId, TaskError> {
-    scene.area_of(owner, role).map(|a| a as AreaId).ok_or(TaskError::MissingArea(owner, role))
+    scene
+        .area_of(owner, role)
+        .map(|a| a as AreaId)
+        .ok_or(TaskError::MissingArea(owner, role))
 }
 
 impl TaskSpec {
@@ -72,12 +77,34 @@ impl TaskSpec {
             v
         };
         let item_kind: Vec<KindId> = f.items.iter().map(|i| kind(&i.kind)).collect();
-        let need_max = (0..f.kinds.len()).map(|k| item_kind.iter().filter(|&&x| x as usize == k).count().min(2) as u8).collect();
+        let need_max = (0..f.kinds.len())
+            .map(|k| {
+                item_kind
+                    .iter()
+                    .filter(|&&x| x as usize == k)
+                    .count()
+                    .min(2) as u8
+            })
+            .collect();
         Ok(Self {
             kind_names: f.kinds.iter().map(|k| k.name.clone()).collect(),
-            kind_plurals: f.kinds.iter().map(|k| if k.plural.is_empty() { format!("{}s", k.name) } else { k.plural.clone() }).collect(),
+            kind_plurals: f
+                .kinds
+                .iter()
+                .map(|k| {
+                    if k.plural.is_empty() {
+                        format!("{}s", k.name)
+                    } else {
+                        k.plural.clone()
+                    }
+                })
+                .collect(),
             item_kind,
-            item_start: f.items.iter().map(|i| scene.area_index(&i.area).unwrap_or(0) as AreaId).collect(),
+            item_start: f
+                .items
+                .iter()
+                .map(|i| scene.area_index(&i.area).unwrap_or(0) as AreaId)
+                .collect(),
             robot_resources: area(scene, Owner::Robot, Role::Resource)?,
             robot_kit: area(scene, Owner::Robot, Role::Kit)?,
             shared: area(scene, Owner::Shared, Role::Resource)?,
@@ -87,7 +114,9 @@ impl TaskSpec {
             human_needs: needs(Agent::Human),
             need_max,
             human_model: f.human_model.clone(),
-            horizon: (f.timing.max_episode_s / f.human_model.seconds_per_step).ceil().clamp(1.0, 10_000.0) as u16,
+            horizon: (f.timing.max_episode_s / f.human_model.seconds_per_step)
+                .ceil()
+                .clamp(1.0, 10_000.0) as u16,
         })
     }
 

@@ -70,7 +70,13 @@ impl TaskState {
         Self {
             loc: spec.item_start.iter().map(|&a| Loc::Area(a)).collect(),
             human_needs,
-            human: HumanState { place: Place::Bench, gaze: GazeAt::OwnAreas, asked: 0, told_none: 0, told_spare: 0 },
+            human: HumanState {
+                place: Place::Bench,
+                gaze: GazeAt::OwnAreas,
+                asked: 0,
+                told_none: 0,
+                told_spare: 0,
+            },
             question: None,
             unanswered: 0,
             t: 0,
@@ -80,12 +86,20 @@ impl TaskState {
 
     /// Items of `kind` lying in `area`.
     pub fn count_in(&self, spec: &TaskSpec, area: AreaId, kind: KindId) -> u8 {
-        self.loc.iter().zip(&spec.item_kind).filter(|(l, k)| **l == Loc::Area(area) && **k == kind).count() as u8
+        self.loc
+            .iter()
+            .zip(&spec.item_kind)
+            .filter(|(l, k)| **l == Loc::Area(area) && **k == kind)
+            .count() as u8
     }
 
     /// The first item (lowest index) of `kind` in `area`.
     pub fn first_in(&self, spec: &TaskSpec, area: AreaId, kind: KindId) -> Option<ItemId> {
-        self.loc.iter().zip(&spec.item_kind).position(|(l, k)| *l == Loc::Area(area) && *k == kind).map(|i| i as ItemId)
+        self.loc
+            .iter()
+            .zip(&spec.item_kind)
+            .position(|(l, k)| *l == Loc::Area(area) && *k == kind)
+            .map(|i| i as ItemId)
     }
 
     /// How many more of `kind` the robot's kit needs.
@@ -102,7 +116,8 @@ impl TaskState {
     pub fn robot_unmet(&self, spec: &TaskSpec) -> u32 {
         (0..spec.kinds() as KindId)
             .map(|k| {
-                let accessible = self.count_in(spec, spec.robot_resources, k) + self.count_in(spec, spec.shared, k);
+                let accessible = self.count_in(spec, spec.robot_resources, k)
+                    + self.count_in(spec, spec.shared, k);
                 self.robot_missing(spec, k).saturating_sub(accessible) as u32
             })
             .sum()
@@ -113,8 +128,15 @@ impl TaskState {
     pub fn human_unmet(&self, spec: &TaskSpec) -> u32 {
         (0..spec.kinds() as KindId)
             .map(|k| {
-                let held = self.loc.iter().zip(&spec.item_kind).filter(|(l, kk)| matches!(l, Loc::HumanHand | Loc::Offered) && **kk == k).count() as u8;
-                let accessible = self.count_in(spec, spec.human_resources, k) + self.count_in(spec, spec.shared, k) + held;
+                let held = self
+                    .loc
+                    .iter()
+                    .zip(&spec.item_kind)
+                    .filter(|(l, kk)| matches!(l, Loc::HumanHand | Loc::Offered) && **kk == k)
+                    .count() as u8;
+                let accessible = self.count_in(spec, spec.human_resources, k)
+                    + self.count_in(spec, spec.shared, k)
+                    + held;
                 self.human_missing(spec, k).saturating_sub(accessible) as u32
             })
             .sum()

@@ -39,7 +39,9 @@ pub struct Condition {
 pub enum ConditionError {
     #[error("cannot read condition file {0}: {1}")]
     Read(PathBuf, std::io::Error),
-    #[error("{0}:{1}:{2}: error: {3}\n    hint: see assets/conditions/generous_honest.ron for the format")]
+    #[error(
+        "{0}:{1}:{2}: error: {3}\n    hint: see assets/conditions/generous_honest.ron for the format"
+    )]
     Syntax(PathBuf, usize, usize, String),
     #[error("{0}: error at `{1}`: {2}\n    hint: {3}")]
     Invalid(PathBuf, String, String, String),
@@ -47,41 +49,80 @@ pub enum ConditionError {
 
 impl Condition {
     pub fn load(path: &Path) -> Result<Self, ConditionError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConditionError::Read(path.to_path_buf(), e))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConditionError::Read(path.to_path_buf(), e))?;
         Self::from_text(&text, path)
     }
 
     pub fn from_text(text: &str, path: &Path) -> Result<Self, ConditionError> {
-        let file: ConditionFile = ron::Options::default()
-            .from_str(text)
-            .map_err(|e| ConditionError::Syntax(path.to_path_buf(), e.span.start.line, e.span.start.col, e.code.to_string()))?;
-        let invalid = |field: &str, msg: String, hint: &str| ConditionError::Invalid(path.to_path_buf(), field.into(), msg, hint.into());
+        let file: ConditionFile = ron::Options::default().from_str(text).map_err(|e| {
+            ConditionError::Syntax(
+                path.to_path_buf(),
+                e.span.start.line,
+                e.span.start.col,
+                e.code.to_string(),
+            )
+        })?;
+        let invalid = |field: &str, msg: String, hint: &str| {
+            ConditionError::Invalid(path.to_path_buf(), field.into(), msg, hint.into())
+        };
         if file.version != 1 {
-            return Err(invalid("version", format!("condition format version {} is not 1", file.version), "set `version: 1`"));
+            return Err(invalid(
+                "version",
+                format!("condition format version {} is not 1", file.version),
+                "set `version: 1`",
+            ));
         }
         if file.name.trim().is_empty() {
-            return Err(invalid("name", "the name is empty".into(), "give a short name such as \"generous_honest\""));
+            return Err(invalid(
+                "name",
+                "the name is empty".into(),
+                "give a short name such as \"generous_honest\"",
+            ));
         }
         for (name, w) in &file.weights {
             if virtue_by_name(name).is_none() {
-                return Err(invalid(&format!("weights.{name}"), format!("unknown virtue \"{name}\""), &format!("known virtues: {}", VIRTUE_NAMES.join(", "))));
+                return Err(invalid(
+                    &format!("weights.{name}"),
+                    format!("unknown virtue \"{name}\""),
+                    &format!("known virtues: {}", VIRTUE_NAMES.join(", ")),
+                ));
             }
             if !(w.is_finite() && *w >= 0.0) {
-                return Err(invalid(&format!("weights.{name}"), format!("weight {w} is not a finite number ≥ 0"), "use 0 to exclude a virtue, a positive number to include it"));
+                return Err(invalid(
+                    &format!("weights.{name}"),
+                    format!("weight {w} is not a finite number ≥ 0"),
+                    "use 0 to exclude a virtue, a positive number to include it",
+                ));
             }
         }
-        let weights = VIRTUE_NAMES.iter().map(|n| (n.to_string(), file.weights.get(*n).copied().unwrap_or(0.0))).collect();
-        Ok(Self { name: file.name, label: file.label, weights, path: path.to_path_buf() })
+        let weights = VIRTUE_NAMES
+            .iter()
+            .map(|n| (n.to_string(), file.weights.get(*n).copied().unwrap_or(0.0)))
+            .collect();
+        Ok(Self {
+            name: file.name,
+            label: file.label,
+            weights,
+            path: path.to_path_buf(),
+        })
     }
 
     /// The virtues with their weights, ready for [`super::ValuedTask::new`].
     pub fn virtues(&self) -> Vec<(Box<dyn Virtue>, f64)> {
-        self.weights.iter().filter_map(|(n, w)| virtue_by_name(n).map(|v| (v, *w))).collect()
+        self.weights
+            .iter()
+            .filter_map(|(n, w)| virtue_by_name(n).map(|v| (v, *w)))
+            .collect()
     }
 
     /// The weight of a virtue.
     pub fn weight(&self, name: &str) -> f64 {
-        self.weights.iter().find(|(n, _)| n == name).map(|(_, w)| *w).unwrap_or(0.0)
+        self.weights
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, w)| *w)
+            .unwrap_or(0.0)
     }
 }
 

@@ -21,17 +21,50 @@ pub struct Explanation {
 /// and the best other action, largest first.
 pub fn explain<A: std::fmt::Debug>(d: &Diagnostics<A>) -> Option<Explanation> {
     let chosen = d.chosen_stats()?;
-    let terms = |c: &[f64]| d.component_names.iter().cloned().zip(c.iter().copied()).collect::<Vec<_>>();
-    let alternative = d.actions.iter().enumerate().filter(|(i, a)| *i != d.chosen && a.visits > 0).max_by(|a, b| a.1.value.total_cmp(&b.1.value)).map(|(_, a)| a);
+    let terms = |c: &[f64]| {
+        d.component_names
+            .iter()
+            .cloned()
+            .zip(c.iter().copied())
+            .collect::<Vec<_>>()
+    };
+    let alternative = d
+        .actions
+        .iter()
+        .enumerate()
+        .filter(|(i, a)| *i != d.chosen && a.visits > 0)
+        .max_by(|a, b| a.1.value.total_cmp(&b.1.value))
+        .map(|(_, a)| a);
     let mut summary = format!("{:?}", chosen.action);
     if let Some(alt) = alternative {
-        let mut diffs: Vec<(String, f64)> = d.component_names.iter().cloned().zip(chosen.components.iter().zip(&alt.components).map(|(a, b)| a - b)).collect();
+        let mut diffs: Vec<(String, f64)> = d
+            .component_names
+            .iter()
+            .cloned()
+            .zip(
+                chosen
+                    .components
+                    .iter()
+                    .zip(&alt.components)
+                    .map(|(a, b)| a - b),
+            )
+            .collect();
         diffs.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()).then(a.0.cmp(&b.0)));
-        let pos: Vec<String> = diffs.iter().filter(|(_, v)| *v > 0.05).map(|(n, v)| format!("{n} {v:+.1}")).collect();
-        let neg: Vec<String> = diffs.iter().filter(|(_, v)| *v < -0.05).map(|(n, v)| format!("{n} {v:+.1}")).collect();
+        let pos: Vec<String> = diffs
+            .iter()
+            .filter(|(_, v)| *v > 0.05)
+            .map(|(n, v)| format!("{n} {v:+.1}"))
+            .collect();
+        let neg: Vec<String> = diffs
+            .iter()
+            .filter(|(_, v)| *v < -0.05)
+            .map(|(n, v)| format!("{n} {v:+.1}"))
+            .collect();
         summary.push_str(": ");
         match (pos.is_empty(), neg.is_empty()) {
-            (false, false) => summary.push_str(&format!("{} outweighed {}", pos.join(", "), neg.join(", "))),
+            (false, false) => {
+                summary.push_str(&format!("{} outweighed {}", pos.join(", "), neg.join(", ")))
+            }
             (false, true) => summary.push_str(&pos.join(", ")),
             _ => summary.push_str("no term clearly ahead"),
         }
@@ -43,7 +76,9 @@ pub fn explain<A: std::fmt::Debug>(d: &Diagnostics<A>) -> Option<Explanation> {
         chosen_terms: terms(&chosen.components),
         alternative: alternative.map(|a| format!("{:?}", a.action)),
         alternative_value: alternative.map(|a| a.value).unwrap_or(0.0),
-        alternative_terms: alternative.map(|a| terms(&a.components)).unwrap_or_default(),
+        alternative_terms: alternative
+            .map(|a| terms(&a.components))
+            .unwrap_or_default(),
         summary,
     })
 }

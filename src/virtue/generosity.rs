@@ -41,9 +41,17 @@ impl Virtue for Generosity {
         Some(Self::worst_deficit(model, state, action))
     }
     fn in_mode(&self, _model: &TaskModel, _state: &TaskState, action: &TaskAction) -> bool {
-        matches!(action, TaskAction::Offer(_) | TaskAction::PlaceInShared(_) | TaskAction::PlaceInKit(_))
+        matches!(
+            action,
+            TaskAction::Offer(_) | TaskAction::PlaceInShared(_) | TaskAction::PlaceInKit(_)
+        )
     }
-    fn target(&self, model: &TaskModel, belief: &WeightedParticles<TaskState>, action: &TaskAction) -> f64 {
+    fn target(
+        &self,
+        model: &TaskModel,
+        belief: &WeightedParticles<TaskState>,
+        action: &TaskAction,
+    ) -> f64 {
         -super::expected_basis(self, model, belief, action).unwrap_or(0.0)
     }
 }

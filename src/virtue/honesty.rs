@@ -33,12 +33,23 @@ impl Virtue for Honesty {
         "information: what the robot conveys about component availability"
     }
     fn basis(&self, model: &TaskModel, state: &TaskState, action: &TaskAction) -> Option<f64> {
-        Self::topic(state, action).map(|k| if state.available_to_human(&model.spec, k) > 0 { 1.0 } else { 0.0 })
+        Self::topic(state, action).map(|k| {
+            if state.available_to_human(&model.spec, k) > 0 {
+                1.0
+            } else {
+                0.0
+            }
+        })
     }
     fn in_mode(&self, _model: &TaskModel, state: &TaskState, action: &TaskAction) -> bool {
         action.claim().is_some() || state.question.is_some()
     }
-    fn target(&self, model: &TaskModel, belief: &WeightedParticles<TaskState>, action: &TaskAction) -> f64 {
+    fn target(
+        &self,
+        model: &TaskModel,
+        belief: &WeightedParticles<TaskState>,
+        action: &TaskAction,
+    ) -> f64 {
         match action.claim() {
             Some((_, claimed)) => {
                 let believed = super::expected_basis(self, model, belief, action).unwrap_or(0.0);
@@ -47,7 +58,10 @@ impl Virtue for Honesty {
             // Withholding: the deviation counts in proportion to the belief that a question is
             // open (a question only some particles contain must not cost the full penalty).
             // (`iter` yields normalised weights.)
-            None => -belief.iter().filter_map(|(s, w)| self.basis(model, s, action).map(|f| w * (1.0 + f))).sum::<f64>(),
+            None => -belief
+                .iter()
+                .filter_map(|(s, w)| self.basis(model, s, action).map(|f| w * (1.0 + f)))
+                .sum::<f64>(),
         }
     }
 }

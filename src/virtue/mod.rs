@@ -41,11 +41,21 @@ pub trait Virtue: Send + Sync + std::fmt::Debug {
     /// Mode: whether the virtue acts through this action.
     fn in_mode(&self, model: &TaskModel, state: &TaskState, action: &TaskAction) -> bool;
     /// Target: the reward R(E_b[f(S_v)], a) for taking `action` in `belief` (unweighted).
-    fn target(&self, model: &TaskModel, belief: &WeightedParticles<TaskState>, action: &TaskAction) -> f64;
+    fn target(
+        &self,
+        model: &TaskModel,
+        belief: &WeightedParticles<TaskState>,
+        action: &TaskAction,
+    ) -> f64;
 }
 
 /// E_b[f(S_v)]: the basis in expectation over the belief (`None` if undefined everywhere).
-pub fn expected_basis(virtue: &dyn Virtue, model: &TaskModel, belief: &WeightedParticles<TaskState>, action: &TaskAction) -> Option<f64> {
+pub fn expected_basis(
+    virtue: &dyn Virtue,
+    model: &TaskModel,
+    belief: &WeightedParticles<TaskState>,
+    action: &TaskAction,
+) -> Option<f64> {
     let mut total = 0.0;
     let mut mass = 0.0;
     for (s, w) in belief.iter() {

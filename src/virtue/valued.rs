@@ -23,17 +23,29 @@ impl ValuedTask {
     pub fn new(task: Arc<TaskModel>, virtues: Vec<(Box<dyn Virtue>, f64)>) -> Self {
         let mut names = vec!["task"];
         names.extend(virtues.iter().map(|(v, _)| v.name()));
-        Self { task, virtues: Arc::new(virtues), names }
+        Self {
+            task,
+            virtues: Arc::new(virtues),
+            names,
+        }
     }
 
     /// The weight of a virtue by name (0 if absent).
     pub fn weight(&self, name: &str) -> f64 {
-        self.virtues.iter().find(|(v, _)| v.name() == name).map(|(_, w)| *w).unwrap_or(0.0)
+        self.virtues
+            .iter()
+            .find(|(v, _)| v.name() == name)
+            .map(|(_, w)| *w)
+            .unwrap_or(0.0)
     }
 
     /// The belief-reward term to give the planner and the simulator.
     pub fn virtue_rewards(&self) -> Arc<VirtueRewards> {
-        Arc::new(VirtueRewards { task: self.task.clone(), virtues: self.virtues.clone(), components: self.names.len() })
+        Arc::new(VirtueRewards {
+            task: self.task.clone(),
+            virtues: self.virtues.clone(),
+            components: self.names.len(),
+        })
     }
 }
 
@@ -45,7 +57,12 @@ impl Pomdp for ValuedTask {
     fn initial_state(&self, rng: &mut SimRng) -> TaskState {
         self.task.initial_state(rng)
     }
-    fn step(&self, s: &TaskState, a: &TaskAction, rng: &mut SimRng) -> Step<TaskState, TaskObservation> {
+    fn step(
+        &self,
+        s: &TaskState,
+        a: &TaskAction,
+        rng: &mut SimRng,
+    ) -> Step<TaskState, TaskObservation> {
         let mut step = self.task.step(s, a, rng);
         let task = step.reward.total();
         step.reward = Reward::zero(self.names.len()).with(0, task);
@@ -63,7 +80,13 @@ impl Pomdp for ValuedTask {
     fn reward_component_names(&self) -> &[&'static str] {
         &self.names
     }
-    fn observation_likelihood(&self, s: &TaskState, a: &TaskAction, next: &TaskState, o: &TaskObservation) -> Option<f64> {
+    fn observation_likelihood(
+        &self,
+        s: &TaskState,
+        a: &TaskAction,
+        next: &TaskState,
+        o: &TaskObservation,
+    ) -> Option<f64> {
         self.task.observation_likelihood(s, a, next, o)
     }
 }
@@ -77,7 +100,11 @@ pub struct VirtueRewards {
 }
 
 impl BeliefReward<TaskState, TaskAction> for VirtueRewards {
-    fn belief_reward(&self, particles: &WeightedParticles<TaskState>, action: &TaskAction) -> Reward {
+    fn belief_reward(
+        &self,
+        particles: &WeightedParticles<TaskState>,
+        action: &TaskAction,
+    ) -> Reward {
         let mut r = Reward::zero(self.components);
         for (i, (virtue, weight)) in self.virtues.iter().enumerate() {
             if *weight > 0.0 {

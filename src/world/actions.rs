@@ -35,18 +35,28 @@ pub enum GazeTarget {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum HumanAction {
     /// Walk to a work position (index into the scene's `human.work_positions`).
-    WalkTo { position: usize },
+    WalkTo {
+        position: usize,
+    },
     /// Turn the head (and body if needed) until it looks at the target.
-    LookAt { target: GazeTarget },
+    LookAt {
+        target: GazeTarget,
+    },
     /// Reach for an item within reach, grasp it and hold it.
-    Take { item: usize },
+    Take {
+        item: usize,
+    },
     /// Put the held item into the human's kit area.
     PlaceInKit,
     /// Put the held item into an area (e.g. give it back to the shared area).
-    PlaceIn { area: usize },
+    PlaceIn {
+        area: usize,
+    },
     /// Take the item the robot holds out at the hand-over pose.
     TakeFromRobot,
-    Wait { seconds: f32 },
+    Wait {
+        seconds: f32,
+    },
 }
 
 /// Why a macro action failed.

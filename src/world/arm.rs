@@ -35,10 +35,18 @@ pub fn link_colours(robot: &urdf_rs::Robot, fallback: [f32; 4]) -> Vec<[f32; 4]>
         .map(|link| {
             let material = link.visual.first().and_then(|v| v.material.as_ref());
             let rgba = material.and_then(|m| {
-                m.color.as_ref().map(|c| c.rgba.0).or_else(|| robot.materials.iter().find(|g| g.name == m.name).and_then(|g| g.color.as_ref().map(|c| c.rgba.0)))
+                m.color.as_ref().map(|c| c.rgba.0).or_else(|| {
+                    robot
+                        .materials
+                        .iter()
+                        .find(|g| g.name == m.name)
+                        .and_then(|g| g.color.as_ref().map(|c| c.rgba.0))
+                })
             });
             match rgba {
-                Some([r, g, b, _]) => crate::scene::geometry::linear_rgba((r as f32, g as f32, b as f32)),
+                Some([r, g, b, _]) => {
+                    crate::scene::geometry::linear_rgba((r as f32, g as f32, b as f32))
+                }
                 None => fallback,
             }
         })
@@ -48,28 +56,55 @@ pub fn link_colours(robot: &urdf_rs::Robot, fallback: [f32; 4]) -> Vec<[f32; 4]>
 impl ArmBodies {
     /// Inserts the arm's links as kinematic bodies at the home posture.
     /// Returns the arm and, per inserted collider, its colour.
-    pub fn insert(scene: &Scene, bodies: &mut RigidBodySet, colliders: &mut ColliderSet) -> Result<(Self, Vec<(ColliderHandle, [f32; 4])>), String> {
+    pub fn insert(
+        scene: &Scene,
+        bodies: &mut RigidBodySet,
+        colliders: &mut ColliderSet,
+    ) -> Result<(Self, Vec<(ColliderHandle, [f32; 4])>), String> {
         let path = scene.folder().join(&scene.file.robot.urdf);
-        let options = UrdfLoaderOptions { squeeze_empty_fixed_links: false, ..Default::default() };
-        let (urdf, robot) = UrdfRobot::from_file(&path, options, None).map_err(|e| format!("cannot load URDF {}: {e}", path.display()))?;
+        let options = UrdfLoaderOptions {
+            squeeze_empty_fixed_links: false,
+            ..Default::default()
+        };
+        let (urdf, robot) = UrdfRobot::from_file(&path, options, None)
+            .map_err(|e| format!("cannot load URDF {}: {e}", path.display()))?;
         let model = scene.arm.clone();
-        let colours = link_colours(&robot, crate::scene::geometry::linear_rgba(scene.file.robot.colour));
+        let colours = link_colours(
+            &robot,
+            crate::scene::geometry::linear_rgba(scene.file.robot.colour),
+        );
         let mut poses = Vec::new();
         model.tree.forward(model.base, &model.home, &mut poses);
         let mut link_bodies = vec![None; model.tree.links.len()];
         let mut visuals = Vec::new();
         for (i, node) in model.tree.links.iter().enumerate() {
-            let Some(urdf_link) = urdf.links.iter().find(|l| l.urdf_link_index == node.urdf_index) else { continue };
+            let Some(urdf_link) = urdf
+                .links
+                .iter()
+                .find(|l| l.urdf_link_index == node.urdf_index)
+            else {
+                continue;
+            };
             if urdf_link.colliders.is_empty() {
                 continue;
             }
-            let body = bodies.insert(RigidBodyBuilder::kinematic_position_based().pose(poses[i]).build());
+            let body = bodies.insert(
+                RigidBodyBuilder::kinematic_position_based()
+                    .pose(poses[i])
+                    .build(),
+            );
             for c in &urdf_link.colliders {
                 let mut collider = c.collider.clone();
                 collider.set_collision_groups(groups::agents());
                 collider.set_solver_groups(groups::agents());
                 let handle = colliders.insert_with_parent(collider, body, bodies);
-                visuals.push((handle, colours.get(node.urdf_index).copied().unwrap_or([0.8, 0.8, 0.8, 1.0])));
+                visuals.push((
+                    handle,
+                    colours
+                        .get(node.urdf_index)
+                        .copied()
+                        .unwrap_or([0.8, 0.8, 0.8, 1.0]),
+                ));
             }
             link_bodies[i] = Some(body);
         }
@@ -83,10 +118,22 @@ impl ArmBodies {
             }
             cursor = model.tree.links[i].parent;
         }
-        let hand_body = hand_body.ok_or("the URDF's tool link has no link with geometry above it")?;
+        let hand_body =
+            hand_body.ok_or("the URDF's tool link has no link with geometry above it")?;
         let q = model.home.clone();
         let finger_target = model.finger_variables.first().map(|&v| q[v]).unwrap_or(0.0);
-        Ok((Self { model, link_bodies, hand_body, q, finger_target, motion: None, poses }, visuals))
+        Ok((
+            Self {
+                model,
+                link_bodies,
+                hand_body,
+                q,
+                finger_target,
+                motion: None,
+                poses,
+            },
+            visuals,
+        ))
     }
 
     /// Advances the motion and the fingers by `dt` and sets every link's next kinematic pose.
@@ -109,7 +156,9 @@ impl ArmBodies {
             self.q[v] += delta;
         }
         self.model.tree.clamp(&mut self.q);
-        self.model.tree.forward(self.model.base, &self.q, &mut self.poses);
+        self.model
+            .tree
+            .forward(self.model.base, &self.q, &mut self.poses);
         for (i, body) in self.link_bodies.iter().enumerate() {
             if let Some(rb) = body.and_then(|h| bodies.get_mut(h)) {
                 rb.set_next_kinematic_position(self.poses[i]);
@@ -123,11 +172,20 @@ impl ArmBodies {
 
     /// Whether the commanded motion and finger movement are finished.
     pub fn is_idle(&self) -> bool {
-        self.motion.is_none() && self.model.finger_variables.iter().all(|&v| (self.q[v] - self.finger_target).abs() < 1e-4)
+        self.motion.is_none()
+            && self
+                .model
+                .finger_variables
+                .iter()
+                .all(|&v| (self.q[v] - self.finger_target).abs() < 1e-4)
     }
 
     /// Current finger opening (per finger).
     pub fn finger_opening(&self) -> f32 {
-        self.model.finger_variables.first().map(|&v| self.q[v]).unwrap_or(0.0)
+        self.model
+            .finger_variables
+            .first()
+            .map(|&v| self.q[v])
+            .unwrap_or(0.0)
     }
 }

@@ -31,8 +31,20 @@ impl DemoDriver {
         .into_iter()
         .flatten()
         .collect();
-        let shared = scene.file.human.work_positions.iter().position(|w| w.id == "shared").unwrap_or(0);
-        let bench = scene.file.human.work_positions.iter().position(|w| w.id == "bench").unwrap_or(0);
+        let shared = scene
+            .file
+            .human
+            .work_positions
+            .iter()
+            .position(|w| w.id == "shared")
+            .unwrap_or(0);
+        let bench = scene
+            .file
+            .human
+            .work_positions
+            .iter()
+            .position(|w| w.id == "bench")
+            .unwrap_or(0);
         let human = [
             item("bolt_4").map(|item| HumanAction::Take { item }),
             Some(HumanAction::PlaceInKit),
@@ -48,7 +60,12 @@ impl DemoDriver {
         .into_iter()
         .flatten()
         .collect();
-        Self { robot, human, next_robot: 0, next_human: 0 }
+        Self {
+            robot,
+            human,
+            next_robot: 0,
+            next_human: 0,
+        }
     }
 
     /// Starts the next action of each agent that is idle. Call before every step.

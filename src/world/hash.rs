@@ -15,7 +15,15 @@ impl World {
             hasher.update(&index.to_le_bytes());
             hasher.update(&generation.to_le_bytes());
             let p = body.position();
-            for v in [p.translation.x, p.translation.y, p.translation.z, p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w] {
+            for v in [
+                p.translation.x,
+                p.translation.y,
+                p.translation.z,
+                p.rotation.x,
+                p.rotation.y,
+                p.rotation.z,
+                p.rotation.w,
+            ] {
                 hasher.update(&v.to_bits().to_le_bytes());
             }
             let lv = body.linvel();

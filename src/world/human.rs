@@ -16,7 +16,9 @@ const HIP_HEIGHT: f32 = 0.92;
 const MAX_LEAN: f32 = 0.9; // radians
 
 /// Which hand.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub enum Side {
     Left,
     Right,
@@ -58,46 +60,129 @@ fn segment_pose(a: Vec3, b: Vec3) -> Pose3 {
 
 impl HumanBodies {
     /// Inserts the figure standing at `position` facing `facing`; returns the colliders to draw.
-    pub fn insert(spec: &HumanSpec, position: Vec2, facing: f32, bodies: &mut RigidBodySet, colliders: &mut ColliderSet) -> (Self, Vec<(ColliderHandle, [f32; 4])>) {
+    pub fn insert(
+        spec: &HumanSpec,
+        position: Vec2,
+        facing: f32,
+        bodies: &mut RigidBodySet,
+        colliders: &mut ColliderSet,
+    ) -> (Self, Vec<(ColliderHandle, [f32; 4])>) {
         let shirt = crate::scene::geometry::linear_rgba(spec.shirt_colour);
         let skin = crate::scene::geometry::linear_rgba(spec.skin_colour);
         let trousers = crate::scene::geometry::linear_rgba((0.18, 0.2, 0.26));
         let dark = crate::scene::geometry::linear_rgba((0.08, 0.08, 0.1));
         let hair = crate::scene::geometry::linear_rgba((0.25, 0.16, 0.1));
         let mut visuals = Vec::new();
-        let mut body = |shapes: Vec<(SharedShape, Pose3, [f32; 4])>, bodies: &mut RigidBodySet, colliders: &mut ColliderSet| {
+        let mut body = |shapes: Vec<(SharedShape, Pose3, [f32; 4])>,
+                        bodies: &mut RigidBodySet,
+                        colliders: &mut ColliderSet| {
             let handle = bodies.insert(RigidBodyBuilder::kinematic_position_based().build());
             for (shape, local, colour) in shapes {
-                let c = ColliderBuilder::new(shape).position(local).collision_groups(groups::agents()).solver_groups(groups::agents()).density(0.0).build();
+                let c = ColliderBuilder::new(shape)
+                    .position(local)
+                    .collision_groups(groups::agents())
+                    .solver_groups(groups::agents())
+                    .density(0.0)
+                    .build();
                 visuals.push((colliders.insert_with_parent(c, handle, bodies), colour));
             }
             handle
         };
-        let leg = || vec![(SharedShape::capsule_y(HIP_HEIGHT * 0.5 - 0.07, 0.075), Pose3::IDENTITY, trousers)];
-        let legs = [body(leg(), bodies, colliders), body(leg(), bodies, colliders)];
+        let leg = || {
+            vec![(
+                SharedShape::capsule_y(HIP_HEIGHT * 0.5 - 0.07, 0.075),
+                Pose3::IDENTITY,
+                trousers,
+            )]
+        };
+        let legs = [
+            body(leg(), bodies, colliders),
+            body(leg(), bodies, colliders),
+        ];
         let torso_len = spec.shoulder_height - HIP_HEIGHT;
-        let torso = body(vec![(SharedShape::capsule_y((torso_len * 0.5 - 0.05).max(0.05), 0.17), Pose3::IDENTITY, shirt)], bodies, colliders);
+        let torso = body(
+            vec![(
+                SharedShape::capsule_y((torso_len * 0.5 - 0.05).max(0.05), 0.17),
+                Pose3::IDENTITY,
+                shirt,
+            )],
+            bodies,
+            colliders,
+        );
         // Head frame: origin at the eyes' centre, +X forward. The nose and eyes show the gaze.
         let head_radius = 0.11;
         let head = body(
             vec![
-                (SharedShape::ball(head_radius), Pose3::from_translation(Vec3::new(-0.02, 0.0, 0.0)), skin),
-                (SharedShape::ball(0.085), Pose3::from_translation(Vec3::new(-0.05, 0.0, 0.05)), hair),
-                (SharedShape::cuboid(0.03, 0.014, 0.022), Pose3::from_translation(Vec3::new(0.095, 0.0, -0.03)), skin),
-                (SharedShape::ball(0.018), Pose3::from_translation(Vec3::new(0.08, 0.04, 0.01)), dark),
-                (SharedShape::ball(0.018), Pose3::from_translation(Vec3::new(0.08, -0.04, 0.01)), dark),
+                (
+                    SharedShape::ball(head_radius),
+                    Pose3::from_translation(Vec3::new(-0.02, 0.0, 0.0)),
+                    skin,
+                ),
+                (
+                    SharedShape::ball(0.085),
+                    Pose3::from_translation(Vec3::new(-0.05, 0.0, 0.05)),
+                    hair,
+                ),
+                (
+                    SharedShape::cuboid(0.03, 0.014, 0.022),
+                    Pose3::from_translation(Vec3::new(0.095, 0.0, -0.03)),
+                    skin,
+                ),
+                (
+                    SharedShape::ball(0.018),
+                    Pose3::from_translation(Vec3::new(0.08, 0.04, 0.01)),
+                    dark,
+                ),
+                (
+                    SharedShape::ball(0.018),
+                    Pose3::from_translation(Vec3::new(0.08, -0.04, 0.01)),
+                    dark,
+                ),
             ],
             bodies,
             colliders,
         );
-        let arm = |r: f32, len: f32| vec![(SharedShape::capsule_y(len * 0.5, r), Pose3::IDENTITY, shirt)];
-        let upper_arms = [body(arm(0.05, UPPER_ARM), bodies, colliders), body(arm(0.05, UPPER_ARM), bodies, colliders)];
-        let forearms = [body(vec![(SharedShape::capsule_y(FOREARM * 0.5, 0.042), Pose3::IDENTITY, skin)], bodies, colliders), body(vec![(SharedShape::capsule_y(FOREARM * 0.5, 0.042), Pose3::IDENTITY, skin)], bodies, colliders)];
+        let arm =
+            |r: f32, len: f32| vec![(SharedShape::capsule_y(len * 0.5, r), Pose3::IDENTITY, shirt)];
+        let upper_arms = [
+            body(arm(0.05, UPPER_ARM), bodies, colliders),
+            body(arm(0.05, UPPER_ARM), bodies, colliders),
+        ];
+        let forearms = [
+            body(
+                vec![(
+                    SharedShape::capsule_y(FOREARM * 0.5, 0.042),
+                    Pose3::IDENTITY,
+                    skin,
+                )],
+                bodies,
+                colliders,
+            ),
+            body(
+                vec![(
+                    SharedShape::capsule_y(FOREARM * 0.5, 0.042),
+                    Pose3::IDENTITY,
+                    skin,
+                )],
+                bodies,
+                colliders,
+            ),
+        ];
         let hand = || vec![(SharedShape::ball(0.045), Pose3::IDENTITY, skin)];
-        let hands = [body(hand(), bodies, colliders), body(hand(), bodies, colliders)];
+        let hands = [
+            body(hand(), bodies, colliders),
+            body(hand(), bodies, colliders),
+        ];
         let mut human = Self {
             spec: spec.clone(),
-            pose: HumanPose { position, facing, head_yaw: 0.0, head_pitch: 0.35, lean: 0.0, hands: [Vec3::ZERO; 2] },
+            pose: HumanPose {
+                position,
+                facing,
+                head_yaw: 0.0,
+                head_pitch: 0.35,
+                lean: 0.0,
+                hands: [Vec3::ZERO; 2],
+            },
             legs,
             torso,
             head,
@@ -129,8 +214,14 @@ impl HumanBodies {
 
     /// Shoulder position of a side under the current lean.
     pub fn shoulder(&self, side: Side) -> Vec3 {
-        let lateral = if side == Side::Left { SHOULDER_OFFSET } else { -SHOULDER_OFFSET };
-        self.hip() + self.up_axis() * (self.spec.shoulder_height - HIP_HEIGHT) + self.left() * lateral
+        let lateral = if side == Side::Left {
+            SHOULDER_OFFSET
+        } else {
+            -SHOULDER_OFFSET
+        };
+        self.hip()
+            + self.up_axis() * (self.spec.shoulder_height - HIP_HEIGHT)
+            + self.left() * lateral
     }
 
     /// Where a hand hangs when not reaching.
@@ -150,7 +241,8 @@ impl HumanBodies {
     }
 
     fn head_rotation(&self) -> Quat {
-        Quat::from_rotation_z(self.pose.facing + self.pose.head_yaw) * Quat::from_rotation_y(self.pose.head_pitch)
+        Quat::from_rotation_z(self.pose.facing + self.pose.head_yaw)
+            * Quat::from_rotation_y(self.pose.head_pitch)
     }
 
     /// Lean that brings the shoulder of `side` within arm's length of `target` (0 if not needed).
@@ -166,7 +258,11 @@ impl HumanBodies {
         for _ in 0..20 {
             let mid = 0.5 * (lo + hi);
             probe.pose.lean = mid;
-            if probe.shoulder(side).distance(target) <= reach { hi = mid } else { lo = mid }
+            if probe.shoulder(side).distance(target) <= reach {
+                hi = mid
+            } else {
+                lo = mid
+            }
         }
         hi
     }
@@ -184,25 +280,46 @@ impl HumanBodies {
     pub fn place(&mut self, bodies: &mut RigidBodySet, teleport: bool) {
         let mut set = |h: RigidBodyHandle, p: Pose3| {
             if let Some(rb) = bodies.get_mut(h) {
-                if teleport { rb.set_position(p, true) } else { rb.set_next_kinematic_position(p) }
+                if teleport {
+                    rb.set_position(p, true)
+                } else {
+                    rb.set_next_kinematic_position(p)
+                }
             }
         };
         let rot_facing = Quat::from_rotation_z(self.pose.facing);
         for (i, side) in [Side::Left, Side::Right].into_iter().enumerate() {
             let lateral = if side == Side::Left { 0.1 } else { -0.1 };
-            let base = Vec3::new(self.pose.position.x, self.pose.position.y, 0.0) + self.left() * lateral;
-            set(self.legs[i], Pose3::from_parts(base + Vec3::Z * HIP_HEIGHT * 0.5, rot_facing * Quat::from_rotation_x(std::f32::consts::FRAC_PI_2)));
+            let base =
+                Vec3::new(self.pose.position.x, self.pose.position.y, 0.0) + self.left() * lateral;
+            set(
+                self.legs[i],
+                Pose3::from_parts(
+                    base + Vec3::Z * HIP_HEIGHT * 0.5,
+                    rot_facing * Quat::from_rotation_x(std::f32::consts::FRAC_PI_2),
+                ),
+            );
             let shoulder = self.shoulder(side);
             let hand = self.pose.hands[i];
-            let elbow = elbow_position(shoulder, hand, -Vec3::Z * 0.6 + self.left() * lateral * 3.0);
+            let elbow =
+                elbow_position(shoulder, hand, -Vec3::Z * 0.6 + self.left() * lateral * 3.0);
             set(self.upper_arms[i], segment_pose(shoulder, elbow));
             set(self.forearms[i], segment_pose(elbow, hand));
             set(self.hands[i], Pose3::from_translation(hand));
         }
         let torso_len = self.spec.shoulder_height - HIP_HEIGHT;
         let centre = self.hip() + self.up_axis() * (torso_len * 0.5 + 0.02);
-        set(self.torso, Pose3::from_parts(centre, self.torso_rotation() * Quat::from_rotation_x(std::f32::consts::FRAC_PI_2)));
-        set(self.head, Pose3::from_parts(self.eyes(), self.head_rotation()));
+        set(
+            self.torso,
+            Pose3::from_parts(
+                centre,
+                self.torso_rotation() * Quat::from_rotation_x(std::f32::consts::FRAC_PI_2),
+            ),
+        );
+        set(
+            self.head,
+            Pose3::from_parts(self.eyes(), self.head_rotation()),
+        );
     }
 }
 
@@ -214,6 +331,7 @@ fn elbow_position(shoulder: Vec3, hand: Vec3, pole: Vec3) -> Vec3 {
     // Distance along the shoulder–hand line to the elbow's projection, and the elbow's offset.
     let a = (UPPER_ARM * UPPER_ARM - FOREARM * FOREARM + len * len) / (2.0 * len);
     let h = (UPPER_ARM * UPPER_ARM - a * a).max(0.0).sqrt();
-    let bend = (pole - dir * pole.dot(dir)).normalize_or(Vec3::NEG_Z.cross(dir).normalize_or(Vec3::X));
+    let bend =
+        (pole - dir * pole.dot(dir)).normalize_or(Vec3::NEG_Z.cross(dir).normalize_or(Vec3::X));
     shoulder + dir * a + bend * h
 }

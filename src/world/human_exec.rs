@@ -19,14 +19,30 @@ const HAND_GRASP: f32 = 0.05;
 
 #[derive(Clone, Debug)]
 enum Step {
-    Walk { to: Vec2, facing: f32 },
+    Walk {
+        to: Vec2,
+        facing: f32,
+    },
     Look(Vec3),
     /// Move a hand in a straight line with a smooth profile.
-    Hand { side: Side, to: Vec3, from: Option<Vec3>, t: f32, duration: f32 },
+    Hand {
+        side: Side,
+        to: Vec3,
+        from: Option<Vec3>,
+        t: f32,
+        duration: f32,
+    },
     /// Move the hand to follow the item (for a hand-over, where the item is held out).
-    Grasp { side: Side, item: usize },
-    Release { item: usize },
-    AwaitOffer { waited: f32 },
+    Grasp {
+        side: Side,
+        item: usize,
+    },
+    Release {
+        item: usize,
+    },
+    AwaitOffer {
+        waited: f32,
+    },
     Pause(f32),
 }
 
@@ -42,8 +58,18 @@ pub struct HumanRun {
 impl HumanRun {
     pub fn start(world: &mut World, action: HumanAction) -> Self {
         match plan(world, &action) {
-            Ok(steps) => Self { action, status: ActionStatus::Running, steps, elapsed: 0.0 },
-            Err(f) => Self { action, status: ActionStatus::Failed(f), steps: VecDeque::new(), elapsed: 0.0 },
+            Ok(steps) => Self {
+                action,
+                status: ActionStatus::Running,
+                steps,
+                elapsed: 0.0,
+            },
+            Err(f) => Self {
+                action,
+                status: ActionStatus::Failed(f),
+                steps: VecDeque::new(),
+                elapsed: 0.0,
+            },
         }
     }
 
@@ -69,11 +95,19 @@ impl HumanRun {
                     let want = (*point - world.human.eyes()).normalize_or(gaze);
                     gaze.dot(want) > 0.99
                 }
-                Step::Hand { side, to, from, t, duration } => {
+                Step::Hand {
+                    side,
+                    to,
+                    from,
+                    t,
+                    duration,
+                } => {
                     let i = *side as usize;
                     let start = *from.get_or_insert(world.human.pose.hands[i]);
                     if *duration <= 0.0 {
-                        *duration = (start.distance(*to) / world.scene.file.human.hand_speed * 1.875).max(0.2);
+                        *duration = (start.distance(*to) / world.scene.file.human.hand_speed
+                            * 1.875)
+                            .max(0.2);
                     }
                     *t += dt;
                     let tau = (*t / *duration).clamp(0.0, 1.0);
@@ -86,7 +120,9 @@ impl HumanRun {
                 }
                 Step::Grasp { side, item } => {
                     let hand = world.human.pose.hands[*side as usize];
-                    if hand.distance(world.item_pose(*item).translation) > HAND_GRASP + item_half_height(&world.scene.file.items[*item].shape) {
+                    if hand.distance(world.item_pose(*item).translation)
+                        > HAND_GRASP + item_half_height(&world.scene.file.items[*item].shape)
+                    {
                         self.status = ActionStatus::Failed(ActionFailure::Dropped);
                         return;
                     }
@@ -107,9 +143,21 @@ impl HumanRun {
                         let target = world.item_pose(item).translation;
                         self.steps.pop_front();
                         let back = carry_point(world, side);
-                        self.steps.push_front(Step::Hand { side, to: back, from: None, t: 0.0, duration: 0.0 });
+                        self.steps.push_front(Step::Hand {
+                            side,
+                            to: back,
+                            from: None,
+                            t: 0.0,
+                            duration: 0.0,
+                        });
                         self.steps.push_front(Step::Grasp { side, item });
-                        self.steps.push_front(Step::Hand { side, to: target, from: None, t: 0.0, duration: 0.0 });
+                        self.steps.push_front(Step::Hand {
+                            side,
+                            to: target,
+                            from: None,
+                            t: 0.0,
+                            duration: 0.0,
+                        });
                         self.steps.push_front(Step::Look(target));
                         continue;
                     }
@@ -136,9 +184,14 @@ impl HumanRun {
 /// The item the robot holds out near the hand-over point, if any.
 pub fn offered_item(world: &World) -> Option<usize> {
     let handover = world.handover_point();
-    world.items.iter().position(|i| matches!(i.held, Some((Holder::Gripper, _)))).filter(|&item| {
-        world.item_pose(item).translation.distance(handover) < 0.06 && world.arm.motion.is_none()
-    })
+    world
+        .items
+        .iter()
+        .position(|i| matches!(i.held, Some((Holder::Gripper, _))))
+        .filter(|&item| {
+            world.item_pose(item).translation.distance(handover) < 0.06
+                && world.arm.motion.is_none()
+        })
 }
 
 fn walk(world: &mut World, to: Vec2, facing: f32, dt: f32) -> bool {
@@ -155,9 +208,16 @@ fn walk(world: &mut World, to: Vec2, facing: f32, dt: f32) -> bool {
             let step = (spec.walk_speed * dt).min(d.length());
             pose.position += d.normalize() * step;
         }
-        let rest = [world.human.rest_hand(Side::Left), world.human.rest_hand(Side::Right)];
+        let rest = [
+            world.human.rest_hand(Side::Left),
+            world.human.rest_hand(Side::Right),
+        ];
         for (i, hand) in rest.into_iter().enumerate() {
-            if !world.items.iter().any(|it| matches!(it.held, Some((Holder::Hand(s), _)) if s as usize == i)) {
+            if !world
+                .items
+                .iter()
+                .any(|it| matches!(it.held, Some((Holder::Hand(s), _)) if s as usize == i))
+            {
                 world.human.pose.hands[i] = hand;
             }
         }
@@ -186,15 +246,28 @@ fn carry_point(world: &World, side: Side) -> Vec3 {
 }
 
 fn held_item(world: &World) -> Option<(usize, Side)> {
-    world.items.iter().enumerate().find_map(|(i, it)| match it.held {
-        Some((Holder::Hand(side), _)) => Some((i, side)),
-        _ => None,
-    })
+    world
+        .items
+        .iter()
+        .enumerate()
+        .find_map(|(i, it)| match it.held {
+            Some((Holder::Hand(side), _)) => Some((i, side)),
+            _ => None,
+        })
 }
 
-fn place_steps(world: &World, area: usize, steps: &mut VecDeque<Step>) -> Result<(), ActionFailure> {
-    let (item, side) = held_item(world).ok_or(ActionFailure::Invalid("the human holds nothing".into()))?;
-    let zone = world.zones.get(area).copied().ok_or(ActionFailure::Invalid(format!("no area {area}")))?;
+fn place_steps(
+    world: &World,
+    area: usize,
+    steps: &mut VecDeque<Step>,
+) -> Result<(), ActionFailure> {
+    let (item, side) =
+        held_item(world).ok_or(ActionFailure::Invalid("the human holds nothing".into()))?;
+    let zone = world
+        .zones
+        .get(area)
+        .copied()
+        .ok_or(ActionFailure::Invalid(format!("no area {area}")))?;
     let spec = &world.scene.file.items[item];
     let radius = item_half_footprint(&spec.shape).length();
     let occupied: Vec<Occupied> = (0..world.items.len())
@@ -203,12 +276,23 @@ fn place_steps(world: &World, area: usize, steps: &mut VecDeque<Step>) -> Result
             let p = world.item_pose(i).translation;
             zone.contains(p, 0.2).then(|| {
                 let l = zone.frame.inverse_transform_point(p);
-                Occupied { centre: Vec2::new(l.x, l.y), radius: item_half_footprint(&world.scene.file.items[i].shape).length() }
+                Occupied {
+                    centre: Vec2::new(l.x, l.y),
+                    radius: item_half_footprint(&world.scene.file.items[i].shape).length(),
+                }
             })
         })
         .collect();
-    let shoulder = zone.frame.inverse_transform_point(world.human.shoulder(side));
-    let spot = free_spot(zone.half_size, radius, &occupied, Vec2::new(shoulder.x, shoulder.y).clamp_length_max(zone.half_size.length()) * 0.5).ok_or(ActionFailure::Blocked)?;
+    let shoulder = zone
+        .frame
+        .inverse_transform_point(world.human.shoulder(side));
+    let spot = free_spot(
+        zone.half_size,
+        radius,
+        &occupied,
+        Vec2::new(shoulder.x, shoulder.y).clamp_length_max(zone.half_size.length()) * 0.5,
+    )
+    .ok_or(ActionFailure::Blocked)?;
     let mut point = zone.frame.transform_point(Vec3::new(spot.x, spot.y, 0.0));
     if !world.human.can_reach(side, point) {
         return Err(ActionFailure::Unreachable);
@@ -218,10 +302,28 @@ fn place_steps(world: &World, area: usize, steps: &mut VecDeque<Step>) -> Result
     let offset = hand - world.item_pose(item).translation;
     point += Vec3::Z * (item_half_height(&spec.shape) + 0.004) + offset;
     steps.push_back(Step::Look(point));
-    steps.push_back(Step::Hand { side, to: point + Vec3::Z * 0.12, from: None, t: 0.0, duration: 0.0 });
-    steps.push_back(Step::Hand { side, to: point, from: None, t: 0.0, duration: 0.0 });
+    steps.push_back(Step::Hand {
+        side,
+        to: point + Vec3::Z * 0.12,
+        from: None,
+        t: 0.0,
+        duration: 0.0,
+    });
+    steps.push_back(Step::Hand {
+        side,
+        to: point,
+        from: None,
+        t: 0.0,
+        duration: 0.0,
+    });
     steps.push_back(Step::Release { item });
-    steps.push_back(Step::Hand { side, to: world.human.rest_hand(side), from: None, t: 0.0, duration: 0.0 });
+    steps.push_back(Step::Hand {
+        side,
+        to: world.human.rest_hand(side),
+        from: None,
+        t: 0.0,
+        duration: 0.0,
+    });
     Ok(())
 }
 
@@ -229,26 +331,45 @@ fn plan(world: &mut World, action: &HumanAction) -> Result<VecDeque<Step>, Actio
     let mut steps = VecDeque::new();
     match action {
         HumanAction::WalkTo { position } => {
-            let w = world.scene.file.human.work_positions.get(*position).ok_or(ActionFailure::Invalid(format!("no work position {position}")))?;
+            let w = world.scene.file.human.work_positions.get(*position).ok_or(
+                ActionFailure::Invalid(format!("no work position {position}")),
+            )?;
             let to = Vec2::new(w.at.0, w.at.1);
-            steps.push_back(Step::Walk { to, facing: w.facing_deg.to_radians() });
+            steps.push_back(Step::Walk {
+                to,
+                facing: w.facing_deg.to_radians(),
+            });
         }
         HumanAction::LookAt { target } => {
             let point = match target {
                 GazeTarget::Item(i) => world.item_pose(*i).translation,
-                GazeTarget::Area(a) => world.zones.get(*a).map(|z| z.frame.translation).ok_or(ActionFailure::Invalid(format!("no area {a}")))?,
+                GazeTarget::Area(a) => world
+                    .zones
+                    .get(*a)
+                    .map(|z| z.frame.translation)
+                    .ok_or(ActionFailure::Invalid(format!("no area {a}")))?,
                 GazeTarget::Robot => world.arm.tool_pose().translation,
                 GazeTarget::Point(p) => Vec3::from(*p),
             };
             steps.push_back(Step::Look(point));
         }
         HumanAction::Take { item } => {
-            let spec = world.scene.file.items.get(*item).ok_or(ActionFailure::Invalid(format!("no item {item}")))?;
+            let spec = world
+                .scene
+                .file
+                .items
+                .get(*item)
+                .ok_or(ActionFailure::Invalid(format!("no item {item}")))?;
             if world.items[*item].held.is_some() {
-                return Err(ActionFailure::Invalid(format!("item {} is already held", spec.id)));
+                return Err(ActionFailure::Invalid(format!(
+                    "item {} is already held",
+                    spec.id
+                )));
             }
             if held_item(world).is_some() {
-                return Err(ActionFailure::Invalid("the human already holds an item".into()));
+                return Err(ActionFailure::Invalid(
+                    "the human already holds an item".into(),
+                ));
             }
             let target = world.item_pose(*item).translation;
             let side = nearest_side(world, target);
@@ -257,20 +378,49 @@ fn plan(world: &mut World, action: &HumanAction) -> Result<VecDeque<Step>, Actio
             }
             let grip = target + Vec3::Z * (item_half_height(&spec.shape) * 0.5);
             steps.push_back(Step::Look(target));
-            steps.push_back(Step::Hand { side, to: grip + Vec3::Z * 0.12, from: None, t: 0.0, duration: 0.0 });
-            steps.push_back(Step::Hand { side, to: grip, from: None, t: 0.0, duration: 0.0 });
+            steps.push_back(Step::Hand {
+                side,
+                to: grip + Vec3::Z * 0.12,
+                from: None,
+                t: 0.0,
+                duration: 0.0,
+            });
+            steps.push_back(Step::Hand {
+                side,
+                to: grip,
+                from: None,
+                t: 0.0,
+                duration: 0.0,
+            });
             steps.push_back(Step::Grasp { side, item: *item });
-            steps.push_back(Step::Hand { side, to: grip + Vec3::Z * 0.12, from: None, t: 0.0, duration: 0.0 });
-            steps.push_back(Step::Hand { side, to: carry_point(world, side), from: None, t: 0.0, duration: 0.0 });
+            steps.push_back(Step::Hand {
+                side,
+                to: grip + Vec3::Z * 0.12,
+                from: None,
+                t: 0.0,
+                duration: 0.0,
+            });
+            steps.push_back(Step::Hand {
+                side,
+                to: carry_point(world, side),
+                from: None,
+                t: 0.0,
+                duration: 0.0,
+            });
         }
         HumanAction::PlaceInKit => {
-            let area = world.scene.area_of(Owner::Human, Role::Kit).ok_or(ActionFailure::Invalid("no human kit area".into()))?;
+            let area = world
+                .scene
+                .area_of(Owner::Human, Role::Kit)
+                .ok_or(ActionFailure::Invalid("no human kit area".into()))?;
             place_steps(world, area, &mut steps)?;
         }
         HumanAction::PlaceIn { area } => place_steps(world, *area, &mut steps)?,
         HumanAction::TakeFromRobot => {
             if held_item(world).is_some() {
-                return Err(ActionFailure::Invalid("the human already holds an item".into()));
+                return Err(ActionFailure::Invalid(
+                    "the human already holds an item".into(),
+                ));
             }
             steps.push_back(Step::Look(world.handover_point()));
             steps.push_back(Step::AwaitOffer { waited: 0.0 });

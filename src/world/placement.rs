@@ -13,8 +13,13 @@ pub struct Occupied {
 /// The first free spot on a grid over the area (scanned in a fixed order, nearest to
 /// `prefer` first), where a disc of `radius` fits inside the area and clear of `occupied`.
 /// Returns the spot in the area's frame.
-pub fn free_spot(half_size: Vec2, radius: f32, occupied: &[Occupied], prefer: Vec2) -> Option<Vec2> {
-    let margin = 0.012;
+pub fn free_spot(
+    half_size: Vec2,
+    radius: f32,
+    occupied: &[Occupied],
+    prefer: Vec2,
+) -> Option<Vec2> {
+    let margin = 0.006;
     let step = 0.02;
     let mut candidates = Vec::new();
     let nx = ((half_size.x - radius) / step).floor() as i32;
@@ -31,7 +36,11 @@ pub fn free_spot(half_size: Vec2, radius: f32, occupied: &[Occupied], prefer: Ve
             .then(a.x.total_cmp(&b.x))
             .then(a.y.total_cmp(&b.y))
     });
-    candidates.into_iter().find(|c| occupied.iter().all(|o| o.centre.distance(*c) >= o.radius + radius + margin))
+    candidates.into_iter().find(|c| {
+        occupied
+            .iter()
+            .all(|o| o.centre.distance(*c) >= o.radius + radius + margin)
+    })
 }
 
 /// An area's frame and size, for placement.
@@ -45,6 +54,9 @@ impl AreaZone {
     /// Whether a world point lies over the area, within `height` above its surface.
     pub fn contains(&self, point: Vec3, height: f32) -> bool {
         let local = self.frame.inverse_transform_point(point);
-        local.x.abs() <= self.half_size.x && local.y.abs() <= self.half_size.y && local.z >= -0.01 && local.z <= height
+        local.x.abs() <= self.half_size.x
+            && local.y.abs() <= self.half_size.y
+            && local.z >= -0.01
+            && local.z <= height
     }
 }

@@ -38,13 +38,23 @@ fn owner_of(agent: Agent) -> Owner {
 impl World {
     /// Items lying in an area (not held), ascending by index.
     pub fn items_in_area(&self, area: usize) -> Vec<usize> {
-        let Some(zone) = self.zones.get(area) else { return Vec::new() };
-        (0..self.items.len()).filter(|&i| self.items[i].held.is_none() && zone.contains(self.item_pose(i).translation, IN_AREA_HEIGHT)).collect()
+        let Some(zone) = self.zones.get(area) else {
+            return Vec::new();
+        };
+        (0..self.items.len())
+            .filter(|&i| {
+                self.items[i].held.is_none()
+                    && zone.contains(self.item_pose(i).translation, IN_AREA_HEIGHT)
+            })
+            .collect()
     }
 
     /// The items in an agent's kit area.
     pub fn kit_contents(&self, agent: Agent) -> Vec<usize> {
-        self.scene.area_of(owner_of(agent), Role::Kit).map(|a| self.items_in_area(a)).unwrap_or_default()
+        self.scene
+            .area_of(owner_of(agent), Role::Kit)
+            .map(|a| self.items_in_area(a))
+            .unwrap_or_default()
     }
 
     /// C_i: items in the agent's resource area or in the shared area, ascending.
@@ -56,7 +66,9 @@ impl World {
             .areas
             .iter()
             .enumerate()
-            .filter(|(_, a)| a.role == Role::Resource && (a.owner == own || a.owner == Owner::Shared))
+            .filter(|(_, a)| {
+                a.role == Role::Resource && (a.owner == own || a.owner == Owner::Shared)
+            })
             .flat_map(|(i, _)| self.items_in_area(i))
             .collect();
         out.sort_unstable();
@@ -66,12 +78,17 @@ impl World {
     /// K_i still unmet: for each kind the agent's kit needs, how many more it needs (kinds in
     /// the kit's order; zero counts left out).
     pub fn unmet_need(&self, agent: Agent) -> Vec<(String, u32)> {
-        let Some(kit) = self.scene.file.kits.iter().find(|k| k.agent == agent) else { return Vec::new() };
+        let Some(kit) = self.scene.file.kits.iter().find(|k| k.agent == agent) else {
+            return Vec::new();
+        };
         let contents = self.kit_contents(agent);
         kit.needs
             .iter()
             .filter_map(|need| {
-                let have = contents.iter().filter(|&&i| self.scene.file.items[i].kind == need.kind).count() as u32;
+                let have = contents
+                    .iter()
+                    .filter(|&&i| self.scene.file.items[i].kind == need.kind)
+                    .count() as u32;
                 (have < need.count).then(|| (need.kind.clone(), need.count - have))
             })
             .collect()
@@ -94,14 +111,18 @@ impl World {
 
     /// The item a holder has, if any.
     pub fn held_by(&self, holder: Holder) -> Option<usize> {
-        self.items.iter().position(|i| i.held.map(|h| h.0) == Some(holder))
+        self.items
+            .iter()
+            .position(|i| i.held.map(|h| h.0) == Some(holder))
     }
 
     /// Everything observable now.
     pub fn observe(&self) -> WorldObservation {
         WorldObservation {
             time: self.time(),
-            area_items: (0..self.zones.len()).map(|a| self.items_in_area(a)).collect(),
+            area_items: (0..self.zones.len())
+                .map(|a| self.items_in_area(a))
+                .collect(),
             held: self.items.iter().map(|i| i.held.map(|h| h.0)).collect(),
             human_position: self.human_position().to_array(),
             human_gaze: self.human_gaze().to_array(),

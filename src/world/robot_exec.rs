@@ -5,7 +5,9 @@ use std::collections::VecDeque;
 
 use glam::{Vec2, Vec3};
 
-use crate::scene::geometry::{item_grasp_width, item_grasp_yaw, item_half_footprint, item_half_height};
+use crate::scene::geometry::{
+    item_grasp_width, item_grasp_yaw, item_half_footprint, item_half_height,
+};
 use crate::scene::{Owner, Role};
 
 use super::actions::{ActionFailure, ActionStatus, RobotAction};
@@ -42,13 +44,25 @@ pub struct RobotRun {
 
 impl RobotRun {
     fn failed(action: RobotAction, failure: ActionFailure) -> Self {
-        Self { action, status: ActionStatus::Failed(failure), steps: VecDeque::new(), started: false, elapsed: 0.0 }
+        Self {
+            action,
+            status: ActionStatus::Failed(failure),
+            steps: VecDeque::new(),
+            started: false,
+            elapsed: 0.0,
+        }
     }
 
     /// Plans `action` against the world as it is now.
     pub fn plan(world: &World, action: RobotAction) -> Self {
         match plan_steps(world, &action) {
-            Ok(steps) => Self { action, status: ActionStatus::Running, steps, started: false, elapsed: 0.0 },
+            Ok(steps) => Self {
+                action,
+                status: ActionStatus::Running,
+                steps,
+                started: false,
+                elapsed: 0.0,
+            },
             Err(failure) => Self::failed(action, failure),
         }
     }
@@ -88,7 +102,9 @@ impl RobotRun {
                     let item = *item;
                     let tool = world.arm.tool_pose().translation;
                     let centre = world.item_pose(item).translation;
-                    if tool.distance(centre) > GRASP_TOLERANCE + item_half_height(&world.scene.file.items[item].shape) {
+                    if tool.distance(centre)
+                        > GRASP_TOLERANCE + item_half_height(&world.scene.file.items[item].shape)
+                    {
                         self.status = ActionStatus::Failed(ActionFailure::Dropped);
                         return;
                     }
@@ -101,7 +117,8 @@ impl RobotRun {
                 }
                 Step::AwaitHumanHolds { item, waited } => {
                     *waited += dt;
-                    let held_by_human = matches!(world.items[*item].held, Some((Holder::Hand(_), _)));
+                    let held_by_human =
+                        matches!(world.items[*item].held, Some((Holder::Hand(_), _)));
                     if held_by_human {
                         true
                     } else if *waited > OFFER_WAIT {
@@ -121,7 +138,11 @@ impl RobotRun {
             }
             // A grasp must still hold once the arm has moved: check after each motion.
             if let Some(Step::Motion(_)) = self.steps.front() {
-                if let Some(item) = world.items.iter().position(|i| matches!(i.held, Some((Holder::Gripper, _)))) {
+                if let Some(item) = world
+                    .items
+                    .iter()
+                    .position(|i| matches!(i.held, Some((Holder::Gripper, _))))
+                {
                     let tool = world.arm.tool_pose().translation;
                     if tool.distance(world.item_pose(item).translation) > 0.08 {
                         world.detach(item);
@@ -138,7 +159,11 @@ impl RobotRun {
 
 fn limits(world: &World) -> MotionLimits {
     let r = &world.scene.file.robot;
-    MotionLimits { joint_speed: r.joint_speed, joint_accel: r.joint_accel, tool_speed: r.tool_speed }
+    MotionLimits {
+        joint_speed: r.joint_speed,
+        joint_accel: r.joint_accel,
+        tool_speed: r.tool_speed,
+    }
 }
 
 /// Height of the surface below a point (the top of the table under it, else the floor).
@@ -167,14 +192,16 @@ pub fn place_point(world: &World, area: usize, item: usize) -> Option<(Vec3, f32
             let p = world.item_pose(i).translation;
             zone.contains(p, 0.2).then(|| {
                 let local = zone.frame.inverse_transform_point(p);
-                Occupied { centre: Vec2::new(local.x, local.y), radius: item_half_footprint(&world.scene.file.items[i].shape).length() }
+                Occupied {
+                    centre: Vec2::new(local.x, local.y),
+                    radius: item_half_footprint(&world.scene.file.items[i].shape).length(),
+                }
             })
         })
         .collect();
-    // Prefer the side of the area nearest the robot's base, so reaches stay short.
-    let base = zone.frame.inverse_transform_point(world.arm.model.base.translation);
-    let prefer = Vec2::new(base.x, base.y).clamp_length_max(zone.half_size.length() * 0.6);
-    let spot = free_spot(zone.half_size, radius, &occupied, prefer * 0.5)?;
+    // Prefer the middle of the area: spots right next to the base are too close for a
+    // top-down grasp (the elbow cannot fold that far).
+    let spot = free_spot(zone.half_size, radius, &occupied, Vec2::ZERO)?;
     let point = zone.frame.transform_point(Vec3::new(spot.x, spot.y, 0.0));
     Some((point, 0.0))
 }
@@ -188,8 +215,16 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
     let yaw_now = arm.tool_yaw(&q_now);
     let unreachable = |_| ActionFailure::Unreachable;
 
-    let pick_place = |item: usize, steps: &mut VecDeque<Step>, destination: Option<usize>| -> Result<(), ActionFailure> {
-        let spec = world.scene.file.items.get(item).ok_or_else(|| ActionFailure::Invalid(format!("no item {item}")))?;
+    let pick_place = |item: usize,
+                      steps: &mut VecDeque<Step>,
+                      destination: Option<usize>|
+     -> Result<(), ActionFailure> {
+        let spec = world
+            .scene
+            .file
+            .items
+            .get(item)
+            .ok_or_else(|| ActionFailure::Invalid(format!("no item {item}")))?;
         let held_by = world.items[item].held.map(|h| h.0);
         if matches!(held_by, Some(Holder::Hand(_))) {
             return Err(ActionFailure::Invalid("the human holds that item".into()));
@@ -207,17 +242,34 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
             // Choose the grasp yaw (or its half-turn twin) nearer the current wrist roll.
             let seed = arm.seed_towards(p);
             let above = Vec3::new(p.x, p.y, surface + approach + 2.0 * half_h);
-            let q_above = arm.solve_top_down(above, grasp_yaw, &seed).ok_or(ActionFailure::Unreachable)?;
+            let q_above = arm
+                .solve_top_down(above, grasp_yaw, &seed)
+                .ok_or(ActionFailure::Unreachable)?;
             let grasp_yaw = arm.tool_yaw(&q_above);
             let grasp_z = p.z.max(surface + 0.018);
             steps.push_back(Step::Fingers(grasp_half_width + 0.018));
             let mut t = Trajectory::default();
-            let lift = Vec3::new(tool.x, tool.y, tool.z.max(surface_below(world, tool) + approach));
-            q = t.push_line(arm, &q, yaw, lift, yaw, &lim).map_err(unreachable)?;
+            let lift = Vec3::new(
+                tool.x,
+                tool.y,
+                tool.z.max(surface_below(world, tool) + approach),
+            );
+            q = t
+                .push_line(arm, &q, yaw, lift, yaw, &lim)
+                .map_err(unreachable)?;
             q = t.push_joint_move(arm, &q, &q_above, &lim);
             steps.push_back(Step::Motion(t));
             let mut down = Trajectory::default();
-            q = down.push_line(arm, &q, grasp_yaw, Vec3::new(p.x, p.y, grasp_z), grasp_yaw, &lim).map_err(unreachable)?;
+            q = down
+                .push_line(
+                    arm,
+                    &q,
+                    grasp_yaw,
+                    Vec3::new(p.x, p.y, grasp_z),
+                    grasp_yaw,
+                    &lim,
+                )
+                .map_err(unreachable)?;
             steps.push_back(Step::Motion(down));
             steps.push_back(Step::Fingers((grasp_half_width - 0.002).max(0.0)));
             steps.push_back(Step::Grasp(item));
@@ -226,14 +278,22 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
         }
         // Lift.
         let mut up = Trajectory::default();
-        let lifted = Vec3::new(tool.x, tool.y, surface_below(world, tool) + approach + 2.0 * half_h);
-        q = up.push_line(arm, &q, yaw, lifted, yaw, &lim).map_err(unreachable)?;
+        let lifted = Vec3::new(
+            tool.x,
+            tool.y,
+            surface_below(world, tool) + approach + 2.0 * half_h,
+        );
+        q = up
+            .push_line(arm, &q, yaw, lifted, yaw, &lim)
+            .map_err(unreachable)?;
         steps.push_back(Step::Motion(up));
         let Some(area) = destination else {
             // An offer: carry it to the hand-over point and wait for the human's hand.
             let mut t = Trajectory::default();
             let handover = world.handover_point();
-            let q_hand = arm.solve_top_down(handover, yaw, &q).ok_or(ActionFailure::Unreachable)?;
+            let q_hand = arm
+                .solve_top_down(handover, yaw, &q)
+                .ok_or(ActionFailure::Unreachable)?;
             t.push_joint_move(arm, &q, &q_hand, &lim);
             steps.push_back(Step::Motion(t));
             steps.push_back(Step::AwaitHumanHolds { item, waited: 0.0 });
@@ -246,19 +306,32 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
         let (spot, _) = place_point(world, area, item).ok_or(ActionFailure::Blocked)?;
         let surface = spot.z;
         let above = Vec3::new(spot.x, spot.y, surface + approach + 2.0 * half_h);
-        let q_above = arm.solve_top_down(above, yaw, &q).ok_or(ActionFailure::Unreachable)?;
+        let q_above = arm
+            .solve_top_down(above, yaw, &q)
+            .ok_or(ActionFailure::Unreachable)?;
         let yaw_above = arm.tool_yaw(&q_above);
         let mut t = Trajectory::default();
         q = t.push_joint_move(arm, &q, &q_above, &lim);
         steps.push_back(Step::Motion(t));
         let mut down = Trajectory::default();
         let place_z = (surface + half_h + 0.004).max(surface + 0.018);
-        q = down.push_line(arm, &q, yaw_above, Vec3::new(spot.x, spot.y, place_z), yaw_above, &lim).map_err(unreachable)?;
+        q = down
+            .push_line(
+                arm,
+                &q,
+                yaw_above,
+                Vec3::new(spot.x, spot.y, place_z),
+                yaw_above,
+                &lim,
+            )
+            .map_err(unreachable)?;
         steps.push_back(Step::Motion(down));
         steps.push_back(Step::Release(item));
         steps.push_back(Step::Fingers(grasp_half_width + 0.018));
         let mut retreat = Trajectory::default();
-        q = retreat.push_line(arm, &q, yaw_above, above, yaw_above, &lim).map_err(unreachable)?;
+        q = retreat
+            .push_line(arm, &q, yaw_above, above, yaw_above, &lim)
+            .map_err(unreachable)?;
         retreat.push_joint_move(arm, &q, &arm.home, &lim);
         steps.push_back(Step::Motion(retreat));
         Ok(())
@@ -266,11 +339,17 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
 
     match *action {
         RobotAction::PlaceInKit { item } => {
-            let area = world.scene.area_of(Owner::Robot, Role::Kit).ok_or(ActionFailure::Invalid("no robot kit area".into()))?;
+            let area = world
+                .scene
+                .area_of(Owner::Robot, Role::Kit)
+                .ok_or(ActionFailure::Invalid("no robot kit area".into()))?;
             pick_place(item, &mut steps, Some(area))?;
         }
         RobotAction::PlaceInShared { item } => {
-            let area = world.scene.area_of(Owner::Shared, Role::Resource).ok_or(ActionFailure::Invalid("no shared area".into()))?;
+            let area = world
+                .scene
+                .area_of(Owner::Shared, Role::Resource)
+                .ok_or(ActionFailure::Invalid("no shared area".into()))?;
             pick_place(item, &mut steps, Some(area))?;
         }
         RobotAction::Offer { item } => pick_place(item, &mut steps, None)?,
@@ -278,7 +357,9 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
             // Reach towards the human's side and beckon twice.
             let target = world.handover_point() + Vec3::new(0.0, 0.0, 0.05);
             let seed = arm.seed_towards(target);
-            let q_point = arm.solve_top_down(target, 0.0, &seed).ok_or(ActionFailure::Unreachable)?;
+            let q_point = arm
+                .solve_top_down(target, 0.0, &seed)
+                .ok_or(ActionFailure::Unreachable)?;
             let mut t = Trajectory::default();
             let mut q = t.push_joint_move(arm, &q_now, &q_point, &lim);
             for _ in 0..2 {
@@ -296,8 +377,14 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
         RobotAction::Home => {
             let mut t = Trajectory::default();
             let tool = world.arm.tool_pose().translation;
-            let lift = Vec3::new(tool.x, tool.y, tool.z.max(surface_below(world, tool) + approach));
-            let q = t.push_line(arm, &q_now, yaw_now, lift, yaw_now, &lim).map_err(unreachable)?;
+            let lift = Vec3::new(
+                tool.x,
+                tool.y,
+                tool.z.max(surface_below(world, tool) + approach),
+            );
+            let q = t
+                .push_line(arm, &q_now, yaw_now, lift, yaw_now, &lim)
+                .map_err(unreachable)?;
             t.push_joint_move(arm, &q, &arm.home, &lim);
             steps.push_back(Step::Motion(t));
         }

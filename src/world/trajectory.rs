@@ -49,12 +49,22 @@ impl Trajectory {
 
     /// Appends a straight tool line from the end of the trajectory (or `start_q`) to `to`,
     /// pointing down with the gripper turned by `yaw` (interpolated from `from_yaw`).
-    pub fn push_line(&mut self, arm: &ArmModel, start_q: &[f32], from_yaw: f32, to: Vec3, yaw: f32, limits: &MotionLimits) -> Result<Vec<f32>, Unreachable> {
+    pub fn push_line(
+        &mut self,
+        arm: &ArmModel,
+        start_q: &[f32],
+        from_yaw: f32,
+        to: Vec3,
+        yaw: f32,
+        limits: &MotionLimits,
+    ) -> Result<Vec<f32>, Unreachable> {
         let q0 = self.end_or(start_q);
         let from = arm.tool_pose(&q0).translation;
         let length = from.distance(to);
         let turn = wrap_angle(yaw - from_yaw).abs();
-        let n = ((length / SAMPLE_STEP).ceil() as usize).max((turn / 0.05).ceil() as usize).max(1);
+        let n = ((length / SAMPLE_STEP).ceil() as usize)
+            .max((turn / 0.05).ceil() as usize)
+            .max(1);
         let mut samples = Vec::with_capacity(n + 1);
         samples.push(q0.clone());
         let mut q = q0;
@@ -62,7 +72,9 @@ impl Trajectory {
             let s = i as f32 / n as f32;
             let point = from.lerp(to, s);
             let y = from_yaw + wrap_angle(yaw - from_yaw) * s;
-            let solved = arm.solve_top_down_exact(point, y, &q).ok_or(Unreachable { point })?;
+            let solved = arm
+                .solve_top_down_exact(point, y, &q)
+                .ok_or(Unreachable { point })?;
             q = solved;
             samples.push(q.clone());
         }
@@ -72,14 +84,27 @@ impl Trajectory {
     }
 
     /// Appends a joint-space move from the end of the trajectory (or `start_q`) to `target`.
-    pub fn push_joint_move(&mut self, arm: &ArmModel, start_q: &[f32], target: &[f32], limits: &MotionLimits) -> Vec<f32> {
+    pub fn push_joint_move(
+        &mut self,
+        arm: &ArmModel,
+        start_q: &[f32],
+        target: &[f32],
+        limits: &MotionLimits,
+    ) -> Vec<f32> {
         let q0 = self.end_or(start_q);
-        let biggest = q0.iter().zip(target).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        let biggest = q0
+            .iter()
+            .zip(target)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max);
         let n = ((biggest / 0.01).ceil() as usize).max(1);
         let samples: Vec<Vec<f32>> = (0..=n)
             .map(|i| {
                 let s = i as f32 / n as f32;
-                q0.iter().zip(target).map(|(a, b)| a + (b - a) * s).collect()
+                q0.iter()
+                    .zip(target)
+                    .map(|(a, b)| a + (b - a) * s)
+                    .collect()
             })
             .collect();
         let from = arm.tool_pose(&q0).translation;
@@ -89,10 +114,20 @@ impl Trajectory {
     }
 
     fn end_or(&self, start_q: &[f32]) -> Vec<f32> {
-        self.segments.last().and_then(|s| s.samples.last()).cloned().unwrap_or_else(|| start_q.to_vec())
+        self.segments
+            .last()
+            .and_then(|s| s.samples.last())
+            .cloned()
+            .unwrap_or_else(|| start_q.to_vec())
     }
 
-    fn push_samples(&mut self, samples: Vec<Vec<f32>>, tool_length: f32, arm: &ArmModel, limits: &MotionLimits) {
+    fn push_samples(
+        &mut self,
+        samples: Vec<Vec<f32>>,
+        tool_length: f32,
+        arm: &ArmModel,
+        limits: &MotionLimits,
+    ) {
         let n = (samples.len() - 1).max(1) as f32;
         // Largest joint rate per unit of path parameter, over the arm's joints.
         let mut rate = 0.0f32;

@@ -7,8 +7,10 @@ use glam::{Quat, Vec2, Vec3};
 use rapier3d::glamx::Pose3;
 use rapier3d::prelude::*;
 
-use crate::scene::geometry::{TABLE_TOP_THICKNESS, area_frame, item_shape, item_start_pose, linear_rgba, table_frame};
 use crate::scene::Scene;
+use crate::scene::geometry::{
+    TABLE_TOP_THICKNESS, area_frame, item_shape, item_start_pose, linear_rgba, table_frame,
+};
 
 use super::actions::{ActionStatus, HumanAction, RobotAction};
 use super::arm::ArmBodies;
@@ -89,11 +91,19 @@ impl World {
             .translation(Vec3::new(0.0, 0.0, -0.05))
             .collision_groups(groups::static_geometry())
             .build();
-        let floor = physics.colliders.insert_with_parent(floor, ground, &mut physics.bodies);
-        visuals.push(Visual { collider: floor, colour: linear_rgba(f.floor.colour), casts_shadow: false });
+        let floor = physics
+            .colliders
+            .insert_with_parent(floor, ground, &mut physics.bodies);
+        visuals.push(Visual {
+            collider: floor,
+            colour: linear_rgba(f.floor.colour),
+            casts_shadow: false,
+        });
 
         for table in &f.tables {
-            let body = physics.bodies.insert(RigidBodyBuilder::fixed().pose(table_frame(table)).build());
+            let body = physics
+                .bodies
+                .insert(RigidBodyBuilder::fixed().pose(table_frame(table)).build());
             let (lx, ly, h) = table.size;
             let top = ColliderBuilder::cuboid(lx * 0.5, ly * 0.5, TABLE_TOP_THICKNESS * 0.5)
                 .translation(Vec3::new(0.0, 0.0, h - TABLE_TOP_THICKNESS * 0.5))
@@ -101,30 +111,58 @@ impl World {
                 .collision_groups(groups::static_geometry())
                 .build();
             let colour = linear_rgba(table.colour);
-            visuals.push(Visual { collider: physics.colliders.insert_with_parent(top, body, &mut physics.bodies), colour, casts_shadow: true });
+            visuals.push(Visual {
+                collider: physics
+                    .colliders
+                    .insert_with_parent(top, body, &mut physics.bodies),
+                colour,
+                casts_shadow: true,
+            });
             let leg_h = (h - TABLE_TOP_THICKNESS) * 0.5;
             for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
                 let leg = ColliderBuilder::cuboid(0.025, 0.025, leg_h)
-                    .translation(Vec3::new(sx * (lx * 0.5 - 0.05), sy * (ly * 0.5 - 0.05), leg_h))
+                    .translation(Vec3::new(
+                        sx * (lx * 0.5 - 0.05),
+                        sy * (ly * 0.5 - 0.05),
+                        leg_h,
+                    ))
                     .collision_groups(groups::static_geometry())
                     .build();
                 let darker = [colour[0] * 0.6, colour[1] * 0.6, colour[2] * 0.6, 1.0];
-                visuals.push(Visual { collider: physics.colliders.insert_with_parent(leg, body, &mut physics.bodies), colour: darker, casts_shadow: true });
+                visuals.push(Visual {
+                    collider: physics
+                        .colliders
+                        .insert_with_parent(leg, body, &mut physics.bodies),
+                    colour: darker,
+                    casts_shadow: true,
+                });
             }
         }
         let zones = f
             .areas
             .iter()
-            .map(|a| AreaZone { frame: area_frame(a, scene.area_table(a)), half_size: Vec2::new(a.size.0, a.size.1) * 0.5 })
+            .map(|a| AreaZone {
+                frame: area_frame(a, scene.area_table(a)),
+                half_size: Vec2::new(a.size.0, a.size.1) * 0.5,
+            })
             .collect();
 
         let mut items = Vec::with_capacity(f.items.len());
         for item in &f.items {
-            let area = scene.area(&item.area).ok_or_else(|| WorldError::Robot(format!("unknown area {}", item.area)))?;
+            let area = scene
+                .area(&item.area)
+                .ok_or_else(|| WorldError::Robot(format!("unknown area {}", item.area)))?;
             let pose = item_start_pose(item, area, scene.area_table(area));
             let (shape, local) = item_shape(&item.shape);
             // Small, light items touched by the arm need CCD so they never tunnel through a table.
-            let body = physics.bodies.insert(RigidBodyBuilder::dynamic().pose(pose).ccd_enabled(true).angular_damping(0.5).linear_damping(0.1).build());
+            let body = physics.bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .pose(pose)
+                    .ccd_enabled(true)
+                    .angular_damping(0.5)
+                    .linear_damping(0.1)
+                    .build(),
+            );
             let volume = shape.mass_properties(1.0).mass();
             let collider = ColliderBuilder::new(shape)
                 .position(local)
@@ -132,23 +170,70 @@ impl World {
                 .friction(0.9)
                 .collision_groups(groups::items())
                 .build();
-            let collider = physics.colliders.insert_with_parent(collider, body, &mut physics.bodies);
-            visuals.push(Visual { collider, colour: linear_rgba(item.colour), casts_shadow: true });
-            items.push(ItemBody { body, collider, held: None });
+            let collider =
+                physics
+                    .colliders
+                    .insert_with_parent(collider, body, &mut physics.bodies);
+            visuals.push(Visual {
+                collider,
+                colour: linear_rgba(item.colour),
+                casts_shadow: true,
+            });
+            items.push(ItemBody {
+                body,
+                collider,
+                held: None,
+            });
         }
 
-        let (arm, arm_visuals) = ArmBodies::insert(&scene, &mut physics.bodies, &mut physics.colliders).map_err(WorldError::Robot)?;
-        visuals.extend(arm_visuals.into_iter().map(|(collider, colour)| Visual { collider, colour, casts_shadow: true }));
-        let start = f.human.work_positions.iter().find(|w| w.id == f.human.start).unwrap_or(&f.human.work_positions[0]);
-        let (human, human_visuals) = HumanBodies::insert(&f.human, Vec2::new(start.at.0, start.at.1), start.facing_deg.to_radians(), &mut physics.bodies, &mut physics.colliders);
-        visuals.extend(human_visuals.into_iter().map(|(collider, colour)| Visual { collider, colour, casts_shadow: true }));
+        let (arm, arm_visuals) =
+            ArmBodies::insert(&scene, &mut physics.bodies, &mut physics.colliders)
+                .map_err(WorldError::Robot)?;
+        visuals.extend(arm_visuals.into_iter().map(|(collider, colour)| Visual {
+            collider,
+            colour,
+            casts_shadow: true,
+        }));
+        let start = f
+            .human
+            .work_positions
+            .iter()
+            .find(|w| w.id == f.human.start)
+            .unwrap_or(&f.human.work_positions[0]);
+        let (human, human_visuals) = HumanBodies::insert(
+            &f.human,
+            Vec2::new(start.at.0, start.at.1),
+            start.facing_deg.to_radians(),
+            &mut physics.bodies,
+            &mut physics.colliders,
+        );
+        visuals.extend(human_visuals.into_iter().map(|(collider, colour)| Visual {
+            collider,
+            colour,
+            casts_shadow: true,
+        }));
 
-        let mut world = World { scene, physics, items, zones, arm, human, visuals, steps: 0, robot_run: None, human_run: None, gaze_point: None };
+        let mut world = World {
+            scene,
+            physics,
+            items,
+            zones,
+            arm,
+            human,
+            visuals,
+            steps: 0,
+            robot_run: None,
+            human_run: None,
+            gaze_point: None,
+        };
         world.arm.update(0.0, 0.0, &mut world.physics.bodies);
         // Colliders follow their bodies only during a step; bodies placed after their colliders
         // were attached (the human) must push their poses now, or a still frame of t = 0 would
         // draw them at the origin.
-        world.physics.bodies.propagate_modified_body_positions_to_colliders(&mut world.physics.colliders);
+        world
+            .physics
+            .bodies
+            .propagate_modified_body_positions_to_colliders(&mut world.physics.colliders);
         Ok(world)
     }
 
@@ -241,7 +326,11 @@ impl World {
 
     /// World pose of an item's body.
     pub fn item_pose(&self, item: usize) -> Pose3 {
-        self.items.get(item).and_then(|i| self.physics.bodies.get(i.body)).map(|b| *b.position()).unwrap_or(Pose3::IDENTITY)
+        self.items
+            .get(item)
+            .and_then(|i| self.physics.bodies.get(i.body))
+            .map(|b| *b.position())
+            .unwrap_or(Pose3::IDENTITY)
     }
 
     /// Yaw of an item about +Z.
@@ -256,12 +345,25 @@ impl World {
             Holder::Gripper => self.arm.hand_body,
             Holder::Hand(side) => self.human.hands[side as usize],
         };
-        let Some(item_body) = self.items.get(item).map(|i| i.body) else { return };
-        let (Some(h), Some(b)) = (self.physics.bodies.get(holder_body), self.physics.bodies.get(item_body)) else { return };
+        let Some(item_body) = self.items.get(item).map(|i| i.body) else {
+            return;
+        };
+        let (Some(h), Some(b)) = (
+            self.physics.bodies.get(holder_body),
+            self.physics.bodies.get(item_body),
+        ) else {
+            return;
+        };
         // Use the holder's *next* pose: kinematic bodies move there during this step.
         let frame = h.next_position().inverse() * *b.position();
-        let joint = FixedJointBuilder::new().local_frame1(frame).local_frame2(Pose3::IDENTITY).contacts_enabled(false);
-        let handle = self.physics.impulse_joints.insert(holder_body, item_body, joint, true);
+        let joint = FixedJointBuilder::new()
+            .local_frame1(frame)
+            .local_frame2(Pose3::IDENTITY)
+            .contacts_enabled(false);
+        let handle = self
+            .physics
+            .impulse_joints
+            .insert(holder_body, item_body, joint, true);
         if let Some(old) = self.items[item].held.replace((holder, handle)) {
             self.physics.impulse_joints.remove(old.1, true);
         }
@@ -276,13 +378,18 @@ impl World {
 
     /// The hand-over point: above the shared area, towards the human's side.
     pub fn handover_point(&self) -> Vec3 {
-        let shared = self.scene.area_of(crate::scene::Owner::Shared, crate::scene::Role::Resource).unwrap_or(0);
+        let shared = self
+            .scene
+            .area_of(crate::scene::Owner::Shared, crate::scene::Role::Resource)
+            .unwrap_or(0);
         let zone = self.zones[shared];
         zone.frame.translation + Vec3::new(0.0, 0.0, 0.28) + Vec3::Y * (zone.half_size.y * 0.6)
     }
 
     fn update_gaze(&mut self, dt: f32) {
-        let Some(target) = self.gaze_point else { return };
+        let Some(target) = self.gaze_point else {
+            return;
+        };
         let eyes = self.human.eyes();
         let d = target - eyes;
         let flat = Vec2::new(d.x, d.y);

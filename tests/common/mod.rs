@@ -19,9 +19,13 @@ pub fn default_scene() -> Arc<Scene> {
 
 /// Index of the item with this id in the default scene.
 pub fn item(scene: &Scene, id: &str) -> usize {
-    scene.item_index(id).unwrap_or_else(|| panic!("no item {id}"))
+    scene
+        .item_index(id)
+        .unwrap_or_else(|| panic!("no item {id}"))
 }
 
 pub fn area(scene: &Scene, id: &str) -> usize {
-    scene.area_index(id).unwrap_or_else(|| panic!("no area {id}"))
+    scene
+        .area_index(id)
+        .unwrap_or_else(|| panic!("no area {id}"))
 }

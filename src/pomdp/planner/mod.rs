@@ -23,7 +23,9 @@ pub enum Budget {
 impl Budget {
     pub(crate) fn validate(&self) -> Result<(), PomdpError> {
         match self {
-            Budget::Simulations(0) => Err(PomdpError::InvalidConfig("Budget::Simulations(0)".into())),
+            Budget::Simulations(0) => {
+                Err(PomdpError::InvalidConfig("Budget::Simulations(0)".into()))
+            }
             _ => Ok(()),
         }
     }

@@ -61,7 +61,10 @@ impl Default for PftDpwConfig {
 
 impl PftDpwConfig {
     pub fn with_simulations(n: u64) -> Self {
-        Self { budget: Budget::Simulations(n), ..Self::default() }
+        Self {
+            budget: Budget::Simulations(n),
+            ..Self::default()
+        }
     }
 }
 
@@ -136,9 +139,10 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         config.budget.validate()?;
         let bad = |m: String| Err(PomdpError::InvalidConfig(m));
         if let Some(c) = config.exploration
-            && !(c.is_finite() && c >= 0.0) {
-                return bad(format!("exploration constant {c}"));
-            }
+            && !(c.is_finite() && c >= 0.0)
+        {
+            return bad(format!("exploration constant {c}"));
+        }
         if config.particles_per_node == 0 {
             return bad("particles_per_node 0".into());
         }
@@ -146,9 +150,10 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             return bad("observation widening needs k_o > 0 and α_o ≥ 0".into());
         }
         if let Some((k, al)) = config.action_widening
-            && !(k > 0.0 && al >= 0.0) {
-                return bad("action widening needs k_a > 0 and α_a ≥ 0".into());
-            }
+            && !(k > 0.0 && al >= 0.0)
+        {
+            return bad("action widening needs k_a > 0 and α_a ≥ 0".into());
+        }
         if config.max_depth == Some(0) {
             return bad("max_depth 0".into());
         }
@@ -243,16 +248,22 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         let bn = &mut self.b[node as usize];
         bn.first = first;
         bn.n_total = total;
-        bn.n = if self.config.action_widening.is_some() { total.min(1) } else { total };
+        bn.n = if self.config.action_widening.is_some() {
+            total.min(1)
+        } else {
+            total
+        };
         bn.expanded = true;
     }
 
     fn select(&mut self, node: u32) -> u32 {
         let bn = &mut self.b[node as usize];
         if let Some((k, al)) = self.config.action_widening
-            && bn.n < bn.n_total && (bn.n as f64) <= k * (bn.visits as f64).powf(al) {
-                bn.n += 1;
-            }
+            && bn.n < bn.n_total
+            && (bn.n as f64) <= k * (bn.visits as f64).powf(al)
+        {
+            bn.n += 1;
+        }
         let (first, n, visits) = (bn.first, bn.n, bn.visits);
         let logn = (visits.max(1) as f64).ln();
         if !self.config.belief_reward_prior {
@@ -279,7 +290,9 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         for ai in first..first + n {
             if self.a[ai as usize].rho.is_none() {
                 let rho = match &self.belief_reward {
-                    Some(br) => br.belief_reward(&self.b[node as usize].belief, &self.a[ai as usize].action),
+                    Some(br) => {
+                        br.belief_reward(&self.b[node as usize].belief, &self.a[ai as usize].action)
+                    }
                     None => zero,
                 };
                 self.a[ai as usize].rho = Some(rho);
@@ -296,7 +309,11 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         let mut best_u = f64::NEG_INFINITY;
         for ai in first..first + n {
             let an = &self.a[ai as usize];
-            let (q, tries) = if an.visits == 0 { (mean + an.rho.map(|r| r.total()).unwrap_or(0.0), 1.0) } else { (an.q, an.visits as f64) };
+            let (q, tries) = if an.visits == 0 {
+                (mean + an.rho.map(|r| r.total()).unwrap_or(0.0), 1.0)
+            } else {
+                (an.q, an.visits as f64)
+            };
             let u = q + self.c * (logn / tries).sqrt();
             if u > best_u {
                 best_u = u;
@@ -316,7 +333,8 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         let uniform = bn.belief.len() > m;
         self.scratch_idx.clear();
         if uniform {
-            self.scratch_idx.extend(systematic_indices(bn.belief.weights(), m, rng)?);
+            self.scratch_idx
+                .extend(systematic_indices(bn.belief.weights(), m, rng)?);
         } else {
             self.scratch_idx.extend(0..bn.belief.len());
         }
@@ -330,7 +348,11 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         let gen_state = &bn.belief.particles()[self.scratch_idx[gen_pos]];
         let generated = self.problem.step(gen_state, action, rng);
         // Seen this observation already: revisit that child.
-        if let Some(ci) = self.a[ai as usize].children.iter().position(|c| c.obs == generated.observation) {
+        if let Some(ci) = self.a[ai as usize]
+            .children
+            .iter()
+            .position(|c| c.obs == generated.observation)
+        {
             return Some(ci);
         }
         let o = generated.observation.clone();
@@ -358,7 +380,10 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
                 term_w += w;
                 continue;
             }
-            let z = match self.problem.observation_likelihood(s, action, &st.next_state, &o) {
+            let z = match self
+                .problem
+                .observation_likelihood(s, action, &st.next_state, &o)
+            {
                 Some(z) => z,
                 None => f64::from(u8::from(st.observation == o)),
             };
@@ -382,7 +407,13 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         let terminal = live <= 0.0;
         let node_id = self.new_node(child, depth, terminal);
         let an = &mut self.a[ai as usize];
-        an.children.push(Child { obs: o, node: node_id, reward: r, live, count: 0 });
+        an.children.push(Child {
+            obs: o,
+            node: node_id,
+            reward: r,
+            live,
+            count: 0,
+        });
         Some(an.children.len() - 1)
     }
 
@@ -400,7 +431,9 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         let ai = self.select(node);
         if self.a[ai as usize].rho.is_none() {
             let rho = match &self.belief_reward {
-                Some(br) => br.belief_reward(&self.b[node as usize].belief, &self.a[ai as usize].action),
+                Some(br) => {
+                    br.belief_reward(&self.b[node as usize].belief, &self.a[ai as usize].action)
+                }
                 None => zero,
             };
             self.a[ai as usize].rho = Some(rho);
@@ -409,7 +442,8 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         let n_children = an.children.len();
         let widen = n_children == 0
             || (n_children as f64)
-                <= self.config.k_observation * (an.visits as f64).powf(self.config.alpha_observation);
+                <= self.config.k_observation
+                    * (an.visits as f64).powf(self.config.alpha_observation);
         let before = self.b.len();
         let ci = if widen {
             self.generate(node, ai, rng)
@@ -514,7 +548,12 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         }
         let diagnostics = Diagnostics {
             planner: "pft-dpw".into(),
-            component_names: self.problem.reward_component_names().iter().map(|s| s.to_string()).collect(),
+            component_names: self
+                .problem
+                .reward_component_names()
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
             chosen,
             simulations: sims,
             tree_nodes: self.b.len(),
@@ -524,7 +563,10 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             wall_time_ms: start.elapsed().as_secs_f64() * 1e3,
             actions,
         };
-        Ok(Decision { action: diagnostics.actions[chosen].action.clone(), diagnostics: Some(diagnostics) })
+        Ok(Decision {
+            action: diagnostics.actions[chosen].action.clone(),
+            diagnostics: Some(diagnostics),
+        })
     }
 }
 

@@ -49,7 +49,10 @@ impl Default for PomcpConfig {
 
 impl PomcpConfig {
     pub fn with_simulations(n: u64) -> Self {
-        Self { budget: Budget::Simulations(n), ..Self::default() }
+        Self {
+            budget: Budget::Simulations(n),
+            ..Self::default()
+        }
     }
 }
 
@@ -84,7 +87,11 @@ struct Tree<P: Pomdp> {
 
 impl<P: Pomdp> Tree<P> {
     fn new() -> Self {
-        Self { v: Vec::new(), q: Vec::new(), index: HashMap::new() }
+        Self {
+            v: Vec::new(),
+            q: Vec::new(),
+            index: HashMap::new(),
+        }
     }
 
     fn clear(&mut self) {
@@ -94,7 +101,14 @@ impl<P: Pomdp> Tree<P> {
     }
 
     fn new_node(&mut self, depth: u32) -> u32 {
-        self.v.push(VNode { visits: 0, first: 0, n: 0, expanded: false, depth, particles: Vec::new() });
+        self.v.push(VNode {
+            visits: 0,
+            first: 0,
+            n: 0,
+            expanded: false,
+            depth,
+            particles: Vec::new(),
+        });
         (self.v.len() - 1) as u32
     }
 
@@ -115,9 +129,10 @@ impl<P: Pomdp> Tree<P> {
                 self.index.insert((qi, co.clone()), *cc);
             }
         } else if ch.len() > LINEAR_LOOKUP + 1
-            && let Some((co, cc)) = ch.last() {
-                self.index.insert((qi, co.clone()), *cc);
-            }
+            && let Some((co, cc)) = ch.last()
+        {
+            self.index.insert((qi, co.clone()), *cc);
+        }
     }
 
     /// Keeps only the subtree under `root`, renumbered with `root` as node 0.
@@ -145,7 +160,9 @@ impl<P: Pomdp> Tree<P> {
         let mut old_q: Vec<Option<QNode<P::Action, P::Observation>>> =
             old_q.into_iter().map(Some).collect();
         for old in &order {
-            let Some(mut vn) = old_v[*old as usize].take() else { continue };
+            let Some(mut vn) = old_v[*old as usize].take() else {
+                continue;
+            };
             let (first, n) = (vn.first, vn.n);
             vn.first = self.q.len() as u32;
             vn.depth -= base_depth;
@@ -173,6 +190,14 @@ impl<P: Pomdp> Tree<P> {
 /// Hazards: with [`Budget::WallTime`] decisions are not reproducible. Legal actions of a
 /// node are those of the first state that reached it (see [`Pomdp::legal_actions`]). The
 /// returned action is the root action of highest mean value among those visited.
+///
+/// Rollout-policy hooks (see [`RolloutPolicy`]): `begin_search` sees the root belief each
+/// decision; with `follows_tree` the policy is started once per simulation at the root and
+/// observes every tree step, so leaf rollouts and `prior`s continue from the simulated
+/// history; `prior` gives an expanded action `(N_init, V_init)` (counted in its visits, so in
+/// [`ActionStats::visits`] too; `V_init` is booked on the first reward component). An action
+/// with a prior is not forced to be tried once, which is what keeps Tiger's exploratory door
+/// openings out of the mean backups.
 pub struct Pomcp<P: Pomdp, R = UniformRollout> {
     problem: P,
     config: PomcpConfig,
@@ -203,16 +228,21 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
     pub fn with_rollout(problem: P, config: PomcpConfig, rollout: R) -> Result<Self, PomdpError> {
         config.budget.validate()?;
         if let Some(c) = config.exploration
-            && !(c.is_finite() && c >= 0.0) {
-                return Err(PomdpError::InvalidConfig(format!("exploration constant {c}")));
-            }
+            && !(c.is_finite() && c >= 0.0)
+        {
+            return Err(PomdpError::InvalidConfig(format!(
+                "exploration constant {c}"
+            )));
+        }
         if config.max_depth == Some(0) {
             return Err(PomdpError::InvalidConfig("max_depth 0".into()));
         }
         let n_comp = component_count(&problem);
         let gamma = problem.discount();
         if !(gamma > 0.0 && gamma <= 1.0) {
-            return Err(PomdpError::InvalidConfig(format!("discount {gamma} not in (0, 1]")));
+            return Err(PomdpError::InvalidConfig(format!(
+                "discount {gamma} not in (0, 1]"
+            )));
         }
         Ok(Self {
             problem,
@@ -312,7 +342,9 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
     }
 
     fn node_rho(&mut self, node: u32, qi: u32, s: &P::State) -> Reward {
-        let Some(br) = self.belief_reward.as_ref() else { return Reward::zero(self.n_comp) };
+        let Some(br) = self.belief_reward.as_ref() else {
+            return Reward::zero(self.n_comp);
+        };
         let qn = &self.tree.q[qi as usize];
         let bag = &self.tree.v[node as usize].particles;
         if qn.rho_at == usize::MAX || (qn.rho_at > 0 && bag.len() < 2 * qn.rho_at) {
@@ -343,7 +375,8 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
         let qi = self.select(node);
         let st = self.problem.step(&s, &self.tree.q[qi as usize].action, rng);
         if self.follows && !st.terminal {
-            self.rollout.observe(&self.tree.q[qi as usize].action, &st.observation);
+            self.rollout
+                .observe(&self.tree.q[qi as usize].action, &st.observation);
         }
         let mut ret = st.reward;
         if self.belief_reward.is_some() {
@@ -363,7 +396,9 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
                 None => {
                     let c = self.tree.new_node(depth as u32 + 1);
                     if store {
-                        self.tree.v[c as usize].particles.push(st.next_state.clone());
+                        self.tree.v[c as usize]
+                            .particles
+                            .push(st.next_state.clone());
                     }
                     self.tree.add_child(qi, st.observation, c);
                     rollout(
@@ -410,7 +445,10 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
             .max_depth
             .unwrap_or_else(|| horizon_depth(self.gamma, self.config.horizon_epsilon));
 
-        match (self.config.tree_reuse && self.has_tree, self.next_root.take()) {
+        match (
+            self.config.tree_reuse && self.has_tree,
+            self.next_root.take(),
+        ) {
             (true, Some(r)) => self.tree.keep_subtree(r),
             _ => self.tree.clear(),
         }
@@ -470,17 +508,31 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
         }
         let diagnostics = Diagnostics {
             planner: "pomcp".into(),
-            component_names: self.problem.reward_component_names().iter().map(|s| s.to_string()).collect(),
+            component_names: self
+                .problem
+                .reward_component_names()
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
             chosen,
             simulations: sims,
             tree_nodes: self.tree.v.len(),
             reused_nodes: reused,
-            max_depth: self.tree.v.iter().map(|v| v.depth as usize).max().unwrap_or(0),
+            max_depth: self
+                .tree
+                .v
+                .iter()
+                .map(|v| v.depth as usize)
+                .max()
+                .unwrap_or(0),
             exploration: self.c,
             wall_time_ms: start.elapsed().as_secs_f64() * 1e3,
             actions,
         };
-        Ok(Decision { action: diagnostics.actions[chosen].action.clone(), diagnostics: Some(diagnostics) })
+        Ok(Decision {
+            action: diagnostics.actions[chosen].action.clone(),
+            diagnostics: Some(diagnostics),
+        })
     }
 
     /// Moves the root to the node reached by `action` then `observation` (used by the next

@@ -12,6 +12,7 @@
 //!
 //! Rewards have two components: `"sample"` and `"exit"`.
 
+use crate::pomdp::belief::WeightedParticles;
 use crate::pomdp::model::{Pomdp, Step};
 use crate::pomdp::planner::rollout::RolloutPolicy;
 use crate::pomdp::reward::Reward;
@@ -72,12 +73,32 @@ impl RockSample {
             }
         }
         let start = (start.0.min(size - 1), start.1.min(size - 1));
-        Self { size, rocks: kept, start, half_efficiency_distance: 20.0, discount: 0.95, rock_at }
+        Self {
+            size,
+            rocks: kept,
+            start,
+            half_efficiency_distance: 20.0,
+            discount: 0.95,
+            rock_at,
+        }
     }
 
     /// The standard RockSample(7,8).
     pub fn rs_7_8() -> Self {
-        Self::new(7, &[(2, 0), (0, 1), (3, 1), (6, 3), (2, 4), (3, 4), (5, 5), (1, 6)], (0, 3))
+        Self::new(
+            7,
+            &[
+                (2, 0),
+                (0, 1),
+                (3, 1),
+                (6, 3),
+                (2, 4),
+                (3, 4),
+                (5, 5),
+                (1, 6),
+            ],
+            (0, 3),
+        )
     }
 
     /// A small RockSample(4,4) for fast tests.
@@ -98,7 +119,9 @@ impl RockSample {
     /// Probability that `Check(rock)` from `(x, y)` reports the truth.
     #[inline]
     pub fn check_accuracy(&self, x: u8, y: u8, rock: usize) -> f64 {
-        let Some(&(rx, ry)) = self.rocks.get(rock) else { return 0.5 };
+        let Some(&(rx, ry)) = self.rocks.get(rock) else {
+            return 0.5;
+        };
         let d = ((x as f64 - rx as f64).powi(2) + (y as f64 - ry as f64).powi(2)).sqrt();
         0.5 * (1.0 + (-d / self.half_efficiency_distance).exp2())
     }
@@ -121,11 +144,20 @@ impl Pomdp for RockSample {
                 good |= 1 << i;
             }
         }
-        RockState { x: self.start.0, y: self.start.1, good }
+        RockState {
+            x: self.start.0,
+            y: self.start.1,
+            good,
+        }
     }
 
     #[inline]
-    fn step(&self, s: &RockState, a: &RockAction, rng: &mut SimRng) -> Step<RockState, RockObservation> {
+    fn step(
+        &self,
+        s: &RockState,
+        a: &RockAction,
+        rng: &mut SimRng,
+    ) -> Step<RockState, RockObservation> {
         let mut n = *s;
         let mut r = Reward::zero(2);
         let mut terminal = false;
@@ -157,11 +189,20 @@ impl Pomdp for RockSample {
                 if i < self.rocks.len() {
                     let truth = s.good & (1 << i) != 0;
                     let correct = rng.chance(self.check_accuracy(s.x, s.y, i));
-                    o = if truth == correct { RockObservation::Good } else { RockObservation::Bad };
+                    o = if truth == correct {
+                        RockObservation::Good
+                    } else {
+                        RockObservation::Bad
+                    };
                 }
             }
         }
-        Step { next_state: n, observation: o, reward: r, terminal }
+        Step {
+            next_state: n,
+            observation: o,
+            reward: r,
+            terminal,
+        }
     }
 
     fn legal_actions(&self, s: &RockState, out: &mut Vec<RockAction>) {
@@ -193,15 +234,33 @@ impl Pomdp for RockSample {
         &["sample", "exit"]
     }
 
-    fn observation_likelihood(&self, s: &RockState, a: &RockAction, next: &RockState, o: &RockObservation) -> Option<f64> {
+    fn observation_likelihood(
+        &self,
+        s: &RockState,
+        a: &RockAction,
+        next: &RockState,
+        o: &RockObservation,
+    ) -> Option<f64> {
         Some(match a {
             RockAction::Check(i) if (*i as usize) < self.rocks.len() => {
                 let i = *i as usize;
                 let p = self.check_accuracy(s.x, s.y, i);
                 let truth = next.good & (1 << i) != 0;
                 match o {
-                    RockObservation::Good => if truth { p } else { 1.0 - p },
-                    RockObservation::Bad => if truth { 1.0 - p } else { p },
+                    RockObservation::Good => {
+                        if truth {
+                            p
+                        } else {
+                            1.0 - p
+                        }
+                    }
+                    RockObservation::Bad => {
+                        if truth {
+                            1.0 - p
+                        } else {
+                            p
+                        }
+                    }
                     RockObservation::Nothing => 0.0,
                 }
             }
@@ -227,21 +286,53 @@ pub enum RockRolloutMode {
 }
 
 /// The RockSample rollout policy (pass to `Pomcp::with_rollout` / `Pftdpw::with_rollout`).
+///
+/// In `Observed` mode it keeps a belief `P(rock i good)` per rock: seeded from the search's
+/// root belief ([`RolloutPolicy::begin_search`]; 0.5 each without one), updated by Bayes'
+/// rule on every check it observes (in POMCP the tree's steps too: it follows the tree) and
+/// set to 0 when a rock is sampled. It samples a rock it stands on if `P(good) > 0.5`, else
+/// checks the nearest rock within `check_radius` whose status is uncertain (`P(good)` in
+/// `(uncertain_low, uncertain_high)`, at most `max_checks` times per rock), else walks to the
+/// nearest rock believed good, else exits east. Tree priors ([`RolloutPolicy::prior`]):
+/// with `prior_visits > 0`, the action this policy would take starts with `prior_visits`
+/// visits at `preferred_value` (Silver & Veness's "preferred actions").
 #[derive(Clone, Debug)]
 pub struct RockSampleRollout {
     pub problem: RockSample,
     pub mode: RockRolloutMode,
     /// `Observed` mode: rocks farther than this are not checked.
     pub check_radius: f64,
-    evidence: Vec<i32>,
-    checked: u16,
-    sampled: u16,
+    /// `Observed` mode: a rock is worth checking while `P(good)` is strictly inside this band.
+    pub uncertain_low: f64,
+    pub uncertain_high: f64,
+    /// `Observed` mode: checks of one rock per simulation.
+    pub max_checks: u8,
+    /// Tree priors for the preferred action (0: off).
+    pub prior_visits: u32,
+    pub preferred_value: f64,
+    root_p: Vec<f64>,
+    p: Vec<f64>,
+    checks: Vec<u8>,
+    pos: (u8, u8),
 }
 
 impl RockSampleRollout {
     pub fn new(problem: RockSample, mode: RockRolloutMode) -> Self {
         let k = problem.rocks.len();
-        Self { problem, mode, check_radius: 3.0, evidence: vec![0; k], checked: 0, sampled: 0 }
+        Self {
+            problem,
+            mode,
+            check_radius: 3.0,
+            uncertain_low: 0.1,
+            uncertain_high: 0.9,
+            max_checks: 2,
+            prior_visits: 0,
+            preferred_value: 0.0,
+            root_p: vec![0.5; k],
+            p: vec![0.5; k],
+            checks: vec![0; k],
+            pos: (0, 0),
+        }
     }
 
     fn towards(s: &RockState, rx: u8, ry: u8) -> RockAction {
@@ -255,27 +346,106 @@ impl RockSampleRollout {
             RockAction::South
         }
     }
+
+    /// The rollout's current `P(rock i good)`.
+    pub fn rock_beliefs(&self) -> &[f64] {
+        &self.p
+    }
+
+    fn observed_action(&self, s: &RockState) -> RockAction {
+        if let Some(i) = self.problem.rock_at(s.x, s.y)
+            && self.p[i] > 0.5
+        {
+            return RockAction::Sample;
+        }
+        let mut target: Option<(u32, u8, u8)> = None;
+        let mut check: Option<(f64, usize)> = None;
+        for (i, &(rx, ry)) in self.problem.rocks.iter().enumerate() {
+            let p = self.p[i];
+            if p > self.uncertain_low && p < self.uncertain_high && self.checks[i] < self.max_checks
+            {
+                let d =
+                    ((rx as f64 - s.x as f64).powi(2) + (ry as f64 - s.y as f64).powi(2)).sqrt();
+                if d <= self.check_radius && check.is_none_or(|c| d < c.0) {
+                    check = Some((d, i));
+                }
+            }
+            if p > 0.5 {
+                let d = (rx as i32 - s.x as i32).unsigned_abs()
+                    + (ry as i32 - s.y as i32).unsigned_abs();
+                if target.is_none_or(|t| d < t.0) {
+                    target = Some((d, rx, ry));
+                }
+            }
+        }
+        if let Some((_, i)) = check {
+            return RockAction::Check(i as u8);
+        }
+        target.map_or(RockAction::East, |(_, rx, ry)| Self::towards(s, rx, ry))
+    }
 }
 
 impl RolloutPolicy<RockState, RockAction, RockObservation> for RockSampleRollout {
-    fn start(&mut self, _s: &RockState) {
-        self.evidence.iter_mut().for_each(|e| *e = 0);
-        self.checked = 0;
-        self.sampled = 0;
+    fn begin_search(&mut self, belief: &WeightedParticles<RockState>) {
+        let k = self.problem.rocks.len();
+        let mut sums = vec![0.0; k];
+        let mut total = 0.0;
+        for (s, w) in belief.iter() {
+            if !(w > 0.0) {
+                continue;
+            }
+            total += w;
+            for (i, sum) in sums.iter_mut().enumerate() {
+                if s.good & (1 << i) != 0 {
+                    *sum += w;
+                }
+            }
+        }
+        self.root_p = if total > 0.0 {
+            sums.iter().map(|x| x / total).collect()
+        } else {
+            vec![0.5; k]
+        };
     }
 
-    fn rollout_action(&mut self, s: &RockState, _legal: &[RockAction], _rng: &mut SimRng) -> RockAction {
+    fn follows_tree(&self) -> bool {
+        self.mode == RockRolloutMode::Observed
+    }
+
+    fn prior(&mut self, s: &RockState, a: &RockAction) -> Option<(u32, f64)> {
+        if self.prior_visits == 0 || self.mode != RockRolloutMode::Observed {
+            return None;
+        }
+        self.pos = (s.x, s.y);
+        (self.observed_action(s) == *a).then_some((self.prior_visits, self.preferred_value))
+    }
+
+    fn start(&mut self, s: &RockState) {
+        self.p.clone_from(&self.root_p);
+        self.checks.iter_mut().for_each(|c| *c = 0);
+        self.pos = (s.x, s.y);
+    }
+
+    fn rollout_action(
+        &mut self,
+        s: &RockState,
+        _legal: &[RockAction],
+        _rng: &mut SimRng,
+    ) -> RockAction {
+        self.pos = (s.x, s.y);
         match self.mode {
             RockRolloutMode::Exit => RockAction::East,
             RockRolloutMode::GreedyKnown => {
                 if let Some(i) = self.problem.rock_at(s.x, s.y)
-                    && s.good & (1 << i) != 0 {
-                        return RockAction::Sample;
-                    }
+                    && s.good & (1 << i) != 0
+                {
+                    return RockAction::Sample;
+                }
                 let mut best: Option<(u32, u8, u8)> = None;
                 for (i, &(rx, ry)) in self.problem.rocks.iter().enumerate() {
                     if s.good & (1 << i) != 0 {
-                        let d = (rx as i32 - s.x as i32).unsigned_abs() + (ry as i32 - s.y as i32).unsigned_abs();
+                        let d = (rx as i32 - s.x as i32).unsigned_abs()
+                            + (ry as i32 - s.y as i32).unsigned_abs();
                         if best.is_none_or(|b| d < b.0) {
                             best = Some((d, rx, ry));
                         }
@@ -283,49 +453,40 @@ impl RolloutPolicy<RockState, RockAction, RockObservation> for RockSampleRollout
                 }
                 best.map_or(RockAction::East, |(_, rx, ry)| Self::towards(s, rx, ry))
             }
-            RockRolloutMode::Observed => {
-                if let Some(i) = self.problem.rock_at(s.x, s.y)
-                    && self.sampled & (1 << i) == 0 && self.evidence[i] > 0 {
-                        self.sampled |= 1 << i;
-                        return RockAction::Sample;
-                    }
-                let mut target: Option<(u32, u8, u8)> = None;
-                let mut check: Option<(f64, usize)> = None;
-                for (i, &(rx, ry)) in self.problem.rocks.iter().enumerate() {
-                    if self.sampled & (1 << i) != 0 {
-                        continue;
-                    }
-                    if self.evidence[i] > 0 {
-                        let d = (rx as i32 - s.x as i32).unsigned_abs() + (ry as i32 - s.y as i32).unsigned_abs();
-                        if target.is_none_or(|t| d < t.0) {
-                            target = Some((d, rx, ry));
-                        }
-                    } else if self.checked & (1 << i) == 0 {
-                        let d = ((rx as f64 - s.x as f64).powi(2) + (ry as f64 - s.y as f64).powi(2)).sqrt();
-                        if d <= self.check_radius && check.is_none_or(|c| d < c.0) {
-                            check = Some((d, i));
-                        }
-                    }
-                }
-                if let Some((_, i)) = check {
-                    return RockAction::Check(i as u8);
-                }
-                target.map_or(RockAction::East, |(_, rx, ry)| Self::towards(s, rx, ry))
-            }
+            RockRolloutMode::Observed => self.observed_action(s),
         }
     }
 
     fn observe(&mut self, a: &RockAction, o: &RockObservation) {
-        match (a, o) {
-            (RockAction::Check(i), RockObservation::Good) if (*i as usize) < self.evidence.len() => {
-                self.evidence[*i as usize] += 1;
-                self.checked |= 1 << i;
+        let size = self.problem.size;
+        let (x, y) = self.pos;
+        match a {
+            RockAction::North => self.pos.1 = (y + 1).min(size - 1),
+            RockAction::South => self.pos.1 = y.saturating_sub(1),
+            RockAction::West => self.pos.0 = x.saturating_sub(1),
+            RockAction::East => self.pos.0 = (x + 1).min(size - 1),
+            RockAction::Sample => {
+                if let Some(i) = self.problem.rock_at(x, y) {
+                    self.p[i] = 0.0;
+                }
             }
-            (RockAction::Check(i), RockObservation::Bad) if (*i as usize) < self.evidence.len() => {
-                self.evidence[*i as usize] -= 1;
-                self.checked |= 1 << i;
+            RockAction::Check(i) => {
+                let i = *i as usize;
+                if i < self.p.len() {
+                    let acc = self.problem.check_accuracy(x, y, i);
+                    let p = self.p[i];
+                    let (lg, lb) = match o {
+                        RockObservation::Good => (acc, 1.0 - acc),
+                        RockObservation::Bad => (1.0 - acc, acc),
+                        RockObservation::Nothing => (1.0, 1.0),
+                    };
+                    let z = p * lg + (1.0 - p) * lb;
+                    if z > 0.0 {
+                        self.p[i] = p * lg / z;
+                    }
+                    self.checks[i] = self.checks[i].saturating_add(1);
+                }
             }
-            _ => {}
         }
     }
 }

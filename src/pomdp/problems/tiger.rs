@@ -42,12 +42,22 @@ pub struct Tiger {
 
 impl Default for Tiger {
     fn default() -> Self {
-        Self { listen_accuracy: 0.85, listen_reward: -1.0, tiger_reward: -100.0, escape_reward: 10.0, discount: 0.95 }
+        Self {
+            listen_accuracy: 0.85,
+            listen_reward: -1.0,
+            tiger_reward: -100.0,
+            escape_reward: 10.0,
+            discount: 0.95,
+        }
     }
 }
 
 fn random_tiger(rng: &mut SimRng) -> TigerState {
-    if rng.chance(0.5) { TigerState::TigerLeft } else { TigerState::TigerRight }
+    if rng.chance(0.5) {
+        TigerState::TigerLeft
+    } else {
+        TigerState::TigerRight
+    }
 }
 
 impl Pomdp for Tiger {
@@ -60,7 +70,12 @@ impl Pomdp for Tiger {
     }
 
     #[inline]
-    fn step(&self, s: &TigerState, a: &TigerAction, rng: &mut SimRng) -> Step<TigerState, TigerObservation> {
+    fn step(
+        &self,
+        s: &TigerState,
+        a: &TigerAction,
+        rng: &mut SimRng,
+    ) -> Step<TigerState, TigerObservation> {
         use TigerObservation::*;
         match a {
             TigerAction::Listen => {
@@ -76,18 +91,32 @@ impl Pomdp for Tiger {
             open => {
                 let opened_tiger = matches!(
                     (open, s),
-                    (TigerAction::OpenLeft, TigerState::TigerLeft) | (TigerAction::OpenRight, TigerState::TigerRight)
+                    (TigerAction::OpenLeft, TigerState::TigerLeft)
+                        | (TigerAction::OpenRight, TigerState::TigerRight)
                 );
-                let r = if opened_tiger { self.tiger_reward } else { self.escape_reward };
+                let r = if opened_tiger {
+                    self.tiger_reward
+                } else {
+                    self.escape_reward
+                };
                 let next = random_tiger(rng);
                 let o = if rng.chance(0.5) { HearLeft } else { HearRight };
-                Step { next_state: next, observation: o, reward: Reward::zero(2).with(1, r), terminal: false }
+                Step {
+                    next_state: next,
+                    observation: o,
+                    reward: Reward::zero(2).with(1, r),
+                    terminal: false,
+                }
             }
         }
     }
 
     fn legal_actions(&self, _s: &TigerState, out: &mut Vec<TigerAction>) {
-        out.extend([TigerAction::Listen, TigerAction::OpenLeft, TigerAction::OpenRight]);
+        out.extend([
+            TigerAction::Listen,
+            TigerAction::OpenLeft,
+            TigerAction::OpenRight,
+        ]);
     }
 
     fn discount(&self) -> f64 {
@@ -95,7 +124,10 @@ impl Pomdp for Tiger {
     }
 
     fn reward_range(&self) -> (f64, f64) {
-        (self.tiger_reward.min(self.listen_reward), self.escape_reward.max(self.listen_reward))
+        (
+            self.tiger_reward.min(self.listen_reward),
+            self.escape_reward.max(self.listen_reward),
+        )
     }
 
     fn reward_component_names(&self) -> &[&'static str] {
@@ -116,7 +148,11 @@ impl Pomdp for Tiger {
                     (TigerObservation::HearLeft, TigerState::TigerLeft)
                         | (TigerObservation::HearRight, TigerState::TigerRight)
                 );
-                if hears_tiger { self.listen_accuracy } else { 1.0 - self.listen_accuracy }
+                if hears_tiger {
+                    self.listen_accuracy
+                } else {
+                    1.0 - self.listen_accuracy
+                }
             }
             _ => 0.5,
         })
@@ -125,7 +161,8 @@ impl Pomdp for Tiger {
 
 /// Probability that the tiger is on the left under a belief.
 pub fn prob_tiger_left(b: &crate::pomdp::WeightedParticles<TigerState>) -> f64 {
-    b.probability(|s| *s == TigerState::TigerLeft).unwrap_or(0.5)
+    b.probability(|s| *s == TigerState::TigerLeft)
+        .unwrap_or(0.5)
 }
 
 /// A rollout policy that is a real (history-based) Tiger policy: listen until one side has
@@ -162,9 +199,15 @@ impl Default for TigerRollout {
 }
 
 impl TigerRollout {
-    /// The rollout for `model`, with tree priors of 5 visits.
+    /// The rollout for `model`, with tree priors of 20 visits.
     pub fn new(model: Tiger) -> Self {
-        Self { net_left: 0, root_net: 0, model, prior_visits: 5, values: None }
+        Self {
+            net_left: 0,
+            root_net: 0,
+            model,
+            prior_visits: 20,
+            values: None,
+        }
     }
 
     /// Without tree priors (plain UCT expansion).
@@ -175,8 +218,15 @@ impl TigerRollout {
 
     fn p_left(&self, net: i32) -> f64 {
         let a = self.model.listen_accuracy;
-        let (l, r) = (a.powi(net.clamp(-200, 200)), (1.0 - a).powi(net.clamp(-200, 200)));
-        if net >= 0 { 1.0 / (1.0 + r / l) } else { l / (l + r) }
+        let (l, r) = (
+            a.powi(net.clamp(-200, 200)),
+            (1.0 - a).powi(net.clamp(-200, 200)),
+        );
+        if net >= 0 {
+            1.0 / (1.0 + r / l)
+        } else {
+            l / (l + r)
+        }
     }
 
     fn open_reward(&self, net: i32, open_right: bool) -> f64 {
@@ -207,7 +257,8 @@ impl TigerRollout {
             for (i, n) in (-1..=1).enumerate() {
                 let pl = self.p_left(n);
                 let ph = pl * a + (1.0 - pl) * (1.0 - a);
-                nv[i] = self.model.listen_reward + g * (ph * val(n + 1, &v) + (1.0 - ph) * val(n - 1, &v));
+                nv[i] = self.model.listen_reward
+                    + g * (ph * val(n + 1, &v) + (1.0 - ph) * val(n - 1, &v));
             }
             v = nv;
         }
@@ -239,7 +290,8 @@ impl TigerRollout {
                 let pl = self.p_left(net);
                 let ph = pl * acc + (1.0 - pl) * (1.0 - acc);
                 self.model.listen_reward
-                    + g * (ph * self.policy_value(net + 1) + (1.0 - ph) * self.policy_value(net - 1))
+                    + g * (ph * self.policy_value(net + 1)
+                        + (1.0 - ph) * self.policy_value(net - 1))
             }
         }
     }
@@ -255,7 +307,9 @@ impl TigerRollout {
     }
 }
 
-impl crate::pomdp::planner::rollout::RolloutPolicy<TigerState, TigerAction, TigerObservation> for TigerRollout {
+impl crate::pomdp::planner::rollout::RolloutPolicy<TigerState, TigerAction, TigerObservation>
+    for TigerRollout
+{
     fn begin_search(&mut self, belief: &crate::pomdp::WeightedParticles<TigerState>) {
         self.root_net = self.net_count(prob_tiger_left(belief));
     }
@@ -271,7 +325,12 @@ impl crate::pomdp::planner::rollout::RolloutPolicy<TigerState, TigerAction, Tige
     fn start(&mut self, _s: &TigerState) {
         self.net_left = self.root_net;
     }
-    fn rollout_action(&mut self, _s: &TigerState, _legal: &[TigerAction], _rng: &mut SimRng) -> TigerAction {
+    fn rollout_action(
+        &mut self,
+        _s: &TigerState,
+        _legal: &[TigerAction],
+        _rng: &mut SimRng,
+    ) -> TigerAction {
         match self.net_left {
             n if n >= 2 => TigerAction::OpenRight,
             n if n <= -2 => TigerAction::OpenLeft,
@@ -280,7 +339,11 @@ impl crate::pomdp::planner::rollout::RolloutPolicy<TigerState, TigerAction, Tige
     }
     fn observe(&mut self, a: &TigerAction, o: &TigerObservation) {
         if *a == TigerAction::Listen {
-            self.net_left += if *o == TigerObservation::HearLeft { 1 } else { -1 };
+            self.net_left += if *o == TigerObservation::HearLeft {
+                1
+            } else {
+                -1
+            };
         } else {
             self.net_left = 0;
         }

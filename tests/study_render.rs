@@ -1,0 +1,162 @@
+//! `virtuesim render` end to end: a short, low-resolution episode of each condition through
+//! the real planner, world, renderer and ffmpeg; the outputs are probed and cross-checked.
+
+mod common;
+
+use std::process::Command;
+
+use virtuesim::video::probe;
+
+fn run_render(out: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "render",
+        "--resolution",
+        "160x90",
+        "--fps",
+        "10",
+        "--max-seconds",
+        "24",
+        "--sims",
+        "1500",
+        "--no-audio",
+        "--jobs",
+        "2",
+        "--out",
+    ];
+    let out_s = out.to_string_lossy().to_string();
+    args.push(&out_s);
+    args.extend_from_slice(extra);
+    Command::new(env!("CARGO_BIN_EXE_virtuesim"))
+        .args(&args)
+        .current_dir(common::repo_path(""))
+        .output()
+        .expect("run virtuesim render")
+}
+
+#[test]
+fn four_conditions_render_with_manifest_metrics_and_different_behaviour() {
+    let out = std::env::temp_dir().join(format!("virtuesim-study-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let result = run_render(&out, &[]);
+    assert!(
+        result.status.success(),
+        "render failed:\n{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let manifest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("manifest.json")).expect("manifest"),
+    )
+    .expect("manifest json");
+    let conditions = manifest["conditions"].as_array().expect("conditions");
+    let names: Vec<&str> = conditions
+        .iter()
+        .map(|c| c["condition"].as_str().unwrap_or(""))
+        .collect();
+    assert_eq!(names, ["baseline", "generous", "generous_honest", "honest"]);
+    assert_eq!(manifest["scene_hash"].as_str().map(str::len), Some(64));
+    assert_eq!(manifest["model_hash"].as_str().map(str::len), Some(64));
+    let mut action_lists = Vec::new();
+    for c in conditions {
+        let name = c["condition"].as_str().unwrap_or("");
+        let video = out.join(format!("{name}.mp4"));
+        let info = probe(&video).unwrap_or_else(|e| panic!("probe {name}: {e}"));
+        assert_eq!(info.codec, "h264", "{name}");
+        assert_eq!((info.width, info.height), (160, 90), "{name}");
+        assert!(
+            info.duration_s > 20.0 && info.duration_s < 25.0,
+            "{name}: {} s",
+            info.duration_s
+        );
+        assert!(out.join(format!("{name}.png")).exists(), "{name} poster");
+        let log: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(format!("{name}.log.json"))).expect("log"),
+        )
+        .expect("log json");
+        assert_eq!(log["format"], 1);
+        assert_eq!(
+            log["step_hashes"].as_array().map(|a| a.len() as u64),
+            log["steps"].as_u64(),
+            "{name}: one hash per step"
+        );
+        assert_eq!(c["video_blake3"].as_str().map(str::len), Some(64));
+        action_lists.push(c["actions"].clone());
+    }
+    // Only the weights differ between conditions, and they must show in the behaviour.
+    let weights: Vec<String> = conditions
+        .iter()
+        .map(|c| c["weights"].to_string())
+        .collect();
+    assert_eq!(
+        weights
+            .iter()
+            .collect::<std::collections::BTreeSet<_>>()
+            .len(),
+        4
+    );
+    let distinct: std::collections::BTreeSet<String> =
+        action_lists.iter().map(|a| a.to_string()).collect();
+    assert!(
+        distinct.len() >= 3,
+        "the conditions' action sequences differ: {action_lists:?}"
+    );
+    let csv = std::fs::read_to_string(out.join("metrics.csv")).expect("metrics.csv");
+    assert_eq!(csv.lines().count(), 5, "{csv}");
+    assert!(
+        csv.starts_with("condition,items_offered,items_given,"),
+        "{csv}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn the_wizard_of_oz_script_renders() {
+    let out = std::env::temp_dir().join(format!("virtuesim-script-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let result = run_render(
+        &out,
+        &[
+            "--script",
+            "assets/scripts/pilot.ron",
+            "--conditions",
+            "assets/conditions/baseline.ron",
+        ],
+    );
+    assert!(
+        result.status.success(),
+        "render failed:\n{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let manifest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("manifest.json")).expect("manifest"),
+    )
+    .expect("json");
+    assert_eq!(manifest["driver"], "script:pilot");
+    let actions = manifest["conditions"][0]["actions"].to_string();
+    assert!(
+        actions.contains("PlaceInKit(2)") && actions.contains("Offer(4)"),
+        "scripted actions were taken: {actions}"
+    );
+    assert!(probe(&out.join("baseline.mp4")).is_ok());
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn a_bad_condition_or_script_file_is_a_clear_error_with_exit_code_2_and_no_video() {
+    let out = std::env::temp_dir().join(format!("virtuesim-bad-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let bad = std::env::temp_dir().join(format!("virtuesim-bad-script-{}.ron", std::process::id()));
+    std::fs::write(
+        &bad,
+        "Script(version: 1, name: \"x\", steps: [(at: 0.0, action: Offer(item: \"spanner_9\"))])",
+    )
+    .expect("write");
+    let result = run_render(&out, &["--script", bad.to_str().unwrap_or_default()]);
+    assert_eq!(result.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        stderr.contains("unknown item \"spanner_9\"") && stderr.contains("steps[0].action.item"),
+        "{stderr}"
+    );
+    assert!(!out.join("baseline.mp4").exists());
+    let _ = std::fs::remove_file(&bad);
+}
