@@ -78,7 +78,7 @@ impl SimRng {
     /// Index drawn in proportion to non-negative `weights`; `None` if they sum to zero or less.
     pub fn weighted_index(&mut self, weights: &[f64]) -> Option<usize> {
         let total: f64 = weights.iter().filter(|w| **w > 0.0).sum();
-        if !(total > 0.0) || !total.is_finite() {
+        if total.is_nan() || total <= 0.0 || !total.is_finite() {
             return None;
         }
         let mut x = self.next_f64() * total;

@@ -136,6 +136,7 @@ pub fn solve_pose(
 }
 
 /// Gaussian elimination with partial pivoting on a 6x6 system; `None` if singular.
+#[allow(clippy::needless_range_loop)] // row/column indices are the clearest form here
 fn solve6(mut a: [[f32; 6]; 6], mut b: [f32; 6]) -> Option<[f32; 6]> {
     for col in 0..6 {
         let pivot = (col..6).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;

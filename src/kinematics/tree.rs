@@ -160,7 +160,9 @@ impl KinematicTree {
                         }
                         _ => (joint.limit.lower as f32, joint.limit.upper as f32),
                     };
-                    if kind != JointKind::Fixed && !(lower <= upper) {
+                    if kind != JointKind::Fixed
+                        && (lower > upper || lower.is_nan() || upper.is_nan())
+                    {
                         return Err(TreeError::BadLimits(joint.name.clone()));
                     }
                     let variable = (kind != JointKind::Fixed).then(|| {

@@ -109,7 +109,7 @@ impl Renderer {
     /// Fails with [`RenderError::InvalidSize`] for zero or odd sizes (H.264 yuv420p needs even
     /// sizes) and [`RenderError::NoAdapter`] when neither a GPU nor a software driver is present.
     pub fn new(width: u32, height: u32, options: RenderOptions) -> Result<Self, RenderError> {
-        if width == 0 || height == 0 || width % 2 != 0 || height % 2 != 0 {
+        if width == 0 || height == 0 || !width.is_multiple_of(2) || !height.is_multiple_of(2) {
             return Err(RenderError::InvalidSize {
                 width,
                 height,

@@ -529,7 +529,7 @@ fn check_cameras(c: &mut Checker, scene: &SceneFile) {
             ],
         );
         let d = Vec3::from(cam.position) - Vec3::from(cam.look_at);
-        if !(d.length() > 1e-3) {
+        if d.length().is_nan() || d.length() <= 1e-3 {
             c.err(
                 format!("{p}.look_at"),
                 "the camera looks at its own position",
@@ -598,7 +598,7 @@ fn check_timing(c: &mut Checker, scene: &SceneFile) {
     if let Some(cam) = scene
         .cameras
         .iter()
-        .find(|c| c.fps > 0 && t.physics_hz > 0 && t.physics_hz % c.fps != 0)
+        .find(|c| c.fps > 0 && t.physics_hz > 0 && !t.physics_hz.is_multiple_of(c.fps))
     {
         c.err("timing.physics_hz", format!("camera \"{}\" runs at {} fps, which does not divide {} physics steps per second", cam.id, cam.fps, t.physics_hz), "frames are taken every whole number of steps: choose physics_hz as a multiple of every camera's fps");
     }

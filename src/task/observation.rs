@@ -153,7 +153,7 @@ pub fn likelihood(spec: &TaskSpec, next: &TaskState, o: &TaskObservation) -> f64
         w *= 0.1;
     }
     let c = o.need_cue as f64 / NEED_LEVELS as f64;
-    let needy = next.human_unmet(spec) > 0 || next.loc.iter().any(|l| *l == Loc::HumanHand);
+    let needy = next.human_unmet(spec) > 0 || next.loc.contains(&Loc::HumanHand);
     w * if needy {
         c.max(0.02)
     } else {

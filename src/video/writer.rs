@@ -61,7 +61,7 @@ pub struct VideoWriter {
 }
 
 fn validate(o: &VideoOptions) -> Result<(), VideoError> {
-    if o.width == 0 || o.height == 0 || o.width % 2 != 0 || o.height % 2 != 0 {
+    if o.width == 0 || o.height == 0 || !o.width.is_multiple_of(2) || !o.height.is_multiple_of(2) {
         return Err(VideoError::InvalidFormat(format!(
             "{}x{}: width and height must be positive even numbers (yuv420p)",
             o.width, o.height

@@ -10,6 +10,9 @@ use crate::scene::Scene;
 use super::groups;
 use super::trajectory::Trajectory;
 
+/// Colliders inserted for drawing, each with its linear RGBA colour.
+pub type ColouredColliders = Vec<(ColliderHandle, [f32; 4])>;
+
 /// The arm's bodies and its current joint state.
 #[derive(Clone, Debug)]
 pub struct ArmBodies {
@@ -25,6 +28,10 @@ pub struct ArmBodies {
     /// Motion in progress: the trajectory and the time since it started.
     pub motion: Option<(Trajectory, f32)>,
     poses: Vec<Pose3>,
+    /// The joint values the bodies were last posed at.
+    posed_q: Option<Vec<f32>>,
+    /// Reused for trajectory samples (no allocation per step).
+    sample_buf: Vec<f32>,
 }
 
 /// Colours of URDF links, from their first visual's material (linear RGBA).
@@ -60,7 +67,7 @@ impl ArmBodies {
         scene: &Scene,
         bodies: &mut RigidBodySet,
         colliders: &mut ColliderSet,
-    ) -> Result<(Self, Vec<(ColliderHandle, [f32; 4])>), String> {
+    ) -> Result<(Self, ColouredColliders), String> {
         let path = scene.folder().join(&scene.file.robot.urdf);
         let options = UrdfLoaderOptions {
             squeeze_empty_fixed_links: false,
@@ -131,6 +138,8 @@ impl ArmBodies {
                 finger_target,
                 motion: None,
                 poses,
+                posed_q: None,
+                sample_buf: Vec::new(),
             },
             visuals,
         ))
@@ -140,11 +149,10 @@ impl ArmBodies {
     pub fn update(&mut self, dt: f32, finger_speed: f32, bodies: &mut RigidBodySet) {
         if let Some((trajectory, t)) = &mut self.motion {
             *t += dt;
-            let mut q = Vec::with_capacity(self.q.len());
-            trajectory.sample(*t, &mut q);
+            trajectory.sample(*t, &mut self.sample_buf);
             // The trajectory carries the arm joints; the fingers move on their own.
             for &v in &self.model.arm_variables {
-                self.q[v] = q[v];
+                self.q[v] = self.sample_buf[v];
             }
             if *t >= trajectory.duration() {
                 self.motion = None;
@@ -156,6 +164,11 @@ impl ArmBodies {
             self.q[v] += delta;
         }
         self.model.tree.clamp(&mut self.q);
+        // A still arm keeps its bodies' last targets: no kinematics to redo, nothing to wake.
+        if self.posed_q.as_deref() == Some(self.q.as_slice()) {
+            return;
+        }
+        self.posed_q = Some(self.q.clone());
         self.model
             .tree
             .forward(self.model.base, &self.q, &mut self.poses);

@@ -51,6 +51,8 @@ pub struct HumanBodies {
     upper_arms: [RigidBodyHandle; 2],
     forearms: [RigidBodyHandle; 2],
     pub hands: [RigidBodyHandle; 2],
+    /// The pose the bodies were last placed at.
+    posed: Option<HumanPose>,
 }
 
 fn segment_pose(a: Vec3, b: Vec3) -> Pose3 {
@@ -189,6 +191,7 @@ impl HumanBodies {
             upper_arms,
             forearms,
             hands,
+            posed: None,
         };
         human.pose.hands = [human.rest_hand(Side::Left), human.rest_hand(Side::Right)];
         human.place(bodies, true);
@@ -247,18 +250,15 @@ impl HumanBodies {
 
     /// Lean that brings the shoulder of `side` within arm's length of `target` (0 if not needed).
     pub fn lean_for(&self, side: Side, target: Vec3) -> f32 {
-        let mut probe = self.clone();
         let reach = UPPER_ARM + FOREARM - 0.02;
-        let mut lo = 0.0f32;
-        probe.pose.lean = 0.0;
-        if probe.shoulder(side).distance(target) <= reach {
+        if self.shoulder_at(side, 0.0).distance(target) <= reach {
             return 0.0;
         }
-        let mut hi = MAX_LEAN;
-        for _ in 0..20 {
+        // 14 halvings: 0.9 rad / 2^14 ≈ 0.00005 rad, far below what a frame shows.
+        let (mut lo, mut hi) = (0.0f32, MAX_LEAN);
+        for _ in 0..14 {
             let mid = 0.5 * (lo + hi);
-            probe.pose.lean = mid;
-            if probe.shoulder(side).distance(target) <= reach {
+            if self.shoulder_at(side, mid).distance(target) <= reach {
                 hi = mid
             } else {
                 lo = mid
@@ -267,17 +267,34 @@ impl HumanBodies {
         hi
     }
 
+    /// The shoulder of `side` if the torso leaned by `lean` (the current pose otherwise).
+    fn shoulder_at(&self, side: Side, lean: f32) -> Vec3 {
+        let lateral = if side == Side::Left {
+            SHOULDER_OFFSET
+        } else {
+            -SHOULDER_OFFSET
+        };
+        // Rz(facing)·Ry(lean)·Z, written out.
+        let (sl, cl) = lean.sin_cos();
+        let (sf, cf) = self.pose.facing.sin_cos();
+        let up = Vec3::new(cf * sl, sf * sl, cl);
+        self.hip() + up * (self.spec.shoulder_height - HIP_HEIGHT) + self.left() * lateral
+    }
+
     /// Whether a hand can reach `target` from where the body stands: within the scene's
     /// `reach` of the upright shoulder, the same rule the scene validator applies (the lean
     /// that gets the hand there is a matter of looks).
     pub fn can_reach(&self, side: Side, target: Vec3) -> bool {
-        let mut probe = self.clone();
-        probe.pose.lean = 0.0;
-        probe.shoulder(side).distance(target) <= self.spec.reach
+        self.shoulder_at(side, 0.0).distance(target) <= self.spec.reach
     }
 
     /// Sets every part's (next) pose from the pose variables. `teleport` places them directly.
     pub fn place(&mut self, bodies: &mut RigidBodySet, teleport: bool) {
+        // A human standing still keeps its bodies' last targets.
+        if !teleport && self.posed.as_ref() == Some(&self.pose) {
+            return;
+        }
+        self.posed = Some(self.pose.clone());
         let mut set = |h: RigidBodyHandle, p: Pose3| {
             if let Some(rb) = bodies.get_mut(h) {
                 if teleport {
