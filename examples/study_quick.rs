@@ -1,3 +1,5 @@
+//! Runs one study episode per named condition (no rendering) and prints its decisions,
+//! lines and metrics: `cargo run --release --example study_quick baseline generous`.
 use std::sync::Arc;
 use virtuesim::episode::{Driver, EpisodeConfig, PlanConfig, run_study_episode};
 use virtuesim::scene::Scene;
