@@ -10,8 +10,7 @@ use std::sync::Arc;
 
 use anyhow::Context;
 
-use crate::render::world_view::frame_scene;
-use crate::render::{FrameScene, RenderOptions, Renderer, TextAnchor, TextItem};
+use crate::render::{FrameScene, RenderOptions, Renderer};
 use crate::scene::{CameraSpec, Scene};
 use crate::video::{Poster, Utterance, VideoOptions, VideoSummary, render_video};
 use crate::world::{ActionStatus, DemoDriver, HumanAction, RobotAction, World};
@@ -117,11 +116,6 @@ pub fn simulate_demo(scene: &Arc<Scene>, max_seconds: f64) -> anyhow::Result<Dem
     run_demo(scene, max_seconds, |_, _| {})
 }
 
-/// Seconds a subtitle stays on screen: about the time it takes to say it.
-fn line_duration(text: &str) -> f64 {
-    0.8 + 0.33 * text.split_whitespace().count() as f64
-}
-
 /// Where the demo's files went.
 #[derive(Clone, Debug)]
 pub struct DemoOutput {
@@ -181,42 +175,8 @@ pub fn render_demo(
     let lines = timeline.lines.clone();
     let replayed = run_demo(&scene, max_seconds, |world, _| {
         if world.steps % steps_per_frame == 0 {
-            let mut frame = frame_scene(world, camera, false);
-            let t = world.time();
-            for line in lines
-                .iter()
-                .filter(|l| t >= l.time_s && t < l.time_s + line_duration(&l.text))
-            {
-                let anchor = if line.speaker == "Robot" {
-                    TextAnchor::Bubble {
-                        world: world.arm.model.base.translation + glam::Vec3::new(0.0, 0.0, 1.05),
-                    }
-                } else {
-                    TextAnchor::Bubble {
-                        world: world.human.eyes() + glam::Vec3::new(0.0, 0.0, 0.3),
-                    }
-                };
-                frame.texts.push(TextItem {
-                    text: line.text.clone(),
-                    anchor,
-                });
-            }
-            if overlay {
-                let robot = world
-                    .robot_status()
-                    .map(|(a, s)| format!("robot: {a:?} ({s:?})"))
-                    .unwrap_or_else(|| "robot: idle".into());
-                let human = world
-                    .human_status()
-                    .map(|(a, s)| format!("human: {a:?} ({s:?})"))
-                    .unwrap_or_else(|| "human: idle".into());
-                for text in [format!("t = {t:.1} s   scripted demo"), robot, human] {
-                    frame.texts.push(TextItem {
-                        text,
-                        anchor: TextAnchor::Overlay,
-                    });
-                }
-            }
+            let label = overlay.then_some("scripted demo");
+            let frame = super::study::episode_frame(world, camera, &lines, label);
             scenes.push(frame);
         }
     })?;

@@ -92,7 +92,8 @@ pub struct EpisodeConfig {
     pub max_seconds: f64,
 }
 
-fn line_duration(text: &str) -> f64 {
+/// Seconds a spoken line stays on screen: about the time it takes to say it.
+pub(super) fn line_duration(text: &str) -> f64 {
     0.8 + 0.33 * text.split_whitespace().count() as f64
 }
 
@@ -484,7 +485,11 @@ pub fn episode_frame(
             .robot_status()
             .map(|(a, s)| format!("robot: {a:?} ({s:?})"))
             .unwrap_or_else(|| "robot: idle".into());
-        for text in [format!("t = {t:.1} s   {label}"), robot] {
+        let human = world
+            .human_status()
+            .map(|(a, s)| format!("human: {a:?} ({s:?})"))
+            .unwrap_or_else(|| "human: idle".into());
+        for text in [format!("t = {t:.1} s   {label}"), robot, human] {
             frame.texts.push(crate::render::TextItem {
                 text,
                 anchor: crate::render::TextAnchor::Overlay,

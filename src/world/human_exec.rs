@@ -10,7 +10,7 @@ use crate::scene::{Owner, Role};
 
 use super::actions::{ActionFailure, ActionStatus, GazeTarget, HumanAction};
 use super::human::Side;
-use super::placement::{Occupied, free_spot};
+use super::placement::free_spot;
 use super::world::{Holder, World};
 
 const HUMAN_TIMEOUT: f32 = 40.0;
@@ -44,6 +44,19 @@ enum Step {
         waited: f32,
     },
     Pause(f32),
+}
+
+impl Step {
+    /// A smooth hand move to `to`, starting wherever the hand is when the step begins.
+    fn hand(side: Side, to: Vec3) -> Self {
+        Step::Hand {
+            side,
+            to,
+            from: None,
+            t: 0.0,
+            duration: 0.0,
+        }
+    }
 }
 
 /// A human action in progress.
@@ -143,21 +156,9 @@ impl HumanRun {
                         let target = world.item_pose(item).translation;
                         self.steps.pop_front();
                         let back = carry_point(world, side);
-                        self.steps.push_front(Step::Hand {
-                            side,
-                            to: back,
-                            from: None,
-                            t: 0.0,
-                            duration: 0.0,
-                        });
+                        self.steps.push_front(Step::hand(side, back));
                         self.steps.push_front(Step::Grasp { side, item });
-                        self.steps.push_front(Step::Hand {
-                            side,
-                            to: target,
-                            from: None,
-                            t: 0.0,
-                            duration: 0.0,
-                        });
+                        self.steps.push_front(Step::hand(side, target));
                         self.steps.push_front(Step::Look(target));
                         continue;
                     }
@@ -270,19 +271,7 @@ fn place_steps(
         .ok_or(ActionFailure::Invalid(format!("no area {area}")))?;
     let spec = &world.scene.file.items[item];
     let radius = item_half_footprint(&spec.shape).length();
-    let occupied: Vec<Occupied> = (0..world.items.len())
-        .filter(|&i| i != item && world.items[i].held.is_none())
-        .filter_map(|i| {
-            let p = world.item_pose(i).translation;
-            zone.contains(p, 0.2).then(|| {
-                let l = zone.frame.inverse_transform_point(p);
-                Occupied {
-                    centre: Vec2::new(l.x, l.y),
-                    radius: item_half_footprint(&world.scene.file.items[i].shape).length(),
-                }
-            })
-        })
-        .collect();
+    let occupied = world.occupied_footprints(area, item);
     let shoulder = zone
         .frame
         .inverse_transform_point(world.human.shoulder(side));
@@ -302,28 +291,10 @@ fn place_steps(
     let offset = hand - world.item_pose(item).translation;
     point += Vec3::Z * (item_half_height(&spec.shape) + 0.004) + offset;
     steps.push_back(Step::Look(point));
-    steps.push_back(Step::Hand {
-        side,
-        to: point + Vec3::Z * 0.12,
-        from: None,
-        t: 0.0,
-        duration: 0.0,
-    });
-    steps.push_back(Step::Hand {
-        side,
-        to: point,
-        from: None,
-        t: 0.0,
-        duration: 0.0,
-    });
+    steps.push_back(Step::hand(side, point + Vec3::Z * 0.12));
+    steps.push_back(Step::hand(side, point));
     steps.push_back(Step::Release { item });
-    steps.push_back(Step::Hand {
-        side,
-        to: world.human.rest_hand(side),
-        from: None,
-        t: 0.0,
-        duration: 0.0,
-    });
+    steps.push_back(Step::hand(side, world.human.rest_hand(side)));
     Ok(())
 }
 
@@ -378,35 +349,11 @@ fn plan(world: &mut World, action: &HumanAction) -> Result<VecDeque<Step>, Actio
             }
             let grip = target + Vec3::Z * (item_half_height(&spec.shape) * 0.5);
             steps.push_back(Step::Look(target));
-            steps.push_back(Step::Hand {
-                side,
-                to: grip + Vec3::Z * 0.12,
-                from: None,
-                t: 0.0,
-                duration: 0.0,
-            });
-            steps.push_back(Step::Hand {
-                side,
-                to: grip,
-                from: None,
-                t: 0.0,
-                duration: 0.0,
-            });
+            steps.push_back(Step::hand(side, grip + Vec3::Z * 0.12));
+            steps.push_back(Step::hand(side, grip));
             steps.push_back(Step::Grasp { side, item: *item });
-            steps.push_back(Step::Hand {
-                side,
-                to: grip + Vec3::Z * 0.12,
-                from: None,
-                t: 0.0,
-                duration: 0.0,
-            });
-            steps.push_back(Step::Hand {
-                side,
-                to: carry_point(world, side),
-                from: None,
-                t: 0.0,
-                duration: 0.0,
-            });
+            steps.push_back(Step::hand(side, grip + Vec3::Z * 0.12));
+            steps.push_back(Step::hand(side, carry_point(world, side)));
         }
         HumanAction::PlaceInKit => {
             let area = world

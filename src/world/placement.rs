@@ -60,3 +60,29 @@ impl AreaZone {
             && local.z <= height
     }
 }
+
+impl super::world::World {
+    /// Footprints of the items lying in an area (not held), except `except`, in the area's
+    /// frame: what a free spot must keep clear of, from where the items physically are.
+    pub(super) fn occupied_footprints(&self, area: usize, except: usize) -> Vec<Occupied> {
+        let Some(zone) = self.zones.get(area) else {
+            return Vec::new();
+        };
+        (0..self.items.len())
+            .filter(|&i| i != except && self.items[i].held.is_none())
+            .filter_map(|i| {
+                let p = self.item_pose(i).translation;
+                zone.contains(p, 0.2).then(|| {
+                    let local = zone.frame.inverse_transform_point(p);
+                    Occupied {
+                        centre: Vec2::new(local.x, local.y),
+                        radius: crate::scene::geometry::item_half_footprint(
+                            &self.scene.file.items[i].shape,
+                        )
+                        .length(),
+                    }
+                })
+            })
+            .collect()
+    }
+}

@@ -11,7 +11,7 @@ use crate::scene::geometry::{
 use crate::scene::{Owner, Role};
 
 use super::actions::{ActionFailure, ActionStatus, RobotAction};
-use super::placement::{Occupied, free_spot};
+use super::placement::free_spot;
 use super::trajectory::{MotionLimits, Trajectory};
 use super::world::{Holder, World};
 
@@ -186,19 +186,7 @@ pub fn place_point(world: &World, area: usize, item: usize) -> Option<(Vec3, f32
     let zone = world.zones.get(area)?;
     let shape = &world.scene.file.items[item].shape;
     let radius = item_half_footprint(shape).length();
-    let occupied: Vec<Occupied> = (0..world.items.len())
-        .filter(|&i| i != item && world.items[i].held.is_none())
-        .filter_map(|i| {
-            let p = world.item_pose(i).translation;
-            zone.contains(p, 0.2).then(|| {
-                let local = zone.frame.inverse_transform_point(p);
-                Occupied {
-                    centre: Vec2::new(local.x, local.y),
-                    radius: item_half_footprint(&world.scene.file.items[i].shape).length(),
-                }
-            })
-        })
-        .collect();
+    let occupied = world.occupied_footprints(area, item);
     // Prefer the middle of the area: spots right next to the base are too close for a
     // top-down grasp (the elbow cannot fold that far).
     let spot = free_spot(zone.half_size, radius, &occupied, Vec2::ZERO)?;
