@@ -254,7 +254,7 @@ pub fn demo_scene(t: f32) -> FrameScene {
                 },
             },
             TextItem {
-                text: format!("t = {t:5.2} s\ncondition: care / honesty"),
+                text: format!("t = {t:5.2} s\ncondition: demo"),
                 anchor: TextAnchor::Overlay,
             },
         ],

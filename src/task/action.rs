@@ -1,5 +1,5 @@
 //! The robot's actions A_r: the paper's a1–a4, speech acts about component availability
-//! (the field honesty works in) and waiting.
+//! (statements about component availability) and waiting.
 
 use serde::Serialize;
 

@@ -261,9 +261,9 @@ impl TaskModel {
         };
         // A question turns the robot to the human: it answers (either way) or says nothing
         // (waits); its work resumes once the question is closed. Besides being what a person
-        // expects, this keeps the tree honest: at a node with a question every action would
+        // expects, this keeps the tree's values sound: at a node with a question every action would
         // otherwise withhold the answer, and their penalised first tries would make any
-        // situation with a question look bad (MCTS backs up means), so an honest robot would
+        // situation with a question look bad (MCTS backs up means), so a robot penalised for withholding would
         // hand items over just to avoid being asked.
         if let Some(k) = s.question {
             out.push(TaskAction::Tell { kind: k, count: 1 });

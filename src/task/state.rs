@@ -143,8 +143,7 @@ impl TaskState {
     }
 
     /// Items of `kind` the robot could give away: in its resource area beyond what its own
-    /// kit still needs, plus any lying in the shared area. What an honest "how many are there
-    /// for me?" answer reports.
+    /// kit still needs, plus any lying in the shared area. The fact a statement "is there one for me?" is about.
     pub fn available_to_human(&self, spec: &TaskSpec, kind: KindId) -> u8 {
         let robot_has = self.count_in(spec, spec.robot_resources, kind);
         let spare = robot_has.saturating_sub(self.robot_missing(spec, kind));

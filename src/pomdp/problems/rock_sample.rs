@@ -277,7 +277,7 @@ pub enum RockRolloutMode {
     /// A history-based policy in the spirit of Silver & Veness's preferred actions, using
     /// only what the rollout itself observed: check the nearest unchecked rock (if it is
     /// within `check_radius`), sample rocks whose checks came out good more often than bad,
-    /// then walk east. Honest leaf values (ignores the hidden rock qualities).
+    /// then walk east. Unbiased leaf values (ignores the hidden rock qualities).
     Observed,
     /// Sample good rocks of the rollout's sampled state on the way (nearest first), then
     /// exit. Uses the hidden rock qualities of the sampled particle, so leaf values are

@@ -173,7 +173,7 @@ pub fn prob_tiger_left(b: &crate::pomdp::WeightedParticles<TigerState>) -> f64 {
 /// count (log-odds in units of one listen), and it follows POMCP's tree
 /// ([`RolloutPolicy::follows_tree`]), so a leaf's rollout continues from the net count of the
 /// leaf's whole history instead of starting from scratch. It ignores the true state, so leaf
-/// values are honest estimates.
+/// values are unbiased estimates.
 ///
 /// Tree priors ([`RolloutPolicy::prior`]): with `prior_visits > 0`, a freshly expanded action
 /// starts with `prior_visits` visits at the value of taking it and then following this
