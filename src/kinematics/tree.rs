@@ -257,14 +257,21 @@ impl KinematicTree {
                         .and_then(|v| q.get(v))
                         .copied()
                         .unwrap_or(0.0);
-                    let motion = match joint.kind {
-                        JointKind::Revolute => {
-                            Pose3::from_rotation(Quat::from_axis_angle(joint.axis, value))
-                        }
-                        JointKind::Prismatic => Pose3::from_translation(joint.axis * value),
-                        JointKind::Fixed => Pose3::IDENTITY,
-                    };
-                    out[parent] * joint.origin * motion
+                    // The joint frame, then the joint's own motion: a pure rotation (revolute)
+                    // or a pure translation (prismatic), composed without a second full
+                    // pose product (this runs for every link on every step the arm moves).
+                    let frame = out[parent] * joint.origin;
+                    match joint.kind {
+                        JointKind::Revolute => Pose3::from_parts(
+                            frame.translation,
+                            frame.rotation * Quat::from_axis_angle(joint.axis, value),
+                        ),
+                        JointKind::Prismatic => Pose3::from_parts(
+                            frame.translation + frame.rotation * (joint.axis * value),
+                            frame.rotation,
+                        ),
+                        JointKind::Fixed => frame,
+                    }
                 }
                 _ => base,
             };
