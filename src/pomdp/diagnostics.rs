@@ -3,6 +3,30 @@
 use serde::{Serialize, Serializer};
 use std::fmt::Debug;
 
+/// Statistics of the root actions, in order, and the index of the best visited one (the
+/// first of equals; 0 if none was visited). Shared by the planners so they report alike.
+pub(crate) fn root_stats<'a, A: Clone + 'a>(
+    actions: impl Iterator<Item = (&'a A, u32, f64, &'a crate::pomdp::reward::Reward)>,
+    n_comp: usize,
+) -> (usize, Vec<ActionStats<A>>) {
+    let mut chosen = 0usize;
+    let mut best = f64::NEG_INFINITY;
+    let mut out = Vec::new();
+    for (i, (action, visits, value, parts)) in actions.enumerate() {
+        if visits > 0 && value > best {
+            best = value;
+            chosen = i;
+        }
+        out.push(ActionStats {
+            action: action.clone(),
+            visits,
+            value,
+            components: parts.components()[..n_comp.min(parts.len())].to_vec(),
+        });
+    }
+    (chosen, out)
+}
+
 fn debug_string<A: Debug, S: Serializer>(a: &A, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(&format!("{a:?}"))
 }

@@ -2,7 +2,7 @@
 //! widening. Every node holds a weighted particle belief, so belief rewards are exact per node.
 
 use crate::pomdp::belief::{CumulativeSampler, WeightedParticles, systematic_indices};
-use crate::pomdp::diagnostics::{ActionStats, Diagnostics};
+use crate::pomdp::diagnostics::{Diagnostics, root_stats};
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::model::{Pomdp, component_count};
 use crate::pomdp::planner::rollout::{RolloutPolicy, UniformRollout, rollout};
@@ -530,22 +530,13 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             self.simulate(root, 0, rng);
             sims += 1;
         }
-        let mut chosen = 0usize;
-        let mut best = f64::NEG_INFINITY;
-        let mut actions = Vec::with_capacity(n_total as usize);
-        for (i, ai) in (first..first + n_total).enumerate() {
-            let an = &self.a[ai as usize];
-            if an.visits > 0 && an.q > best {
-                best = an.q;
-                chosen = i;
-            }
-            actions.push(ActionStats {
-                action: an.action.clone(),
-                visits: an.visits,
-                value: an.q,
-                components: an.parts.components()[..self.n_comp.min(an.parts.len())].to_vec(),
-            });
-        }
+        let (chosen, actions) = root_stats(
+            (first..first + n_total).map(|ai| {
+                let an = &self.a[ai as usize];
+                (&an.action, an.visits, an.q, &an.parts)
+            }),
+            self.n_comp,
+        );
         let diagnostics = Diagnostics {
             planner: "pft-dpw".into(),
             component_names: self

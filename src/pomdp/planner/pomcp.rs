@@ -2,7 +2,7 @@
 //! from the root belief, values estimated by rollouts.
 
 use crate::pomdp::belief::{CumulativeSampler, WeightedParticles};
-use crate::pomdp::diagnostics::{ActionStats, Diagnostics};
+use crate::pomdp::diagnostics::{Diagnostics, root_stats};
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::model::{Pomdp, component_count};
 use crate::pomdp::planner::rollout::{RolloutPolicy, UniformRollout, rollout};
@@ -490,22 +490,13 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
             sims += 1;
         }
 
-        let mut chosen = 0usize;
-        let mut best = f64::NEG_INFINITY;
-        let mut actions = Vec::with_capacity(n as usize);
-        for (i, qi) in (first..first + n).enumerate() {
-            let qn = &self.tree.q[qi as usize];
-            if qn.visits > 0 && qn.q > best {
-                best = qn.q;
-                chosen = i;
-            }
-            actions.push(ActionStats {
-                action: qn.action.clone(),
-                visits: qn.visits,
-                value: qn.q,
-                components: qn.parts.components()[..self.n_comp.min(qn.parts.len())].to_vec(),
-            });
-        }
+        let (chosen, actions) = root_stats(
+            (first..first + n).map(|qi| {
+                let qn = &self.tree.q[qi as usize];
+                (&qn.action, qn.visits, qn.q, &qn.parts)
+            }),
+            self.n_comp,
+        );
         let diagnostics = Diagnostics {
             planner: "pomcp".into(),
             component_names: self
