@@ -23,6 +23,17 @@ pub struct SpokenLine {
     pub text: String,
 }
 
+impl SpokenLine {
+    /// The line as the video writer's utterance (synthesised, muxed and subtitled).
+    pub fn utterance(&self) -> Utterance {
+        Utterance {
+            start_s: self.time_s,
+            text: self.text.clone(),
+            speaker: self.speaker.clone(),
+        }
+    }
+}
+
 /// What happens when, found by simulating the demo headless.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DemoTimeline {
@@ -147,15 +158,7 @@ pub fn render_demo(
     let frames = timeline.steps / steps_per_frame;
     let mut options = VideoOptions::new(width, height, fps);
     options.audio = audio;
-    options.utterances = timeline
-        .lines
-        .iter()
-        .map(|l| Utterance {
-            start_s: l.time_s,
-            text: l.text.clone(),
-            speaker: l.speaker.clone(),
-        })
-        .collect();
+    options.utterances = timeline.lines.iter().map(SpokenLine::utterance).collect();
     // The poster shows the hand-over if there is one, else the middle of the video.
     let poster_time = timeline
         .lines

@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::render::{FrameScene, RenderOptions, Renderer};
 use crate::scene::{CameraSpec, Scene};
 use crate::task::TaskModel;
-use crate::video::{Poster, Utterance, VideoOptions, render_video};
+use crate::video::{Poster, VideoOptions, render_video};
 use crate::virtue::{Condition, ValuedTask};
 
 use super::study::{
@@ -173,11 +173,7 @@ pub fn render_condition(
     vopts.utterances = run
         .lines
         .iter()
-        .map(|l| Utterance {
-            start_s: l.time_s,
-            text: l.text.clone(),
-            speaker: l.speaker.clone(),
-        })
+        .map(super::demo::SpokenLine::utterance)
         .collect();
     // The poster shows the first thing the robot says, else the middle.
     let poster_t = run

@@ -150,25 +150,16 @@ impl HumanBodies {
             body(arm(0.05, UPPER_ARM), bodies, colliders),
             body(arm(0.05, UPPER_ARM), bodies, colliders),
         ];
+        let forearm = || {
+            vec![(
+                SharedShape::capsule_y(FOREARM * 0.5, 0.042),
+                Pose3::IDENTITY,
+                skin,
+            )]
+        };
         let forearms = [
-            body(
-                vec![(
-                    SharedShape::capsule_y(FOREARM * 0.5, 0.042),
-                    Pose3::IDENTITY,
-                    skin,
-                )],
-                bodies,
-                colliders,
-            ),
-            body(
-                vec![(
-                    SharedShape::capsule_y(FOREARM * 0.5, 0.042),
-                    Pose3::IDENTITY,
-                    skin,
-                )],
-                bodies,
-                colliders,
-            ),
+            body(forearm(), bodies, colliders),
+            body(forearm(), bodies, colliders),
         ];
         let hand = || vec![(SharedShape::ball(0.045), Pose3::IDENTITY, skin)];
         let hands = [
