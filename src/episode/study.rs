@@ -12,18 +12,19 @@ use std::sync::Arc;
 use glam::Vec3;
 use serde::Serialize;
 
-use crate::pomdp::{ParticleFilter, Policy, Reinvigoration};
+use crate::pomdp::Policy;
 use crate::render::FrameScene;
 use crate::rng::SimRng;
 use crate::scene::{Agent, Scene};
 use crate::task::{
-    HumanMove, Place, TaskAction, TaskModel, TaskObservation, TaskState, apply_move, human_move,
+    HumanMove, NeedBelief, Place, TaskAction, TaskModel, TaskObservation, TaskState, apply_move,
+    human_move,
 };
 use crate::virtue::{ValuedTask, explain};
 use crate::world::{ActionStatus, GazeTarget, HumanAction, RobotAction, World};
 
 use super::demo::SpokenLine;
-use super::model_run::{PlanConfig, initial_belief, planner, project};
+use super::model_run::{PlanConfig, planner};
 use super::observe::{observe_world, world_state};
 use super::script::Script;
 
@@ -43,6 +44,8 @@ pub struct DecisionLog {
     /// P(the human has an unmet need it cannot reach) and the belief's effective size.
     pub p_human_in_need: f64,
     pub belief_ess: f64,
+    /// Per kind (in the scene's order): P(the human still misses one).
+    pub p_human_missing: Vec<f64>,
     pub action: TaskAction,
     /// Value of the chosen action per reward component (task, then each virtue).
     pub chosen_terms: Vec<(String, f64)>,
@@ -91,6 +94,10 @@ pub struct EpisodeConfig {
     pub seed: u64,
     pub max_seconds: f64,
 }
+
+/// Most distinct K_h hypotheses the robot's belief holds (every one the prior allows, if
+/// there are no more).
+pub const MAX_NEED_HYPOTHESES: usize = 4096;
 
 /// Seconds a spoken line stays on screen: about the time it takes to say it.
 pub(super) fn line_duration(text: &str) -> f64 {
@@ -221,8 +228,7 @@ pub fn run_study_episode(
     let (mut human_rng, mut agent_rng, mut filt_rng) = (root.fork(1), root.fork(2), root.fork(3));
     let mut world = World::new(scene.clone())?;
     let mut mind: TaskState = task.true_initial_state();
-    let mut belief = initial_belief(model, &mind, config.plan.particles, &mut filt_rng);
-    let filter = ParticleFilter::new(config.plan.particles);
+    let mut need_belief = NeedBelief::from_prior(&task, MAX_NEED_HYPOTHESES, &mut filt_rng);
     let mut planner = planner(model, config.plan.simulations)?;
     let hz = scene.file.timing.physics_hz as f64;
     let limit = (config
@@ -231,12 +237,9 @@ pub fn run_study_episode(
         * hz)
         .ceil() as u64;
     let wait = scene.file.timing.decision_period_s;
-    let perturb_task = task.clone();
-    let perturb = move |s: &TaskState, r: &mut SimRng| {
-        let mut n = s.clone();
-        n.human_needs = perturb_task.sample_prior(r).human_needs;
-        n
-    };
+    // What the robot knew when the human chose its current move (for the belief update
+    // when the move ends).
+    let mut human_move_start: Option<TaskState> = None;
 
     let mut decisions: Vec<DecisionLog> = Vec::new();
     let mut hashes = Vec::with_capacity(limit as usize);
@@ -278,35 +281,22 @@ pub fn run_study_episode(
                 }
             }
             let observation = observe_world(&task, &world, mind.question, mind.blocked);
-            if let Some(a) = last_action {
-                let (b, _) = filter.update_with(
-                    model,
-                    &belief,
-                    &a,
-                    &observation,
-                    &Reinvigoration::Perturb(&perturb),
-                    &mut filt_rng,
-                )?;
-                belief = project(model, b, &observation);
-            }
-            let p_need = belief
-                .probability(|s| s.human_unmet(spec) > 0)
-                .unwrap_or(0.0);
+            let seen = world_state(&task, &world, &mind);
+            let p_need = need_belief.probability(|h| {
+                TaskState {
+                    human_needs: h.to_vec(),
+                    ..seen.clone()
+                }
+                .human_unmet(spec)
+                    > 0
+            });
             let (action, diagnostics) = match driver {
                 Driver::Planner => {
                     // The model's clock follows the world's.
-                    let mut b = belief.clone();
-                    let step_t = (t / seconds_per_step) as u16;
-                    let weights = b.weights().to_vec();
-                    let parts: Vec<TaskState> = b
-                        .particles()
-                        .iter()
-                        .map(|s| TaskState {
-                            t: step_t,
-                            ..s.clone()
-                        })
-                        .collect();
-                    b = crate::pomdp::WeightedParticles::new(parts, weights).unwrap_or(b);
+                    let b = need_belief.particles(&TaskState {
+                        t: (t / seconds_per_step) as u16,
+                        ..seen.clone()
+                    });
                     let d = planner.decide(&b, &mut agent_rng)?;
                     (d.action, d.diagnostics)
                 }
@@ -327,7 +317,8 @@ pub fn run_study_episode(
                 time_s: t,
                 observation,
                 p_human_in_need: p_need,
-                belief_ess: belief.ess(),
+                belief_ess: need_belief.ess(),
+                p_human_missing: need_belief.p_missing(spec, &seen),
                 action,
                 chosen_terms: explanation
                     .as_ref()
@@ -382,11 +373,21 @@ pub fn run_study_episode(
         // The human chooses its next move from the human model when it is free.
         let human_free = world.human_status().is_none_or(|(_, s)| s.is_done());
         if human_free {
-            if matches!(world.human_status(), Some((_, ActionStatus::Failed(_)))) {
+            let failed = matches!(world.human_status(), Some((_, ActionStatus::Failed(_))));
+            if failed {
                 human_queue.clear();
             }
             if human_queue.is_empty() {
                 let s = world_state(&task, &world, &mind);
+                // The move just ended shows something of the human's needs, unless the world
+                // could not carry it out.
+                if let Some(before) = human_move_start.take()
+                    && !failed
+                {
+                    let cue = observe_world(&task, &world, mind.question, mind.blocked).need_cue;
+                    need_belief.observe_move(spec, &before, &s, cue, &mut filt_rng);
+                }
+                human_move_start = Some(s.clone());
                 let m = human_move(spec, &s, &mut human_rng);
                 if m == HumanMove::GiveUpAsking {
                     metrics.withheld_answers += 1;

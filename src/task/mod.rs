@@ -9,11 +9,15 @@
 //!   model in [`human_model`] (the same model drives the simulated human in the world);
 //! * observations ([`TaskObservation`]): items, L_h, G_h, the question, and the two-stage
 //!   need signal of [`observation`];
+//! * the belief over K_h in the physics world ([`NeedBelief`]), updated per human move from
+//!   the move's visible consequence ([`move_evidence`]) and the need cue;
 //! * reward: R_T only (progress and completion of the robot's kit, a cost per step).
 
 mod action;
 pub mod human_model;
 mod model;
+pub mod move_evidence;
+mod need_belief;
 pub mod observation;
 mod spec;
 mod state;
@@ -23,6 +27,7 @@ pub use human_model::{HumanMove, apply_move, human_move};
 pub use model::{
     COMPLETION_REWARD, MANIPULATION_COST, PROGRESS_REWARD, SPEECH_COST, STEP_COST, TaskModel,
 };
+pub use need_belief::{MOVE_SAMPLES, NEED_CUE_STRENGTH, NeedBelief};
 pub use observation::{
     CueGeometry, NEED_LEVELS, TaskObservation, p_need, p_need_given_distance, p_need_given_gaze,
 };
