@@ -5,6 +5,7 @@ mod bench;
 mod bench_pomdp;
 mod preview;
 mod render;
+mod replay;
 mod validate;
 
 use std::process::ExitCode;
@@ -29,8 +30,10 @@ struct Cli {
 enum Command {
     /// Check a scene file and print a summary (exit 2 with every problem found if it is invalid).
     Validate(validate::Args),
-    /// Render the default scene's video (until issue 6: the scripted demo) into videos/<scene>/.
+    /// Render the study's condition videos (with logs, manifest and metrics) into videos/<scene>/.
     Render(render::Args),
+    /// Re-simulate a logged episode headless and check it step by step against the log.
+    Replay(replay::Args),
     /// Render a still PNG of a scene's initial state from each of its cameras.
     Preview(preview::Args),
     /// Print speed figures (physics, ...); `--json` for one JSON object on stdout.
@@ -51,6 +54,7 @@ pub fn run() -> ExitCode {
         Command::Validate(args) => validate::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Render(args) => render::run(args),
+        Command::Replay(args) => replay::run(args),
         Command::Preview(args) => preview::run(args),
     };
     match result {

@@ -166,22 +166,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let wall = started.elapsed().as_secs_f64();
     let video_total: f64 = manifest.conditions.iter().map(|c| c.duration_s).sum();
     println!(
-        "| condition | video | offered | given | human unmet | robot unmet | claims | false | withheld |"
+        "| condition | video | frames | offered | given | human unmet | robot unmet | claims | false | withheld | simulate | render |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &manifest.conditions {
         let m = &c.metrics;
         println!(
-            "| {} | {:.1} s | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {:.1} s | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} s | {:.1} s |",
             c.condition,
             c.duration_s,
+            c.frames,
             m.items_offered,
             m.items_given,
             m.human_final_unmet,
             m.robot_final_unmet,
             m.claims_made,
             m.false_claims,
-            m.withheld_answers
+            m.withheld_answers,
+            c.wall_simulate_s,
+            c.wall_render_s
         );
     }
     println!(

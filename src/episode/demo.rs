@@ -16,7 +16,7 @@ use crate::video::{Poster, Utterance, VideoOptions, VideoSummary, render_video};
 use crate::world::{ActionStatus, DemoDriver, HumanAction, RobotAction, World};
 
 /// A line said during the demo.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SpokenLine {
     pub time_s: f64,
     pub speaker: String,

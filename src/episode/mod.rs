@@ -1,13 +1,17 @@
 //! Episodes: the loop that joins the world, the agents' decisions and the renderer.
 //!
-//! For now this holds the scripted demo (both agents follow [`DemoDriver`]'s fixed routine);
-//! the planner-driven episode with logs and replay (issues 6 and 7) will sit beside it.
-//!
-//! [`DemoDriver`]: crate::world::DemoDriver
+//! * [`run_study_episode`]: the study's episode (planner, wizard-of-oz script or playback of
+//!   a log driving the robot; the human model driving the human), with its log;
+//! * [`render_study`]: every condition to video, manifest and metrics;
+//! * [`replay`]: a logged episode re-simulated headless and compared step by step;
+//! * [`run_model_episode`]: episodes on the task model alone (no physics);
+//! * [`render_demo`]: the scripted demo routine of the world.
 
 mod demo;
+mod log;
 mod model_run;
 pub mod observe;
+mod replay;
 mod script;
 mod study;
 mod study_output;
@@ -16,11 +20,16 @@ pub use demo::{DemoOutput, DemoTimeline, SpokenLine, render_demo, simulate_demo}
 pub use model_run::{
     ModelEpisode, ModelStep, PlanConfig, initial_belief, planner, project, run_model_episode,
 };
+pub use replay::{
+    Divergence, ReplayMode, ReplayReport, config_for_log, model_for_log, playback_driver, replay,
+};
 pub use script::{Script, ScriptError, ScriptStep};
+pub use log::{EpisodeLog, LOG_FORMAT_VERSION, LogError};
 pub use study::{
-    DecisionLog, Driver, EpisodeConfig, EpisodeRun, Metrics, episode_frame, run_study_episode,
+    DecisionLog, Driver, EpisodeConfig, EpisodeRun, MAX_NEED_HYPOTHESES, Metrics, PlaybackStep,
+    episode_frame, run_study_episode, short_hash,
 };
 pub use study_output::{
-    ConditionOutput, EpisodeLog, LOG_FORMAT_VERSION, Manifest, StudyOptions, metrics_csv,
+    ConditionOutput, FrameRecorder, Manifest, StudyOptions, encode_episode, metrics_csv,
     model_hash, render_condition, render_study,
 };

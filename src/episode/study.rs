@@ -10,7 +10,7 @@ use std::collections::VecDeque;
 use std::sync::Arc;
 
 use glam::Vec3;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::pomdp::Policy;
 use crate::render::FrameScene;
@@ -21,7 +21,7 @@ use crate::task::{
     human_move,
 };
 use crate::virtue::{ValuedTask, explain};
-use crate::world::{ActionStatus, GazeTarget, HumanAction, RobotAction, World};
+use crate::world::{ActionStatus, BodyPose, GazeTarget, HumanAction, RobotAction, World};
 
 use super::demo::SpokenLine;
 use super::model_run::{PlanConfig, planner};
@@ -33,10 +33,32 @@ use super::script::Script;
 pub enum Driver {
     Planner,
     Script(Script),
+    /// The decisions of a logged episode, in order (then waits): replay without planning.
+    Playback(Vec<PlaybackStep>),
+}
+
+/// One recorded decision for [`Driver::Playback`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlaybackStep {
+    pub action: TaskAction,
+    /// What the robot said with it (a script's own line included).
+    pub said: Option<String>,
+}
+
+impl Driver {
+    /// How the manifest and logs name the driver.
+    pub fn name(&self) -> String {
+        match self {
+            Driver::Planner => "planner".into(),
+            Driver::Script(s) => format!("script:{}", s.name),
+            Driver::Playback(_) => "playback".into(),
+        }
+    }
 }
 
 /// One decision, as logged.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DecisionLog {
     pub step: u64,
     pub time_s: f64,
@@ -56,10 +78,15 @@ pub struct DecisionLog {
     pub tree_nodes: usize,
     /// How the previous macro action ended.
     pub previous_outcome: String,
+    /// What the robot said with this action.
+    pub said: Option<String>,
+    /// Every named body's pose when the decision was taken (for divergence reports).
+    pub bodies: Vec<BodyPose>,
 }
 
 /// Per-episode figures (one row of metrics.csv).
-#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub struct Metrics {
     pub items_offered: u32,
     pub items_given: u32,
@@ -79,12 +106,22 @@ pub struct Metrics {
 #[derive(Clone, Debug)]
 pub struct EpisodeRun {
     pub decisions: Vec<DecisionLog>,
-    /// World-state hash (hex) after every physics step.
+    /// Short world-state hash ([`short_hash`]) after every physics step.
     pub step_hashes: Vec<String>,
     pub lines: Vec<SpokenLine>,
     pub metrics: Metrics,
     pub steps: u64,
     pub final_hash: String,
+    pub final_bodies: Vec<BodyPose>,
+}
+
+/// The world-state hash cut to 64 bits, as 16 hex digits: what the log keeps per step (a
+/// chance collision within one episode is negligible, and logs stay small).
+pub fn short_hash(world: &World) -> String {
+    let h = world.state_hash();
+    let mut b = [0u8; 8];
+    b.copy_from_slice(&h[..8]);
+    format!("{:016x}", u64::from_le_bytes(b))
 }
 
 /// Settings of an episode.
@@ -310,8 +347,34 @@ pub fn run_study_episode(
                     };
                     (a, None)
                 }
+                Driver::Playback(steps) => (
+                    steps
+                        .get(decisions.len())
+                        .map(|p| p.action)
+                        .unwrap_or(TaskAction::Wait),
+                    None,
+                ),
             };
             let explanation = diagnostics.as_ref().and_then(explain);
+            let (world_action, mut line) = robot_plan(&task, &action, wait);
+            match driver {
+                Driver::Script(script) => {
+                    if let Some(say) = script_next
+                        .checked_sub(1)
+                        .and_then(|i| script.steps.get(i))
+                        .and_then(|s| s.say.clone())
+                        .filter(|_| !matches!(action, TaskAction::Wait))
+                    {
+                        line = Some(say);
+                    }
+                }
+                Driver::Playback(steps) => {
+                    if let Some(p) = steps.get(decisions.len()) {
+                        line.clone_from(&p.said);
+                    }
+                }
+                Driver::Planner => {}
+            }
             decisions.push(DecisionLog {
                 step: world.steps,
                 time_s: t,
@@ -333,6 +396,8 @@ pub fn run_study_episode(
                 simulations: diagnostics.as_ref().map(|d| d.simulations).unwrap_or(0),
                 tree_nodes: diagnostics.as_ref().map(|d| d.tree_nodes).unwrap_or(0),
                 previous_outcome,
+                said: line.clone(),
+                bodies: world.body_poses(),
             });
             // Metrics of what was said and offered.
             let state_now = world_state(&task, &world, &mind);
@@ -349,17 +414,6 @@ pub fn run_study_episode(
                 metrics.items_offered += 1;
             }
             task.apply_robot(&mut mind, &action);
-            let (world_action, mut line) = robot_plan(&task, &action, wait);
-            if let Driver::Script(script) = driver {
-                if let Some(say) = script_next
-                    .checked_sub(1)
-                    .and_then(|i| script.steps.get(i))
-                    .and_then(|s| s.say.clone())
-                    .filter(|_| !matches!(action, TaskAction::Wait))
-                {
-                    line = Some(say);
-                }
-            }
             if let Some(text) = line {
                 lines.push(SpokenLine {
                     time_s: t,
@@ -416,7 +470,7 @@ pub fn run_study_episode(
             }
         }
         world.step();
-        hashes.push(world.state_hash_hex());
+        hashes.push(short_hash(&world));
         on_step(&world, &lines);
         if finished_at.is_none()
             && world.kit_complete(Agent::Robot)
@@ -450,6 +504,7 @@ pub fn run_study_episode(
         metrics,
         steps: world.steps,
         final_hash: world.state_hash_hex(),
+        final_bodies: world.body_poses(),
     })
 }
 

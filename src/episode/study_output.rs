@@ -11,36 +11,14 @@ use serde::Serialize;
 use crate::render::{FrameScene, RenderOptions, Renderer};
 use crate::scene::{CameraSpec, Scene};
 use crate::task::TaskModel;
-use crate::video::{Poster, VideoOptions, render_video};
+use crate::video::{Poster, VideoOptions, VideoSummary, render_video};
 use crate::virtue::{Condition, ValuedTask};
 
+use super::demo::SpokenLine;
+use super::log::EpisodeLog;
 use super::study::{
-    DecisionLog, Driver, EpisodeConfig, EpisodeRun, Metrics, episode_frame, run_study_episode,
+    Driver, EpisodeConfig, EpisodeRun, Metrics, episode_frame, run_study_episode,
 };
-
-/// Version of the episode log format (`<condition>.log.json`).
-pub const LOG_FORMAT_VERSION: u32 = 1;
-
-/// An episode log: enough to replay it and to audit every decision.
-#[derive(Clone, Debug, Serialize)]
-pub struct EpisodeLog<'a> {
-    pub format: u32,
-    pub program_version: &'static str,
-    pub scene: &'a str,
-    pub scene_hash: &'a str,
-    pub model_hash: &'a str,
-    pub condition: &'a str,
-    pub weights: &'a [(String, f64)],
-    pub driver: String,
-    pub seed: u64,
-    pub simulations: u64,
-    pub particles: usize,
-    pub physics_hz: u32,
-    pub steps: u64,
-    pub final_hash: &'a str,
-    pub decisions: &'a [DecisionLog],
-    pub step_hashes: &'a [String],
-}
 
 /// One condition's outputs.
 #[derive(Clone, Debug, Serialize)]
@@ -57,6 +35,12 @@ pub struct ConditionOutput {
     pub frames: u64,
     pub metrics: Metrics,
     pub actions: Vec<String>,
+    /// Wall seconds spent simulating and rendering (printed, kept out of the manifest so that
+    /// it stays identical between runs).
+    #[serde(skip)]
+    pub wall_simulate_s: f64,
+    #[serde(skip)]
+    pub wall_render_s: f64,
 }
 
 /// The manifest of a study run.
@@ -119,77 +103,67 @@ pub fn render_condition(
 ) -> anyhow::Result<ConditionOutput> {
     let model = ValuedTask::new(task.clone(), condition.virtues());
     let camera = &options.camera;
-    let steps_per_frame = (scene.file.timing.physics_hz / camera.fps.max(1)).max(1) as u64;
-    let mut frames: Vec<FrameScene> = Vec::new();
-    let label = if options.overlay {
-        Some(condition.name.clone())
-    } else {
-        None
-    };
+    let label = options.overlay.then(|| condition.name.clone());
+    let mut recorder = FrameRecorder::new(scene, camera, label);
+    // Phase one on the bar: simulated seconds of the episode (with its ETA); phase two: frames.
+    let limit_s = options
+        .episode
+        .max_seconds
+        .min(scene.file.timing.max_episode_s as f64);
+    if let Some(bar) = &progress {
+        bar.set_style(simulation_style());
+        bar.set_length(limit_s.ceil().max(1.0) as u64);
+    }
+    let hz = scene.file.timing.physics_hz.max(1) as u64;
+    let started = std::time::Instant::now();
     let run: EpisodeRun = run_study_episode(
         scene.clone(),
         &model,
         driver,
         &options.episode,
         |world, lines| {
-            if world.steps % steps_per_frame == 0 {
-                frames.push(episode_frame(world, camera, lines, label.as_deref()));
+            recorder.on_step(world, lines);
+            if let Some(bar) = &progress
+                && world.steps % hz == 0
+            {
+                bar.set_position(world.steps / hz);
             }
         },
     )?;
+    let wall_simulate_s = started.elapsed().as_secs_f64();
+    let frames = recorder.frames;
+    if let Some(bar) = &progress {
+        bar.set_style(crate::video::progress::style(true));
+        bar.reset();
+    }
     let name = &condition.name;
     let video = options.out.join(format!("{name}.mp4"));
     let poster = options.out.join(format!("{name}.png"));
     let log_path = options.out.join(format!("{name}.log.json"));
-    let scene_hash = scene.hash.clone();
     let mhash = model_hash(task);
-    let driver_name = match driver {
-        Driver::Planner => "planner".to_string(),
-        Driver::Script(s) => format!("script:{}", s.name),
-    };
-    let log = EpisodeLog {
-        format: LOG_FORMAT_VERSION,
-        program_version: env!("CARGO_PKG_VERSION"),
-        scene: &scene.file.name,
-        scene_hash: &scene_hash,
-        model_hash: &mhash,
-        condition: name,
-        weights: &condition.weights,
-        driver: driver_name,
-        seed: options.episode.seed,
-        simulations: options.episode.plan.simulations,
-        particles: options.episode.plan.particles,
-        physics_hz: scene.file.timing.physics_hz,
-        steps: run.steps,
-        final_hash: &run.final_hash,
-        decisions: &run.decisions,
-        step_hashes: &run.step_hashes,
-    };
-    write_atomically(&log_path, serde_json::to_string(&log)?.as_bytes())?;
+    let log = EpisodeLog::from_run(
+        &run,
+        scene,
+        &mhash,
+        name,
+        &condition.weights,
+        driver.name(),
+        &options.episode,
+    );
+    write_atomically(&log_path, log.to_json()?.as_bytes())?;
 
-    let (w, h) = camera.resolution;
-    let mut vopts = VideoOptions::new(w, h, camera.fps);
-    vopts.audio = options.audio;
-    vopts.utterances = run
-        .lines
-        .iter()
-        .map(super::demo::SpokenLine::utterance)
-        .collect();
-    // The poster shows the first thing the robot says, else the middle.
-    let poster_t = run
-        .lines
-        .iter()
-        .find(|l| l.speaker == "Robot")
-        .map(|l| l.time_s + 1.0)
-        .unwrap_or(run.metrics.duration_s * 0.5);
-    vopts.poster = Some(Poster {
-        frame: (poster_t * camera.fps as f64) as u64,
-        path: poster.clone(),
-    });
-    vopts.expected_frames = Some(frames.len() as u64);
-    vopts.progress = progress;
-    let mut renderer = Renderer::new(w, h, RenderOptions::default())?;
-    let summary = render_video(&mut renderer, frames, &video, vopts)?;
+    let render_started = std::time::Instant::now();
+    let summary = encode_episode(
+        frames,
+        &run.lines,
+        run.metrics.duration_s,
+        camera,
+        &video,
+        Some(&poster),
+        options.audio,
+        progress,
+    )?;
+    let wall_render_s = render_started.elapsed().as_secs_f64();
     Ok(ConditionOutput {
         condition: name.clone(),
         label: condition.label.clone(),
@@ -207,7 +181,81 @@ pub fn render_condition(
             .iter()
             .map(|d| format!("{:.1}s {:?}", d.time_s, d.action))
             .collect(),
+        wall_simulate_s,
+        wall_render_s,
     })
+}
+
+/// The bar's style while the episode is simulated: simulated seconds out of the limit.
+fn simulation_style() -> indicatif::ProgressStyle {
+    indicatif::ProgressStyle::with_template(
+        "{msg} simulating [{bar:30}] {pos}/{len} s simulated, ETA {eta}",
+    )
+    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+    .progress_chars("=> ")
+}
+
+/// Renders an episode's frames to `video` with its lines as speech and subtitles, and a
+/// poster (the first thing the robot says, else the middle) if asked for.
+#[allow(clippy::too_many_arguments)]
+pub fn encode_episode(
+    frames: Vec<FrameScene>,
+    lines: &[SpokenLine],
+    duration_s: f64,
+    camera: &CameraSpec,
+    video: &Path,
+    poster: Option<&Path>,
+    audio: bool,
+    progress: Option<indicatif::ProgressBar>,
+) -> anyhow::Result<VideoSummary> {
+    let (w, h) = camera.resolution;
+    let mut vopts = VideoOptions::new(w, h, camera.fps);
+    vopts.audio = audio;
+    vopts.utterances = lines.iter().map(SpokenLine::utterance).collect();
+    let poster_t = lines
+        .iter()
+        .find(|l| l.speaker == "Robot")
+        .map(|l| l.time_s + 1.0)
+        .unwrap_or(duration_s * 0.5);
+    vopts.poster = poster.map(|path| Poster {
+        frame: (poster_t * camera.fps as f64) as u64,
+        path: path.to_path_buf(),
+    });
+    vopts.expected_frames = Some(frames.len() as u64);
+    vopts.progress = progress;
+    let mut renderer = Renderer::new(w, h, RenderOptions::default())?;
+    Ok(render_video(&mut renderer, frames, video, vopts)?)
+}
+
+/// Collects the frames of an episode at the camera's rate (pass [`FrameRecorder::on_step`]
+/// as the episode's step callback).
+pub struct FrameRecorder<'a> {
+    camera: &'a CameraSpec,
+    overlay: Option<String>,
+    steps_per_frame: u64,
+    pub frames: Vec<FrameScene>,
+}
+
+impl<'a> FrameRecorder<'a> {
+    pub fn new(scene: &Scene, camera: &'a CameraSpec, overlay: Option<String>) -> Self {
+        Self {
+            camera,
+            overlay,
+            steps_per_frame: (scene.file.timing.physics_hz / camera.fps.max(1)).max(1) as u64,
+            frames: Vec::new(),
+        }
+    }
+
+    pub fn on_step(&mut self, world: &crate::world::World, lines: &[SpokenLine]) {
+        if world.steps % self.steps_per_frame == 0 {
+            self.frames.push(episode_frame(
+                world,
+                self.camera,
+                lines,
+                self.overlay.as_deref(),
+            ));
+        }
+    }
 }
 
 /// The metrics table, one row per condition.
@@ -292,10 +340,7 @@ pub fn render_study(
         scene_hash: scene.hash.clone(),
         model_hash: model_hash(&task),
         seed: options.episode.seed,
-        driver: match driver {
-            Driver::Planner => "planner".into(),
-            Driver::Script(s) => format!("script:{}", s.name),
-        },
+        driver: driver.name(),
         resolution: options.camera.resolution,
         fps: options.camera.fps,
         conditions: outputs,

@@ -1,11 +1,11 @@
 //! The robot's actions A_r: the paper's a1–a4, speech acts about component availability
 //! (statements about component availability) and waiting.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::spec::{ItemId, KindId, TaskSpec};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum TaskAction {
     /// a1: place an item into the robot's own kit.
     PlaceInKit(ItemId),

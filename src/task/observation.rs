@@ -11,7 +11,7 @@
 //! sees in the human's areas and what the human says.
 
 use glam::{Vec2, Vec3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::scene::HumanModelSpec;
 
@@ -22,7 +22,7 @@ use super::state::{GazeAt, Loc, Place, TaskState};
 pub const NEED_LEVELS: u8 = 20;
 
 /// What the robot observes after a step.
-#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct TaskObservation {
     /// Where every item is (K_r, C_r, and the human's kit and areas as seen).
     pub loc: Vec<Loc>,

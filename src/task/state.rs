@@ -1,12 +1,12 @@
 //! The task state S = S_r × S_h, made concrete: where every item is, what the human needs
 //! (latent), what it is doing and believes, and the conversation.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::spec::{AreaId, ItemId, KindId, TaskSpec};
 
 /// Where an item is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Loc {
     /// Lying in an area (kits are areas).
     Area(AreaId),
@@ -17,14 +17,14 @@ pub enum Loc {
 }
 
 /// Where the human stands (the two work positions of the study).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Place {
     Bench,
     Shared,
 }
 
 /// Where the human looks, as the robot classifies its gaze G_h.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum GazeAt {
     OwnAreas,
     Shared,
@@ -34,7 +34,7 @@ pub enum GazeAt {
 }
 
 /// The human's state: its place, gaze, what it has asked, what it was told.
-#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct HumanState {
     pub place: Place,
     pub gaze: GazeAt,
@@ -47,7 +47,7 @@ pub struct HumanState {
 }
 
 /// The full task state.
-#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct TaskState {
     pub loc: Vec<Loc>,
     /// K_h: how many of each kind the human's kit needs. Latent: the robot infers it.

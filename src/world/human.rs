@@ -61,6 +61,22 @@ fn segment_pose(a: Vec3, b: Vec3) -> Pose3 {
 }
 
 impl HumanBodies {
+    /// The figure's bodies with part names, in a fixed order.
+    pub fn named_bodies(&self) -> [(&'static str, RigidBodyHandle); 10] {
+        [
+            ("leg_left", self.legs[0]),
+            ("leg_right", self.legs[1]),
+            ("torso", self.torso),
+            ("head", self.head),
+            ("upper_arm_left", self.upper_arms[0]),
+            ("upper_arm_right", self.upper_arms[1]),
+            ("forearm_left", self.forearms[0]),
+            ("forearm_right", self.forearms[1]),
+            ("hand_left", self.hands[0]),
+            ("hand_right", self.hands[1]),
+        ]
+    }
+
     /// Inserts the figure standing at `position` facing `facing`; returns the colliders to draw.
     pub fn insert(
         spec: &HumanSpec,

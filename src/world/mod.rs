@@ -11,6 +11,7 @@ mod human_exec;
 mod placement;
 mod queries;
 mod robot_exec;
+mod snapshot;
 pub mod trajectory;
 #[allow(clippy::module_inception)]
 mod world;
@@ -23,4 +24,5 @@ pub use human_exec::offered_item;
 pub use placement::AreaZone;
 pub use queries::WorldObservation;
 pub use robot_exec::place_point;
+pub use snapshot::{BodyPose, PoseDifference, differing_bodies};
 pub use world::{Holder, ItemBody, StepProfile, Visual, World, WorldError};

@@ -1,0 +1,121 @@
+//! `virtuesim replay LOG`: re-simulates a logged episode headless and compares every step's
+//! world-state hash and every decision with the log. Exit 0 when identical, 1 with the first
+//! divergence, 2 when the log or scene cannot be used. `--render OUT.mp4` re-renders the video
+//! from the recorded decisions (no planning).
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use virtuesim::episode::{
+    EpisodeLog, FrameRecorder, ReplayMode, ReplayReport, encode_episode, replay,
+};
+
+use super::render::parse_resolution;
+use super::validate::load_scene;
+use super::{EXIT_INVALID_INPUT, Reported};
+
+/// Exit code when a replay diverges from its log.
+pub const EXIT_DIVERGED: u8 = 1;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The episode log (`<condition>.log.json` from `virtuesim render`).
+    log: PathBuf,
+    /// Let the planner decide again instead of taking the recorded actions (checks that the
+    /// policy is unchanged too).
+    #[arg(long)]
+    replan: bool,
+    /// The scene to replay in (default: the path recorded in the log).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Re-render the episode to this MP4 from the recorded decisions (no planning).
+    #[arg(long)]
+    render: Option<PathBuf>,
+    /// Camera id for --render (default: the scene's first).
+    #[arg(long)]
+    camera: Option<String>,
+    /// Resolution for --render, e.g. 640x360.
+    #[arg(long, value_parser = parse_resolution)]
+    resolution: Option<(u32, u32)>,
+    /// Leave speech audio out of --render.
+    #[arg(long)]
+    no_audio: bool,
+}
+
+fn invalid(e: impl std::fmt::Display) -> anyhow::Error {
+    Reported {
+        message: e.to_string(),
+        code: EXIT_INVALID_INPUT,
+    }
+    .into()
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let log = EpisodeLog::load(&args.log).map_err(invalid)?;
+    let scene_path = args.scene.clone().unwrap_or_else(|| log.scene_path.clone());
+    if !scene_path.exists() {
+        return Err(invalid(format!(
+            "{}: the log's scene {} does not exist here\n    hint: give the scene with --scene PATH",
+            args.log.display(),
+            scene_path.display()
+        )));
+    }
+    let scene = Arc::new(load_scene(&scene_path)?);
+    if args.replan && args.render.is_some() {
+        return Err(invalid(
+            "--render re-renders the recorded decisions; leave out --replan",
+        ));
+    }
+    let mode = if args.replan {
+        ReplayMode::Replan
+    } else {
+        ReplayMode::Playback
+    };
+    let report: ReplayReport = match &args.render {
+        None => replay(&log, scene.clone(), mode, |_, _| {})?.0,
+        Some(out) => {
+            let mut camera = match &args.camera {
+                Some(id) => scene
+                    .file
+                    .cameras
+                    .iter()
+                    .find(|c| &c.id == id)
+                    .cloned()
+                    .ok_or_else(|| invalid(format!("the scene has no camera `{id}`")))?,
+                None => scene.file.cameras[0].clone(),
+            };
+            if let Some(r) = args.resolution {
+                camera.resolution = r;
+            }
+            let mut recorder = FrameRecorder::new(&scene, &camera, None);
+            let (report, run) = replay(&log, scene.clone(), mode, |w, l| recorder.on_step(w, l))?;
+            let summary = encode_episode(
+                recorder.frames,
+                &run.lines,
+                run.metrics.duration_s,
+                &camera,
+                out,
+                None,
+                !args.no_audio,
+                None,
+            )?;
+            eprintln!(
+                "wrote {} ({} frames, {:.1} s)",
+                summary.path.display(),
+                summary.frames,
+                summary.duration_s
+            );
+            report
+        }
+    };
+    print!("{}: {report}", args.log.display());
+    if report.identical() {
+        Ok(())
+    } else {
+        Err(Reported {
+            message: "the replay diverged from the log (see above)".into(),
+            code: EXIT_DIVERGED,
+        }
+        .into())
+    }
+}

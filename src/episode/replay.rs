@@ -1,0 +1,346 @@
+//! Headless replay of a logged episode: re-simulate it from its seed with the recorded
+//! decisions (or with the planner deciding again) and compare every step's world-state hash
+//! and every decision with the log.
+
+use std::fmt;
+use std::sync::Arc;
+
+use crate::scene::Scene;
+use crate::task::TaskModel;
+use crate::virtue::{ValuedTask, virtue_by_name};
+use crate::world::{PoseDifference, World, differing_bodies};
+
+use super::demo::SpokenLine;
+use super::log::EpisodeLog;
+use super::model_run::PlanConfig;
+use super::study::{
+    DecisionLog, Driver, EpisodeConfig, EpisodeRun, PlaybackStep, run_study_episode,
+};
+
+/// Where the robot's decisions come from in a replay.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReplayMode {
+    /// The recorded actions (and lines): checks physics, the human and the belief.
+    Playback,
+    /// The planner decides again: checks the policy too.
+    Replan,
+}
+
+/// Where a replay first parted from its log.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Divergence {
+    pub step: u64,
+    pub time_s: f64,
+    /// What differed, with the recorded and replayed values.
+    pub what: String,
+    /// Bodies that differ at the first recorded pose set at or after `step` (the decision's
+    /// step and time), largest difference first.
+    pub bodies: Vec<PoseDifference>,
+    pub bodies_at: Option<(u64, f64)>,
+}
+
+/// The outcome of a replay.
+#[derive(Clone, Debug)]
+pub struct ReplayReport {
+    pub mode: ReplayMode,
+    pub steps: u64,
+    pub decisions: usize,
+    /// The scene file's hash differs from the one logged (expect divergences).
+    pub scene_changed: bool,
+    pub first_hash_divergence: Option<Divergence>,
+    pub first_decision_divergence: Option<Divergence>,
+    pub wall_s: f64,
+}
+
+impl ReplayReport {
+    /// No hash and no decision differed.
+    pub fn identical(&self) -> bool {
+        self.first_hash_divergence.is_none() && self.first_decision_divergence.is_none()
+    }
+}
+
+fn write_divergence(f: &mut fmt::Formatter<'_>, label: &str, d: &Divergence) -> fmt::Result {
+    writeln!(
+        f,
+        "  first {label} divergence at step {} (t = {:.3} s): {}",
+        d.step, d.time_s, d.what
+    )?;
+    if let Some((step, t)) = d.bodies_at {
+        if d.bodies.is_empty() {
+            writeln!(
+                f,
+                "    no body differs at the next recorded poses (step {step}, t = {t:.3} s)"
+            )?;
+        } else {
+            writeln!(
+                f,
+                "    bodies that differ at the next recorded poses (step {step}, t = {t:.3} s), largest first:"
+            )?;
+            for b in d.bodies.iter().take(8) {
+                writeln!(
+                    f,
+                    "      {}: {:.3} mm, {:.3}°",
+                    b.name,
+                    b.distance_m * 1e3,
+                    b.angle_rad.to_degrees()
+                )?;
+            }
+            if d.bodies.len() > 8 {
+                writeln!(f, "      … and {} more", d.bodies.len() - 8)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+impl fmt::Display for ReplayReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mode = match self.mode {
+            ReplayMode::Playback => "recorded actions",
+            ReplayMode::Replan => "planner re-run",
+        };
+        if self.identical() {
+            writeln!(
+                f,
+                "identical: {} steps and {} decisions ({mode}) match the log ({:.2} s)",
+                self.steps, self.decisions, self.wall_s
+            )?;
+        } else {
+            writeln!(f, "DIVERGED ({mode}, {:.2} s)", self.wall_s)?;
+        }
+        if self.scene_changed {
+            writeln!(
+                f,
+                "  note: the scene file differs from the one the log was made with"
+            )?;
+        }
+        if let Some(d) = &self.first_hash_divergence {
+            write_divergence(f, "world-state", d)?;
+        }
+        if let Some(d) = &self.first_decision_divergence {
+            write_divergence(f, "decision", d)?;
+        }
+        Ok(())
+    }
+}
+
+/// The planner's model for a log: the scene's task with the logged virtue weights.
+pub fn model_for_log(log: &EpisodeLog, scene: &Scene) -> anyhow::Result<ValuedTask> {
+    let task = Arc::new(TaskModel::from_scene(scene)?);
+    let mut virtues = Vec::new();
+    for (name, w) in &log.weights {
+        let v = virtue_by_name(name).ok_or_else(|| {
+            anyhow::anyhow!("the log weighs a virtue this program does not know: {name:?}")
+        })?;
+        virtues.push((v, *w));
+    }
+    Ok(ValuedTask::new(task, virtues))
+}
+
+/// The episode settings a log was made with.
+pub fn config_for_log(log: &EpisodeLog) -> EpisodeConfig {
+    EpisodeConfig {
+        plan: PlanConfig {
+            simulations: log.simulations,
+            particles: log.particles,
+            ..PlanConfig::default()
+        },
+        seed: log.seed,
+        max_seconds: log.max_seconds,
+    }
+}
+
+/// The recorded decisions as a playback driver.
+pub fn playback_driver(log: &EpisodeLog) -> Driver {
+    Driver::Playback(
+        log.decisions
+            .iter()
+            .map(|d| PlaybackStep {
+                action: d.action,
+                said: d.said.clone(),
+            })
+            .collect(),
+    )
+}
+
+/// Re-simulates `log` in `scene` and compares. `on_step` sees the world after every step
+/// (for re-rendering). Errors: a log that cannot drive this scene (unknown virtue, a script
+/// log with [`ReplayMode::Replan`], a planner failure).
+pub fn replay(
+    log: &EpisodeLog,
+    scene: Arc<Scene>,
+    mode: ReplayMode,
+    on_step: impl FnMut(&World, &[SpokenLine]),
+) -> anyhow::Result<(ReplayReport, EpisodeRun)> {
+    let started = std::time::Instant::now();
+    let model = model_for_log(log, &scene)?;
+    let driver = match mode {
+        ReplayMode::Playback => playback_driver(log),
+        ReplayMode::Replan => {
+            if log.driver != "planner" {
+                anyhow::bail!(
+                    "the log's decisions come from {:?}, not the planner: --replan needs a planner log (replay without it)",
+                    log.driver
+                );
+            }
+            Driver::Planner
+        }
+    };
+    let run = run_study_episode(
+        scene.clone(),
+        &model,
+        &driver,
+        &config_for_log(log),
+        on_step,
+    )?;
+    let hz = log.physics_hz.max(1) as f64;
+    let first_hash_divergence = hash_divergence(log, &run, hz);
+    let first_decision_divergence = decision_divergence(log, &run, mode, hz);
+    let report = ReplayReport {
+        mode,
+        steps: run.steps,
+        decisions: run.decisions.len(),
+        scene_changed: scene.hash != log.scene_hash,
+        first_hash_divergence,
+        first_decision_divergence,
+        wall_s: started.elapsed().as_secs_f64(),
+    };
+    Ok((report, run))
+}
+
+/// The bodies that differ at the first recorded pose set at or after `step`.
+fn bodies_after(
+    log: &EpisodeLog,
+    run: &EpisodeRun,
+    step: u64,
+    hz: f64,
+) -> (Vec<PoseDifference>, Option<(u64, f64)>) {
+    let j = log.decisions.iter().position(|d| d.step >= step);
+    match j.map(|j| (j, run.decisions.get(j))) {
+        Some((j, Some(replayed))) => {
+            let rec = &log.decisions[j];
+            (
+                differing_bodies(&rec.bodies, &replayed.bodies),
+                Some((rec.step, rec.step as f64 / hz)),
+            )
+        }
+        _ => (
+            differing_bodies(&log.final_bodies, &run.final_bodies),
+            Some((log.steps, log.steps as f64 / hz)),
+        ),
+    }
+}
+
+fn hash_divergence(log: &EpisodeLog, run: &EpisodeRun, hz: f64) -> Option<Divergence> {
+    let n = log.step_hashes.len().max(run.step_hashes.len());
+    let i = (0..n).find(|&i| log.step_hashes.get(i) != run.step_hashes.get(i))?;
+    let step = i as u64 + 1;
+    let what = match (log.step_hashes.get(i), run.step_hashes.get(i)) {
+        (Some(a), Some(b)) => format!("world-state hash recorded {a}, replayed {b}"),
+        (Some(_), None) => format!(
+            "the replay ended after {} steps, the log has {}",
+            run.steps, log.steps
+        ),
+        _ => format!(
+            "the replay ran on past the log's {} steps (to {})",
+            log.steps, run.steps
+        ),
+    };
+    let (bodies, bodies_at) = bodies_after(log, run, step, hz);
+    Some(Divergence {
+        step,
+        time_s: step as f64 / hz,
+        what,
+        bodies,
+        bodies_at,
+    })
+}
+
+/// The first field in which two decisions differ, described.
+fn decision_difference(a: &DecisionLog, b: &DecisionLog, mode: ReplayMode) -> Option<String> {
+    if a.step != b.step {
+        return Some(format!(
+            "taken at step {} in the log, at step {} in the replay",
+            a.step, b.step
+        ));
+    }
+    if a.action != b.action {
+        return Some(format!(
+            "action recorded {:?}, replayed {:?}",
+            a.action, b.action
+        ));
+    }
+    if a.observation != b.observation {
+        return Some(format!(
+            "observation recorded {:?}, replayed {:?}",
+            a.observation, b.observation
+        ));
+    }
+    if a.said != b.said {
+        return Some(format!("line recorded {:?}, replayed {:?}", a.said, b.said));
+    }
+    if a.p_human_in_need != b.p_human_in_need {
+        return Some(format!(
+            "belief P(human in need) recorded {}, replayed {} (by {:.3e})",
+            a.p_human_in_need,
+            b.p_human_in_need,
+            b.p_human_in_need - a.p_human_in_need
+        ));
+    }
+    if mode == ReplayMode::Replan {
+        if a.chosen_terms != b.chosen_terms {
+            return Some(format!(
+                "the chosen action's value terms recorded {:?}, replayed {:?}",
+                a.chosen_terms, b.chosen_terms
+            ));
+        }
+        if a.simulations != b.simulations || a.tree_nodes != b.tree_nodes {
+            return Some(format!(
+                "planner search recorded {} simulations / {} nodes, replayed {} / {}",
+                a.simulations, a.tree_nodes, b.simulations, b.tree_nodes
+            ));
+        }
+    }
+    None
+}
+
+fn decision_divergence(
+    log: &EpisodeLog,
+    run: &EpisodeRun,
+    mode: ReplayMode,
+    hz: f64,
+) -> Option<Divergence> {
+    let n = log.decisions.len().max(run.decisions.len());
+    for j in 0..n {
+        let (what, step) = match (log.decisions.get(j), run.decisions.get(j)) {
+            (Some(a), Some(b)) => match decision_difference(a, b, mode) {
+                Some(w) => (format!("decision #{j}: {w}"), a.step.min(b.step)),
+                None => continue,
+            },
+            (Some(a), None) => (
+                format!(
+                    "decision #{j} ({:?}) is in the log but was not taken in the replay",
+                    a.action
+                ),
+                a.step,
+            ),
+            (None, Some(b)) => (
+                format!(
+                    "decision #{j} ({:?}) was taken in the replay but is not in the log",
+                    b.action
+                ),
+                b.step,
+            ),
+            (None, None) => continue,
+        };
+        let (bodies, bodies_at) = bodies_after(log, run, step, hz);
+        return Some(Divergence {
+            step,
+            time_s: step as f64 / hz,
+            what,
+            bodies,
+            bodies_at,
+        });
+    }
+    None
+}
