@@ -211,8 +211,16 @@ impl CumulativeSampler {
     /// An index drawn in proportion to weight (never one of zero weight).
     #[inline]
     pub fn draw(&self, rng: &mut SimRng) -> usize {
+        self.index_at(rng.next_f64())
+    }
+
+    /// The index whose cumulative-weight interval contains `u · total` (`u` in `[0, 1)`;
+    /// values outside are clamped). A uniform `u` gives a weighted draw; an evenly spread
+    /// sequence of `u`s gives a stratified sample of the weights.
+    #[inline]
+    pub fn index_at(&self, u: f64) -> usize {
         let total = self.cum.last().copied().unwrap_or(0.0);
-        let x = rng.next_f64() * total;
+        let x = u.clamp(0.0, 1.0) * total;
         let i = self.cum.partition_point(|c| *c <= x);
         i.min(self.cum.len().saturating_sub(1))
     }

@@ -32,6 +32,18 @@ pub struct PomcpConfig {
     /// Cap on the states stored per node for belief rewards (only stored when a belief
     /// reward is set).
     pub max_node_particles: usize,
+    /// UCB constant at the root only. `None`: the same as `exploration`. The root's
+    /// statistics choose the action (simple regret matters there, cumulative regret below;
+    /// Tolpin & Shimony 2012), so a larger root constant spreads simulations over the root
+    /// actions and keeps a close runner-up from being starved on a few unlucky returns.
+    /// Hazard: too large wastes simulations on clearly bad root actions.
+    pub root_exploration: Option<f64>,
+    /// Pick the root action first, then draw its state from the belief along a per-action
+    /// low-discrepancy (golden-ratio) sequence instead of independently. Each action's
+    /// states are then a stratified sample of the belief (unbiased: every draw is still
+    /// distributed as the belief), which removes most of the root-sampling noise from its
+    /// value, e.g. the ±100 of a door opened at 97% certainty. Costs nothing.
+    pub stratified_root: bool,
 }
 
 impl Default for PomcpConfig {
@@ -43,6 +55,8 @@ impl Default for PomcpConfig {
             horizon_epsilon: 0.01,
             tree_reuse: true,
             max_node_particles: 4096,
+            root_exploration: None,
+            stratified_root: true,
         }
     }
 }
@@ -208,8 +222,11 @@ pub struct Pomcp<P: Pomdp, R = UniformRollout> {
     has_tree: bool,
     n_comp: usize,
     buf: Vec<P::Action>,
+    /// Per root action: stratified draws so far and the sequence's random offset.
+    root_draws: Vec<(u64, f64)>,
     // Per-decision constants.
     c: f64,
+    c_root: f64,
     max_depth: usize,
     gamma: f64,
     /// `rollout.follows_tree()`, read once per decision.
@@ -254,7 +271,9 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
             has_tree: false,
             n_comp,
             buf: Vec::new(),
+            root_draws: Vec::new(),
             c: 1.0,
+            c_root: 1.0,
             max_depth: 1,
             gamma,
             follows: false,
@@ -322,7 +341,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
     }
 
     #[inline]
-    fn select(&self, node: u32) -> u32 {
+    fn select(&self, node: u32, c: f64) -> u32 {
         let v = &self.tree.v[node as usize];
         let logn = (v.visits.max(1) as f64).ln();
         let mut best = v.first;
@@ -332,7 +351,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
             if q.visits == 0 {
                 return qi;
             }
-            let u = q.q + self.c * (logn / q.visits as f64).sqrt();
+            let u = q.q + c * (logn / q.visits as f64).sqrt();
             if u > best_u {
                 best_u = u;
                 best = qi;
@@ -372,7 +391,19 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
         if self.tree.v[node as usize].n == 0 {
             return Reward::zero(self.n_comp);
         }
-        let qi = self.select(node);
+        let qi = self.select(node, self.c);
+        self.descend(s, node, qi, depth, rng)
+    }
+
+    /// One simulation step from `node` in state `s` through its action node `qi`.
+    fn descend(
+        &mut self,
+        s: P::State,
+        node: u32,
+        qi: u32,
+        depth: usize,
+        rng: &mut SimRng,
+    ) -> Reward {
         let st = self.problem.step(&s, &self.tree.q[qi as usize].action, rng);
         if self.follows && !st.terminal {
             self.rollout
@@ -440,6 +471,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
             .config
             .exploration
             .unwrap_or_else(|| auto_exploration(&self.problem, self.belief_reward.as_deref()));
+        self.c_root = self.config.root_exploration.unwrap_or(self.c);
         self.max_depth = self
             .config
             .max_depth
@@ -480,13 +512,28 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
             }
         }
 
+        self.root_draws.clear();
+        for _ in 0..n {
+            self.root_draws.push((0, rng.next_f64()));
+        }
+        // Golden-ratio conjugate: consecutive multiples mod 1 stay evenly spread.
+        const WEYL: f64 = 0.618_033_988_749_894_9;
         let mut sims = 0u64;
         while !self.config.budget.exhausted(sims, start) {
-            let s = belief.particles()[sampler.draw(rng)].clone();
+            let qi = self.select(0, self.c_root);
+            let i = if self.config.stratified_root {
+                let (k, offset) = &mut self.root_draws[(qi - first) as usize];
+                let u = (*offset + *k as f64 * WEYL).fract();
+                *k += 1;
+                sampler.index_at(u)
+            } else {
+                sampler.draw(rng)
+            };
+            let s = belief.particles()[i].clone();
             if self.follows {
                 self.rollout.start(&s);
             }
-            self.simulate(s, 0, 0, rng);
+            self.descend(s, 0, qi, 0, rng);
             sims += 1;
         }
 
