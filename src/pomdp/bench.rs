@@ -10,10 +10,11 @@ use crate::pomdp::planner::pomcp::{Pomcp, PomcpConfig};
 use crate::pomdp::policy::{Decision, Policy};
 use crate::pomdp::problems::rock_sample::{RockRolloutMode, RockSample, RockSampleRollout};
 use crate::pomdp::problems::tiger::{
-    Tiger, TigerAction, TigerObservation, TigerRollout, TigerState,
+    Tiger, TigerAction, TigerObservation, TigerRollout, TigerState, prob_tiger_left,
 };
 use crate::pomdp::simulate::{Simulator, mean_and_se};
 use crate::rng::SimRng;
+use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt;
 use std::time::Duration;
@@ -91,7 +92,7 @@ impl Default for BenchOptions {
 /// `budget_ms` is set.
 pub fn default_sims(planner: PlannerKind, problem: &str) -> u64 {
     match (planner, problem) {
-        (PlannerKind::Pomcp, "tiger") => 1000,
+        (PlannerKind::Pomcp, "tiger") => 2000,
         (PlannerKind::PftDpw, "tiger") => 300,
         (PlannerKind::Pomcp, _) => 10_000,
         (PlannerKind::PftDpw, _) => 2000,
@@ -103,10 +104,39 @@ pub fn default_sims(planner: PlannerKind, problem: &str) -> u64 {
 /// small constant (about one step's sensible reward spread) did best in tuning.
 pub const TIGER_EXPLORATION: f64 = 5.0;
 
+/// Root UCB constant for Tiger with POMCP (see [`PomcpConfig::root_exploration`]). At
+/// net count ±2 listening is worth only 0.70 less than opening, against simulation returns
+/// with a standard deviation of about 25; with the interior's `c = 5` one of the two is
+/// starved after a few unlucky returns and the choice is nearly a coin flip, with 50 the
+/// root spreads its simulations and picks the better one about 80% of the time.
+pub const TIGER_ROOT_EXPLORATION: f64 = 50.0;
+
+/// Tree-prior visits of [`TigerRollout`] in the bench: the prior is the exact value of the
+/// listen-until-±2 policy, so it is worth many simulations' returns (whose standard
+/// deviation is about 25); 100 halves the root's noise against the default 20.
+pub const TIGER_PRIOR_VISITS: u32 = 100;
+
 /// UCB constant used for Tiger with PFT-DPW (no tree priors there; the automatic
 /// `max − min = 110` explores the −100 door so much that mean backups become too
 /// pessimistic; 20 did better in tuning).
 pub const TIGER_PFT_EXPLORATION: f64 = 20.0;
+
+/// Root UCB constant for RockSample(7,8) with POMCP (`None`: the interior's).
+pub const ROCK_ROOT_EXPLORATION: Option<f64> = None;
+
+/// The rollout policy used for RockSample(7,8) in the bench (both planners).
+fn rock_rollout(rock: &RockSample) -> RockSampleRollout {
+    RockSampleRollout::new(rock.clone(), RockRolloutMode::Observed)
+}
+
+/// PFT-DPW settings for Tiger in the bench.
+fn tiger_pft_config(budget: Budget) -> PftDpwConfig {
+    PftDpwConfig {
+        budget,
+        exploration: Some(TIGER_PFT_EXPLORATION),
+        ..PftDpwConfig::default()
+    }
+}
 
 /// UCB constant used for RockSample(7,8) with POMCP (the automatic 20 over-explores; 5 did
 /// best in tuning with the belief-aware `Observed` rollout).
@@ -126,6 +156,11 @@ pub struct BenchRow {
     pub simulations_per_second: f64,
     /// Published reference value for comparison, where there is one.
     pub reference: Option<f64>,
+    /// Mean and standard error of (this row's return − the problem's first baseline's
+    /// return), episode by episode. Every row of a problem plays the same episode streams
+    /// (same initial state and world draws while the actions agree), so this difference is
+    /// much less noisy than the two means apart. `None` for the baseline itself.
+    pub paired_difference: Option<(f64, f64)>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -139,9 +174,9 @@ impl fmt::Display for BenchReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
             f,
-            "| planner | problem | budget | episodes | mean discounted return | s.e. | reference | ms / decision | sims / s |"
+            "| planner | problem | budget | episodes | mean discounted return | s.e. | − baseline (paired) | reference | ms / decision | sims / s |"
         )?;
-        writeln!(f, "|---|---|---|---:|---:|---:|---:|---:|---:|")?;
+        writeln!(f, "|---|---|---|---:|---:|---:|---:|---:|---:|---:|")?;
         for r in &self.rows {
             let reference = r
                 .reference
@@ -152,15 +187,20 @@ impl fmt::Display for BenchReport {
             } else {
                 "–".into()
             };
+            let paired = r
+                .paired_difference
+                .map(|(d, se)| format!("{d:+.2} ± {se:.2}"))
+                .unwrap_or_else(|| "–".into());
             writeln!(
                 f,
-                "| {} | {} | {} | {} | {:.2} | {:.2} | {} | {:.3} | {} |",
+                "| {} | {} | {} | {} | {:.2} | {:.2} | {} | {} | {:.3} | {} |",
                 r.planner,
                 r.problem,
                 r.budget,
                 r.episodes,
                 r.mean_discounted_return,
                 r.standard_error,
+                paired,
                 reference,
                 r.mean_decision_ms,
                 sps
@@ -210,6 +250,36 @@ impl Policy<Tiger> for ListenTwiceThenOpen {
     }
 }
 
+/// The optimal Tiger policy (γ = 0.95): open the door away from the side heard twice more
+/// often than the other (net count from the belief, see [`TigerRollout::net_count`]), listen
+/// otherwise. Its return measures the noise of the bench itself: with 1000 episodes of 100
+/// steps its standard error is about 0.9 (a −100 door now and then, even at 97% certainty).
+#[derive(Clone, Debug, Default)]
+pub struct ThresholdTiger {
+    counts: TigerRollout,
+}
+
+impl Policy<Tiger> for ThresholdTiger {
+    fn decide(
+        &mut self,
+        b: &WeightedParticles<TigerState>,
+        _rng: &mut SimRng,
+    ) -> Result<Decision<TigerAction>, PomdpError> {
+        let action = match self.counts.net_count(prob_tiger_left(b)) {
+            n if n >= 2 => TigerAction::OpenRight,
+            n if n <= -2 => TigerAction::OpenLeft,
+            _ => TigerAction::Listen,
+        };
+        Ok(Decision {
+            action,
+            diagnostics: None,
+        })
+    }
+    fn name(&self) -> String {
+        "optimal".into()
+    }
+}
+
 /// RockSample baseline: walk east to the exit.
 #[derive(Clone, Debug, Default)]
 pub struct ExitImmediately;
@@ -237,42 +307,78 @@ struct Tally {
     plan_ms: f64,
 }
 
-/// Runs `episodes` episodes of `policy`, collecting returns and planner statistics.
-fn run_episodes<P: Pomdp>(
+/// What one episode contributed to a [`Tally`].
+struct EpisodeResult {
+    ret: f64,
+    decisions: u64,
+    sims: u64,
+    plan_ms: f64,
+}
+
+/// Runs `episodes` episodes, in parallel over the available cores (rayon), collecting
+/// returns and planner statistics.
+///
+/// Episode `e` gets its own stream `rng.fork(e)` and a fresh policy from `make`, so the
+/// results do not depend on the number of threads or their scheduling: the same seed gives
+/// the same table. Timings are per decision on the thread that made it (per core); other load
+/// on the machine slows them down.
+#[allow(clippy::too_many_arguments)]
+fn run_episodes<P, Q>(
     problem: &P,
-    policy: &mut dyn Policy<P>,
-    sim: &Simulator<P>,
+    make: &(dyn Fn() -> Result<Q, PomdpError> + Sync),
+    max_steps: usize,
+    filter: &ParticleFilter,
     episodes: usize,
-    rng: &mut SimRng,
+    rng: &SimRng,
     label: &str,
     progress: &mut dyn FnMut(&str),
-) -> Result<Tally, PomdpError> {
+) -> Result<Tally, PomdpError>
+where
+    P: Pomdp + Sync,
+    Q: Policy<P>,
+{
     let mut t = Tally {
         returns: Vec::with_capacity(episodes),
         decisions: 0,
         sims: 0,
         plan_ms: 0.0,
     };
-    let mut sim_rec = Simulator::<P>::new(sim.max_steps, sim.filter.clone());
-    sim_rec.record_diagnostics = true;
-    let tick = (episodes / 10).max(1);
-    for e in 0..episodes {
-        let h = sim_rec.run_episode(problem, policy, rng)?;
-        t.returns.push(h.discounted_return);
-        for s in &h.steps {
-            t.decisions += 1;
-            if let Some(d) = &s.diagnostics {
-                t.sims += d.simulations;
-                t.plan_ms += d.wall_time_ms;
-            }
+    let one = |e: usize| -> Result<EpisodeResult, PomdpError> {
+        let mut sim = Simulator::<P>::new(max_steps, filter.clone());
+        sim.record_diagnostics = true;
+        let mut policy = make()?;
+        let mut r = rng.fork(e as u64);
+        let h = sim.run_episode(problem, &mut policy, &mut r)?;
+        let mut out = EpisodeResult {
+            ret: h.discounted_return,
+            decisions: h.steps.len() as u64,
+            sims: 0,
+            plan_ms: 0.0,
+        };
+        for d in h.steps.iter().filter_map(|s| s.diagnostics.as_ref()) {
+            out.sims += d.simulations;
+            out.plan_ms += d.wall_time_ms;
         }
-        if (e + 1) % tick == 0 || e + 1 == episodes {
-            let (m, se) = mean_and_se(&t.returns);
-            progress(&format!(
-                "{label}: {}/{episodes} episodes, mean {m:.2} ± {se:.2}",
-                e + 1
-            ));
+        Ok(out)
+    };
+    let tick = episodes.div_ceil(10).max(1);
+    let mut done = 0;
+    while done < episodes {
+        let batch = tick.min(episodes - done);
+        let results: Vec<Result<EpisodeResult, PomdpError>> =
+            (done..done + batch).into_par_iter().map(one).collect();
+        for r in results {
+            let r = r?;
+            t.returns.push(r.ret);
+            t.decisions += r.decisions;
+            t.sims += r.sims;
+            t.plan_ms += r.plan_ms;
         }
+        done += batch;
+        let (m, se) = mean_and_se(&t.returns);
+        progress(&format!(
+            "{label}: {done}/{episodes} episodes, mean {m:.2} ± {se:.2}"
+        ));
     }
     Ok(t)
 }
@@ -283,8 +389,15 @@ fn row(
     budget: String,
     t: &Tally,
     reference: Option<f64>,
+    baseline: Option<&Tally>,
 ) -> BenchRow {
     let (m, se) = mean_and_se(&t.returns);
+    let paired_difference = baseline
+        .filter(|b| b.returns.len() == t.returns.len())
+        .map(|b| {
+            let d: Vec<f64> = t.returns.iter().zip(&b.returns).map(|(x, y)| x - y).collect();
+            mean_and_se(&d)
+        });
     BenchRow {
         planner: planner.into(),
         problem: problem.into(),
@@ -304,6 +417,7 @@ fn row(
             0.0
         },
         reference,
+        paired_difference,
     }
 }
 
@@ -323,6 +437,11 @@ fn budget_for(opts: &BenchOptions, planner: PlannerKind, problem: &str) -> (Budg
 
 /// Runs the benchmark. `progress` receives a line about every tenth of each row.
 ///
+/// Episodes run in parallel over the available cores (see `run_episodes`); the table
+/// depends only on the options (timings aside). All rows of a problem play the same
+/// episode streams, so their [`BenchRow::paired_difference`] to the first baseline row is a
+/// paired comparison.
+///
 /// Errors only on an invalid configuration.
 pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchReport, PomdpError> {
     let start = std::time::Instant::now();
@@ -331,88 +450,113 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
     let mut rows = Vec::new();
 
     let tiger = Tiger::default();
-    let tsim = Simulator::<Tiger>::new(opts.tiger_steps, filter.clone());
     let rock = RockSample::rs_7_8();
-    let rsim = Simulator::<RockSample>::new(opts.rock_max_steps, filter.clone());
+    let (t_eps, r_eps) = (opts.episodes_tiger, opts.episodes_rock);
+    let (t_steps, r_steps) = (opts.tiger_steps, opts.rock_max_steps);
+    let t_rng = root.fork(200);
+    let r_rng = root.fork(400);
 
-    if opts.baselines && opts.episodes_tiger > 0 {
-        let mut rng = root.fork(100);
+    let mut tiger_base = None;
+    if opts.baselines && t_eps > 0 {
         let t = run_episodes(
             &tiger,
-            &mut ListenTwiceThenOpen::default(),
-            &tsim,
-            opts.episodes_tiger,
-            &mut rng,
+            &|| Ok(ThresholdTiger::default()),
+            t_steps,
+            &filter,
+            t_eps,
+            &t_rng,
+            "tiger/optimal",
+            &mut progress,
+        )?;
+        rows.push(row(
+            "optimal (open at net ±2)",
+            "tiger",
+            "–".into(),
+            &t,
+            Some(19.26),
+            None,
+        ));
+        let t2 = run_episodes(
+            &tiger,
+            &|| Ok(ListenTwiceThenOpen::default()),
+            t_steps,
+            &filter,
+            t_eps,
+            &t_rng,
             "tiger/listen-twice",
             &mut progress,
         )?;
-        rows.push(row("listen-twice-then-open", "tiger", "–".into(), &t, None));
+        rows.push(row(
+            "listen-twice-then-open",
+            "tiger",
+            "–".into(),
+            &t2,
+            None,
+            Some(&t),
+        ));
+        tiger_base = Some(t);
     }
     for &pk in &opts.planners {
-        if opts.episodes_tiger == 0 {
+        if t_eps == 0 {
             break;
         }
         let (budget, label) = budget_for(opts, pk, "tiger");
-        let mut rng = root.fork(200 + pk as u64);
         let name = format!("tiger/{}", pk.name());
-        let t = match pk {
+        let rollout = || {
+            let mut r = TigerRollout::default();
+            r.prior_visits = TIGER_PRIOR_VISITS;
+            r
+        };
+        let (t, desc) = match pk {
             PlannerKind::Pomcp => {
                 let cfg = PomcpConfig {
                     budget,
                     exploration: Some(TIGER_EXPLORATION),
+                    root_exploration: Some(TIGER_ROOT_EXPLORATION),
                     ..PomcpConfig::default()
                 };
-                let mut p = Pomcp::with_rollout(tiger.clone(), cfg, TigerRollout::default())?;
-                run_episodes(
-                    &tiger,
-                    &mut p,
-                    &tsim,
-                    opts.episodes_tiger,
-                    &mut rng,
-                    &name,
-                    &mut progress,
-                )?
+                let make = || Pomcp::with_rollout(tiger.clone(), cfg.clone(), rollout());
+                let t = run_episodes(
+                    &tiger, &make, t_steps, &filter, t_eps, &t_rng, &name, &mut progress,
+                )?;
+                let desc = format!(
+                    "{label}, c={TIGER_EXPLORATION} (root {TIGER_ROOT_EXPLORATION}), \
+                     TigerRollout, priors {TIGER_PRIOR_VISITS}"
+                );
+                (t, desc)
             }
             PlannerKind::PftDpw => {
-                let cfg = PftDpwConfig {
-                    budget,
-                    exploration: Some(TIGER_PFT_EXPLORATION),
-                    ..PftDpwConfig::default()
-                };
-                let mut p = Pftdpw::with_rollout(tiger.clone(), cfg, TigerRollout::default())?;
-                run_episodes(
-                    &tiger,
-                    &mut p,
-                    &tsim,
-                    opts.episodes_tiger,
-                    &mut rng,
-                    &name,
-                    &mut progress,
-                )?
+                let cfg = tiger_pft_config(budget);
+                let make = || Pftdpw::with_rollout(tiger.clone(), cfg.clone(), rollout());
+                let t = run_episodes(
+                    &tiger, &make, t_steps, &filter, t_eps, &t_rng, &name, &mut progress,
+                )?;
+                let desc = format!(
+                    "{label}, c={TIGER_PFT_EXPLORATION}, {} particles/node, TigerRollout",
+                    cfg.particles_per_node
+                );
+                (t, desc)
             }
-        };
-        let c = if pk == PlannerKind::Pomcp {
-            TIGER_EXPLORATION
-        } else {
-            TIGER_PFT_EXPLORATION
         };
         rows.push(row(
             pk.name(),
             "tiger",
-            format!("{label}, c={c}, TigerRollout"),
+            desc,
             &t,
             Some(19.26),
+            tiger_base.as_ref(),
         ));
     }
 
-    if opts.baselines && opts.episodes_rock > 0 {
-        let mut rng = root.fork(300);
+    let mut rock_base = None;
+    if opts.baselines && r_eps > 0 {
         let t = run_episodes(
             &rock,
-            &mut ExitImmediately,
-            &rsim,
-            opts.episodes_rock,
-            &mut rng,
+            &|| Ok(ExitImmediately),
+            r_steps,
+            &filter,
+            r_eps,
+            &r_rng,
             "rs78/exit",
             &mut progress,
         )?;
@@ -422,68 +566,54 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
             "–".into(),
             &t,
             None,
+            None,
         ));
+        rock_base = Some(t);
     }
     for &pk in &opts.planners {
-        if opts.episodes_rock == 0 {
+        if r_eps == 0 {
             break;
         }
         let (budget, label) = budget_for(opts, pk, "rocksample");
-        let mut rng = root.fork(400 + pk as u64);
         let name = format!("rs78/{}", pk.name());
-        let ro = RockSampleRollout::new(rock.clone(), RockRolloutMode::Observed);
-        let t = match pk {
+        let rollout = || rock_rollout(&rock);
+        let (t, desc) = match pk {
             PlannerKind::Pomcp => {
-                let mut p = Pomcp::with_rollout(
-                    rock.clone(),
-                    PomcpConfig {
-                        budget,
-                        exploration: Some(ROCK_EXPLORATION),
-                        ..PomcpConfig::default()
-                    },
-                    ro,
+                let cfg = PomcpConfig {
+                    budget,
+                    exploration: Some(ROCK_EXPLORATION),
+                    root_exploration: ROCK_ROOT_EXPLORATION,
+                    ..PomcpConfig::default()
+                };
+                let make = || Pomcp::with_rollout(rock.clone(), cfg.clone(), rollout());
+                let t = run_episodes(
+                    &rock, &make, r_steps, &filter, r_eps, &r_rng, &name, &mut progress,
                 )?;
-                run_episodes(
-                    &rock,
-                    &mut p,
-                    &rsim,
-                    opts.episodes_rock,
-                    &mut rng,
-                    &name,
-                    &mut progress,
-                )?
+                let root_c = ROCK_ROOT_EXPLORATION
+                    .map(|c| format!(" (root {c})"))
+                    .unwrap_or_default();
+                let desc = format!("{label}, c={ROCK_EXPLORATION}{root_c}, Observed rollout");
+                (t, desc)
             }
             PlannerKind::PftDpw => {
-                let mut p = Pftdpw::with_rollout(
-                    rock.clone(),
-                    PftDpwConfig {
-                        budget,
-                        ..PftDpwConfig::default()
-                    },
-                    ro,
+                let cfg = PftDpwConfig {
+                    budget,
+                    ..PftDpwConfig::default()
+                };
+                let make = || Pftdpw::with_rollout(rock.clone(), cfg.clone(), rollout());
+                let t = run_episodes(
+                    &rock, &make, r_steps, &filter, r_eps, &r_rng, &name, &mut progress,
                 )?;
-                run_episodes(
-                    &rock,
-                    &mut p,
-                    &rsim,
-                    opts.episodes_rock,
-                    &mut rng,
-                    &name,
-                    &mut progress,
-                )?
+                (t, format!("{label}, auto c, Observed rollout"))
             }
-        };
-        let c = if pk == PlannerKind::Pomcp {
-            format!("c={ROCK_EXPLORATION}")
-        } else {
-            "auto c".into()
         };
         rows.push(row(
             pk.name(),
             "rocksample(7,8)",
-            format!("{label}, {c}, Observed rollout"),
+            desc,
             &t,
             Some(21.42),
+            rock_base.as_ref(),
         ));
     }
 
