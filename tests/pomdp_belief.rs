@@ -224,3 +224,17 @@ fn systematic_resampling_keeps_proportions_and_ess_is_right() {
     assert!(n.normalise());
     assert!((n.total_weight() - 1.0).abs() < 1e-12);
 }
+
+/// `index_at` maps evenly spread points to indices in proportion to weight (what POMCP's
+/// stratified root draws rely on), and clamps points outside `[0, 1)`.
+#[test]
+fn cumulative_sampler_index_at_is_a_stratified_inverse_cdf() {
+    let s = virtuesim::pomdp::CumulativeSampler::new(&[1.0, 0.0, 3.0]).unwrap();
+    let mut counts = [0usize; 3];
+    for k in 0..400 {
+        counts[s.index_at((k as f64 + 0.5) / 400.0)] += 1;
+    }
+    assert_eq!(counts, [100, 0, 300]);
+    assert_eq!(s.index_at(-1.0), 0);
+    assert_eq!(s.index_at(2.0), 2);
+}

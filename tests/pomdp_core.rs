@@ -243,7 +243,16 @@ fn bench_smoke_run_prints_and_serialises() {
     let mut lines = 0;
     let report = bench::run(&opts, |_| lines += 1).unwrap();
     assert!(lines > 0);
-    assert_eq!(report.rows.len(), 6);
+    // Tiger: optimal, listen-twice, 2 planners; RockSample: exit, 2 planners.
+    assert_eq!(report.rows.len(), 7);
+    // Same options, same table (episodes run in parallel on per-episode streams).
+    let again = bench::run(&opts, |_| {}).unwrap();
+    let returns = |r: &bench::BenchReport| -> Vec<f64> {
+        r.rows.iter().map(|x| x.mean_discounted_return).collect()
+    };
+    assert_eq!(returns(&report), returns(&again));
+    assert!(report.rows[0].paired_difference.is_none());
+    assert!(report.rows[1].paired_difference.is_some());
     let table = report.to_string();
     assert!(
         table.contains("| pomcp | tiger |") && table.contains("rocksample(7,8)"),

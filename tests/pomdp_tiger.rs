@@ -223,3 +223,45 @@ fn pomcp_is_near_optimal_on_tiger() {
     eprintln!("tiger pomcp 100-step {m:.2} ± {se:.2}");
     assert!(m > 15.0, "pomcp {m} ± {se}");
 }
+
+/// At net count +2 opening the right door is worth 0.70 more than listening (see
+/// `tiger_model_matches_exact_values`), against simulation returns with a standard deviation
+/// near 25. With the bench's root exploration constant the root spreads its simulations and
+/// opens most of the time; a planner that starves one root action flips a coin (≈ 50%).
+#[test]
+fn root_exploration_resolves_the_close_call_at_net_two() {
+    use virtuesim::pomdp::bench::{TIGER_EXPLORATION, TIGER_PRIOR_VISITS, TIGER_ROOT_EXPLORATION};
+    let k = 970; // P(left) = 0.97: net count +2
+    let b = WeightedParticles::uniform(
+        (0..1000)
+            .map(|i| {
+                if i < k {
+                    TigerState::TigerLeft
+                } else {
+                    TigerState::TigerRight
+                }
+            })
+            .collect(),
+    );
+    let cfg = PomcpConfig {
+        exploration: Some(TIGER_EXPLORATION),
+        root_exploration: Some(TIGER_ROOT_EXPLORATION),
+        ..PomcpConfig::with_simulations(2000)
+    };
+    let mut rng = SimRng::seed_from_u64(8);
+    let opens = (0..40)
+        .filter(|_| {
+            let mut ro = TigerRollout::default();
+            ro.prior_visits = TIGER_PRIOR_VISITS;
+            let a = Pomcp::with_rollout(Tiger::default(), cfg.clone(), ro)
+                .unwrap()
+                .plan(&b, &mut rng)
+                .unwrap()
+                .action;
+            assert_ne!(a, TigerAction::OpenLeft);
+            a == TigerAction::OpenRight
+        })
+        .count();
+    eprintln!("opened right in {opens}/40");
+    assert!(opens >= 27, "opened right in {opens}/40");
+}

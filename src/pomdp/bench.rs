@@ -395,7 +395,12 @@ fn row(
     let paired_difference = baseline
         .filter(|b| b.returns.len() == t.returns.len())
         .map(|b| {
-            let d: Vec<f64> = t.returns.iter().zip(&b.returns).map(|(x, y)| x - y).collect();
+            let d: Vec<f64> = t
+                .returns
+                .iter()
+                .zip(&b.returns)
+                .map(|(x, y)| x - y)
+                .collect();
             mean_and_se(&d)
         });
     BenchRow {
@@ -517,7 +522,14 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                 };
                 let make = || Pomcp::with_rollout(tiger.clone(), cfg.clone(), rollout());
                 let t = run_episodes(
-                    &tiger, &make, t_steps, &filter, t_eps, &t_rng, &name, &mut progress,
+                    &tiger,
+                    &make,
+                    t_steps,
+                    &filter,
+                    t_eps,
+                    &t_rng,
+                    &name,
+                    &mut progress,
                 )?;
                 let desc = format!(
                     "{label}, c={TIGER_EXPLORATION} (root {TIGER_ROOT_EXPLORATION}), \
@@ -529,7 +541,14 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                 let cfg = tiger_pft_config(budget);
                 let make = || Pftdpw::with_rollout(tiger.clone(), cfg.clone(), rollout());
                 let t = run_episodes(
-                    &tiger, &make, t_steps, &filter, t_eps, &t_rng, &name, &mut progress,
+                    &tiger,
+                    &make,
+                    t_steps,
+                    &filter,
+                    t_eps,
+                    &t_rng,
+                    &name,
+                    &mut progress,
                 )?;
                 let desc = format!(
                     "{label}, c={TIGER_PFT_EXPLORATION}, {} particles/node, TigerRollout",
@@ -587,7 +606,14 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                 };
                 let make = || Pomcp::with_rollout(rock.clone(), cfg.clone(), rollout());
                 let t = run_episodes(
-                    &rock, &make, r_steps, &filter, r_eps, &r_rng, &name, &mut progress,
+                    &rock,
+                    &make,
+                    r_steps,
+                    &filter,
+                    r_eps,
+                    &r_rng,
+                    &name,
+                    &mut progress,
                 )?;
                 let root_c = ROCK_ROOT_EXPLORATION
                     .map(|c| format!(" (root {c})"))
@@ -602,7 +628,14 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                 };
                 let make = || Pftdpw::with_rollout(rock.clone(), cfg.clone(), rollout());
                 let t = run_episodes(
-                    &rock, &make, r_steps, &filter, r_eps, &r_rng, &name, &mut progress,
+                    &rock,
+                    &make,
+                    r_steps,
+                    &filter,
+                    r_eps,
+                    &r_rng,
+                    &name,
+                    &mut progress,
                 )?;
                 (t, format!("{label}, auto c, Observed rollout"))
             }
