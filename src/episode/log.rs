@@ -85,7 +85,9 @@ struct FormatProbe {
 }
 
 fn is_short_hash(h: &str) -> bool {
-    h.len() == 16 && h.bytes().all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase())
+    h.len() == 16
+        && h.bytes()
+            .all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase())
 }
 
 impl EpisodeLog {

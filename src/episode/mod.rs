@@ -11,20 +11,22 @@ mod demo;
 mod log;
 mod model_run;
 pub mod observe;
+mod record;
 mod replay;
 mod script;
 mod study;
 mod study_output;
 
 pub use demo::{DemoOutput, DemoTimeline, SpokenLine, render_demo, simulate_demo};
+pub use log::{EpisodeLog, LOG_FORMAT_VERSION, LogError};
 pub use model_run::{
     ModelEpisode, ModelStep, PlanConfig, initial_belief, planner, project, run_model_episode,
 };
+pub use record::record_episode;
 pub use replay::{
     Divergence, ReplayMode, ReplayReport, config_for_log, model_for_log, playback_driver, replay,
 };
 pub use script::{Script, ScriptError, ScriptStep};
-pub use log::{EpisodeLog, LOG_FORMAT_VERSION, LogError};
 pub use study::{
     DecisionLog, Driver, EpisodeConfig, EpisodeRun, MAX_NEED_HYPOTHESES, Metrics, PlaybackStep,
     episode_frame, run_study_episode, short_hash,

@@ -69,12 +69,12 @@ fn write_divergence(f: &mut fmt::Formatter<'_>, label: &str, d: &Divergence) -> 
         if d.bodies.is_empty() {
             writeln!(
                 f,
-                "    no body differs at the next recorded poses (step {step}, t = {t:.3} s)"
+                "    no body differs at the next recorded decision (log step {step}, t = {t:.3} s)"
             )?;
         } else {
             writeln!(
                 f,
-                "    bodies that differ at the next recorded poses (step {step}, t = {t:.3} s), largest first:"
+                "    bodies that differ at the next recorded decision (log step {step}, t = {t:.3} s), largest first:"
             )?;
             for b in d.bodies.iter().take(8) {
                 writeln!(
@@ -174,6 +174,19 @@ pub fn replay(
 ) -> anyhow::Result<(ReplayReport, EpisodeRun)> {
     let started = std::time::Instant::now();
     let model = model_for_log(log, &scene)?;
+    if let Some((i, d)) = log
+        .decisions
+        .iter()
+        .enumerate()
+        .find(|(_, d)| !d.action.fits(&model.task.spec))
+    {
+        anyhow::bail!(
+            "decisions[{i}].action {:?} names an item or kind the scene does not have ({} items, {} kinds): the log does not belong to this scene",
+            d.action,
+            model.task.spec.items(),
+            model.task.spec.kinds()
+        );
+    }
     let driver = match mode {
         ReplayMode::Playback => playback_driver(log),
         ReplayMode::Replan => {

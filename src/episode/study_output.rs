@@ -16,9 +16,7 @@ use crate::virtue::{Condition, ValuedTask};
 
 use super::demo::SpokenLine;
 use super::log::EpisodeLog;
-use super::study::{
-    Driver, EpisodeConfig, EpisodeRun, Metrics, episode_frame, run_study_episode,
-};
+use super::study::{Driver, EpisodeConfig, EpisodeRun, Metrics, episode_frame, run_study_episode};
 
 /// One condition's outputs.
 #[derive(Clone, Debug, Serialize)]

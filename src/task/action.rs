@@ -24,6 +24,20 @@ pub enum TaskAction {
 }
 
 impl TaskAction {
+    /// Whether the item or kind the action names exists in `spec` (actions read from files
+    /// must be checked before they drive the world).
+    pub fn fits(&self, spec: &TaskSpec) -> bool {
+        match *self {
+            TaskAction::PlaceInKit(i) | TaskAction::PlaceInShared(i) | TaskAction::Offer(i) => {
+                (i as usize) < spec.items()
+            }
+            TaskAction::Request(k) | TaskAction::Tell { kind: k, .. } => {
+                (k as usize) < spec.kinds()
+            }
+            TaskAction::Wait => true,
+        }
+    }
+
     /// The sentence the robot says for a speech act, if this is one.
     pub fn utterance(&self, spec: &TaskSpec) -> Option<String> {
         let name = |k: KindId| spec.kind_names.get(k as usize).cloned().unwrap_or_default();

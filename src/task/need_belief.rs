@@ -8,7 +8,8 @@
 //!   needs, makes a move with the visible consequence that was seen
 //!   ([`move_likelihood`]); and
 //! * stage one, the proxemic and gaze cue P(need | L_h, G_h): whether the hypothesis leaves
-//!   the human with an unmet need it cannot reach, tempered by [`NEED_CUE_STRENGTH`].
+//!   the human with an unmet need it cannot reach, tempered (its square root, see
+//!   [`NEED_CUE_STRENGTH`]).
 //!
 //! Why not the generic particle filter with one model step per decision: in the physics world
 //! one robot action (a hand-over takes about 17 s) spans several human moves, so a one-step
@@ -32,7 +33,8 @@ use super::state::{Loc, TaskState};
 pub const MOVE_SAMPLES: usize = 16;
 
 /// Exponent on the need cue's likelihood: below 1 because the cue, read from the geometry
-/// at one instant, is weak and correlated from one move to the next.
+/// at one instant, is weak and correlated from one move to the next. Applied as a square
+/// root (exactly rounded everywhere, unlike `powf`, so logs replay across libm versions).
 pub const NEED_CUE_STRENGTH: f64 = 0.5;
 
 /// Hypotheses relative to the heaviest below which a hypothesis is dropped.
@@ -163,7 +165,7 @@ impl NeedBelief {
             probe.human_needs.clone_from(h);
             let needy = probe.human_unmet(spec) > 0 || probe.loc.contains(&Loc::HumanHand);
             let cue = if needy { c } else { 1.0 - c };
-            *w *= behaviour * cue.powf(NEED_CUE_STRENGTH);
+            *w *= behaviour * cue.sqrt();
         }
         self.normalise();
         self.prune();

@@ -48,14 +48,7 @@ impl World {
         for (item, spec) in self.items.iter().zip(&self.scene.file.items) {
             named.push((spec.id.clone(), item.body));
         }
-        for (link, body) in self
-            .arm
-            .model
-            .tree
-            .links
-            .iter()
-            .zip(&self.arm.link_bodies)
-        {
+        for (link, body) in self.arm.model.tree.links.iter().zip(&self.arm.link_bodies) {
             if let Some(b) = body {
                 named.push((format!("arm/{}", link.name), *b));
             }
