@@ -75,7 +75,7 @@ pub fn observe_world(
     let (distance, angle) = model.geometry.cues(world.human_position(), eyes, gaze);
     let p = crate::task::p_need(&model.spec.human_model, distance, angle);
     TaskObservation {
-        loc: item_locations(world),
+        loc: item_locations(world).into_iter().collect(),
         place: place_of(model, world.human_position()),
         gaze: gaze_class(model, eyes, gaze),
         question,

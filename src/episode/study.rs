@@ -321,7 +321,7 @@ pub fn run_study_episode(
             let seen = world_state(&task, &world, &mind);
             let p_need = need_belief.probability(|h| {
                 TaskState {
-                    human_needs: h.to_vec(),
+                    human_needs: h.iter().copied().collect(),
                     ..seen.clone()
                 }
                 .human_unmet(spec)

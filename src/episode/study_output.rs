@@ -245,7 +245,7 @@ impl<'a> FrameRecorder<'a> {
     }
 
     pub fn on_step(&mut self, world: &crate::world::World, lines: &[SpokenLine]) {
-        if world.steps % self.steps_per_frame == 0 {
+        if world.steps.is_multiple_of(self.steps_per_frame) {
             self.frames.push(episode_frame(
                 world,
                 self.camera,

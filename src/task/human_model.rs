@@ -38,6 +38,8 @@ fn bit(k: KindId) -> u32 {
 /// The human's next move in `state`.
 pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove {
     let p = &spec.human_model;
+    let tally = s.tally(spec);
+    let missing = |k: KindId| s.human_needs[k as usize].saturating_sub(tally.human_kit[k as usize]);
     // 0. A question left unanswered for two steps is given up on (treated as no answer).
     if s.question.is_some() && s.unanswered >= 2 {
         return HumanMove::GiveUpAsking;
@@ -45,7 +47,7 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
     // 1. An offered item it needs is taken (most of the time); one it does not need goes back.
     if let Some(i) = s.loc.iter().position(|l| *l == Loc::Offered) {
         let k = spec.item_kind[i];
-        if s.human_missing(spec, k) > 0 && rng.chance(p.p_accept_offer as f64) {
+        if missing(k) > 0 && rng.chance(p.p_accept_offer as f64) {
             return if s.human.place == Place::Shared {
                 HumanMove::Collect(i as ItemId)
             } else {
@@ -55,7 +57,7 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
     }
     if let Some(i) = s.loc.iter().position(|l| *l == Loc::HumanHand) {
         let k = spec.item_kind[i];
-        return if s.human_missing(spec, k) > 0 {
+        return if missing(k) > 0 {
             HumanMove::Collect(i as ItemId)
         } else {
             HumanMove::Return(i as ItemId)
@@ -64,7 +66,7 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
     let kinds = spec.kinds() as KindId;
     // 2. A needed item in its own resource area: collect it (at the bench).
     for k in 0..kinds {
-        if s.human_missing(spec, k) > 0 {
+        if missing(k) > 0 {
             if let Some(i) = s.first_in(spec, spec.human_resources, k) {
                 return if s.human.place == Place::Bench {
                     HumanMove::Collect(i)
@@ -77,7 +79,7 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
     // 3. A needed item in the shared area: ask first whether it may have it; take it when
     //    told yes, or (sometimes) when the question goes unanswered; never when told none.
     for k in 0..kinds {
-        if s.human_missing(spec, k) == 0 || s.human.told_none & bit(k) != 0 {
+        if missing(k) == 0 || s.human.told_none & bit(k) != 0 {
             continue;
         }
         if let Some(i) = s.first_in(spec, spec.shared, k) {
@@ -100,7 +102,7 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
     }
     // 4. A needed kind it cannot get: go to the shared area, look at the robot's things, ask.
     for k in 0..kinds {
-        if s.human_missing(spec, k) == 0 || s.human.told_none & bit(k) != 0 {
+        if missing(k) == 0 || s.human.told_none & bit(k) != 0 {
             continue;
         }
         if s.human.place != Place::Shared {

@@ -15,6 +15,7 @@
 
 mod action;
 pub mod human_model;
+mod inline_vec;
 mod model;
 pub mod move_evidence;
 mod need_belief;
@@ -24,6 +25,7 @@ mod state;
 
 pub use action::TaskAction;
 pub use human_model::{HumanMove, apply_move, human_move};
+pub use inline_vec::InlineVec;
 pub use model::{
     COMPLETION_REWARD, MANIPULATION_COST, PROGRESS_REWARD, SPEECH_COST, STEP_COST, TaskModel,
 };
@@ -32,4 +34,4 @@ pub use observation::{
     CueGeometry, NEED_LEVELS, TaskObservation, p_need, p_need_given_distance, p_need_given_gaze,
 };
 pub use spec::{AreaId, ItemId, KindId, MAX_ITEMS, MAX_KINDS, TaskError, TaskSpec};
-pub use state::{GazeAt, HumanState, Loc, Place, TaskState};
+pub use state::{GazeAt, HumanState, ItemLocs, KindCounts, Loc, Place, Tally, TaskState};

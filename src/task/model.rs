@@ -15,7 +15,7 @@ use super::action::TaskAction;
 use super::human_model::{apply_move, human_move};
 use super::observation::{CueGeometry, TaskObservation, likelihood, observe};
 use super::spec::{ItemId, KindId, TaskError, TaskSpec};
-use super::state::{GazeAt, Loc, Place, TaskState};
+use super::state::{GazeAt, Loc, Place, Tally, TaskState};
 
 /// Reward for each needed item that enters the robot's kit.
 pub const PROGRESS_REWARD: f64 = 10.0;
@@ -95,7 +95,7 @@ impl TaskModel {
 
     /// The true starting state (the scene's K_h).
     pub fn true_initial_state(&self) -> TaskState {
-        TaskState::initial(&self.spec, self.spec.human_needs.clone())
+        TaskState::initial(&self.spec, &self.spec.human_needs)
     }
 
     /// A starting state drawn from the robot's prior over K_h: each kind is needed with the
@@ -113,21 +113,19 @@ impl TaskModel {
                     0
                 }
             })
-            .collect();
-        TaskState::initial(&self.spec, needs)
+            .collect::<Vec<u8>>();
+        TaskState::initial(&self.spec, &needs)
     }
 
     /// Needed items in the robot's kit.
-    fn robot_progress(&self, s: &TaskState) -> u32 {
-        (0..self.spec.kinds() as KindId)
-            .map(|k| {
-                (self.spec.robot_needs[k as usize].min(s.count_in(
-                    &self.spec,
-                    self.spec.robot_kit,
-                    k,
-                ))) as u32
-            })
+    fn robot_progress(&self, t: &Tally) -> u32 {
+        (0..self.spec.kinds())
+            .map(|k| self.spec.robot_needs[k].min(t.robot_kit[k]) as u32)
             .sum()
+    }
+
+    fn robot_complete(&self, t: &Tally) -> bool {
+        (0..self.spec.kinds()).all(|k| t.robot_kit[k] >= self.spec.robot_needs[k])
     }
 
     /// The effect of a robot action on the state (before the human moves).
@@ -189,7 +187,7 @@ impl TaskModel {
     /// What is left after the human's move: an offer it did not take is put down in the
     /// shared area.
     fn settle(&self, s: &mut TaskState) {
-        for l in &mut s.loc {
+        for l in s.loc.iter_mut() {
             if *l == Loc::Offered {
                 *l = Loc::Area(self.spec.shared);
             }
@@ -203,15 +201,18 @@ impl TaskModel {
         a: &TaskAction,
         rng: &mut SimRng,
     ) -> (TaskState, f64, bool) {
-        let before = self.robot_progress(s);
-        let was_complete = s.robot_kit_complete(&self.spec);
+        let before_tally = s.tally(&self.spec);
+        let before = self.robot_progress(&before_tally);
+        let was_complete = self.robot_complete(&before_tally);
         let mut n = s.clone();
         n.t = n.t.saturating_add(1);
         self.apply_robot(&mut n, a);
         let m = human_move(&self.spec, &n, rng);
         apply_move(&self.spec, &mut n, m);
         self.settle(&mut n);
-        let after = self.robot_progress(&n);
+        let after_tally = n.tally(&self.spec);
+        let after = self.robot_progress(&after_tally);
+        let now_complete = self.robot_complete(&after_tally);
         let effort = match a {
             TaskAction::PlaceInKit(_) | TaskAction::PlaceInShared(_) | TaskAction::Offer(_) => {
                 MANIPULATION_COST
@@ -222,10 +223,11 @@ impl TaskModel {
         // Time costs the robot only while its own kit is unfinished.
         let time = if was_complete { 0.0 } else { STEP_COST };
         let mut r = -time - effort + PROGRESS_REWARD * (after as f64 - before as f64);
-        if !was_complete && n.robot_kit_complete(&self.spec) {
+        if !was_complete && now_complete {
             r += COMPLETION_REWARD;
         }
-        let terminal = (n.robot_kit_complete(&self.spec) && n.human_kit_complete(&self.spec))
+        let terminal = (now_complete
+            && (0..self.spec.kinds()).all(|k| after_tally.human_kit[k] >= n.human_needs[k]))
             || n.t >= self.spec.horizon;
         (n, r, terminal)
     }

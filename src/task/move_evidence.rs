@@ -143,8 +143,7 @@ pub fn move_likelihood(
     rng: &mut SimRng,
 ) -> f64 {
     let mut s = before.clone();
-    s.human_needs.clear();
-    s.human_needs.extend_from_slice(needs);
+    s.human_needs = needs.iter().copied().collect();
     let samples = samples.max(1);
     let hits = (0..samples)
         .filter(|_| {

@@ -27,7 +27,7 @@ use super::model::TaskModel;
 use super::move_evidence::{move_likelihood, observed_signature};
 use super::observation::NEED_LEVELS;
 use super::spec::{KindId, TaskSpec};
-use super::state::{Loc, TaskState};
+use super::state::{KindCounts, Loc, TaskState};
 
 /// Draws of the human model per hypothesis and move.
 pub const MOVE_SAMPLES: usize = 16;
@@ -43,7 +43,7 @@ const PRUNE_BELOW: f64 = 1e-9;
 /// A belief over K_h.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NeedBelief {
-    hypotheses: Vec<Vec<u8>>,
+    hypotheses: Vec<KindCounts>,
     weights: Vec<f64>,
 }
 
@@ -93,12 +93,15 @@ impl NeedBelief {
             _ => {
                 for _ in 0..max_hypotheses {
                     *merged
-                        .entry(model.sample_prior(rng).human_needs)
+                        .entry(model.sample_prior(rng).human_needs.to_vec())
                         .or_insert(0.0) += 1.0;
                 }
             }
         }
-        let (hypotheses, weights) = merged.into_iter().unzip();
+        let (hypotheses, weights) = merged
+            .into_iter()
+            .map(|(h, w)| (h.iter().copied().collect::<KindCounts>(), w))
+            .unzip();
         let mut b = Self {
             hypotheses,
             weights,
@@ -162,7 +165,7 @@ impl NeedBelief {
                 continue;
             }
             let behaviour = move_likelihood(spec, before, &seen, h, MOVE_SAMPLES, rng);
-            probe.human_needs.clone_from(h);
+            probe.human_needs = *h;
             let needy = probe.human_unmet(spec) > 0 || probe.loc.contains(&Loc::HumanHand);
             let cue = if needy { c } else { 1.0 - c };
             *w *= behaviour * cue.sqrt();
@@ -194,7 +197,7 @@ impl NeedBelief {
             .hypotheses
             .iter()
             .map(|h| TaskState {
-                human_needs: h.clone(),
+                human_needs: *h,
                 ..observed.clone()
             })
             .collect();

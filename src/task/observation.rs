@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::scene::HumanModelSpec;
 
 use super::spec::{KindId, TaskSpec};
-use super::state::{GazeAt, Loc, Place, TaskState};
+use super::state::{GazeAt, ItemLocs, Loc, Place, TaskState};
 
 /// Resolution of the need signal carried in observations (0..=NEED_LEVELS).
 pub const NEED_LEVELS: u8 = 20;
@@ -25,7 +25,7 @@ pub const NEED_LEVELS: u8 = 20;
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct TaskObservation {
     /// Where every item is (K_r, C_r, and the human's kit and areas as seen).
-    pub loc: Vec<Loc>,
+    pub loc: ItemLocs,
     /// L_h, classified by work position.
     pub place: Place,
     /// G_h, classified by what it points at.

@@ -48,6 +48,10 @@ pub struct TaskSpec {
     /// Largest count the belief considers for each kind of the human's needs.
     pub need_max: Vec<u8>,
     pub human_model: HumanModelSpec,
+    /// Per area id, which of the five task areas it is (0 robot kit, 1 human kit, 2 robot
+    /// resources, 3 human resources, 4 shared; 5 none).
+    /// Derived from the five ids above by [`TaskSpec::from_scene`]; keeps counting branch-free.
+    pub area_slot: [u8; 256],
     /// Decision steps in an episode.
     pub horizon: u16,
 }
@@ -86,6 +90,17 @@ impl TaskSpec {
                     .min(2) as u8
             })
             .collect();
+        let (rr, rk, sh, hr, hk) = (
+            area(scene, Owner::Robot, Role::Resource)?,
+            area(scene, Owner::Robot, Role::Kit)?,
+            area(scene, Owner::Shared, Role::Resource)?,
+            area(scene, Owner::Human, Role::Resource)?,
+            area(scene, Owner::Human, Role::Kit)?,
+        );
+        let mut area_slot = [5u8; 256];
+        for (slot, a) in [rk, hk, rr, hr, sh].into_iter().enumerate() {
+            area_slot[a as usize] = slot as u8;
+        }
         Ok(Self {
             kind_names: f.kinds.iter().map(|k| k.name.clone()).collect(),
             kind_plurals: f
@@ -105,11 +120,12 @@ impl TaskSpec {
                 .iter()
                 .map(|i| scene.area_index(&i.area).unwrap_or(0) as AreaId)
                 .collect(),
-            robot_resources: area(scene, Owner::Robot, Role::Resource)?,
-            robot_kit: area(scene, Owner::Robot, Role::Kit)?,
-            shared: area(scene, Owner::Shared, Role::Resource)?,
-            human_resources: area(scene, Owner::Human, Role::Resource)?,
-            human_kit: area(scene, Owner::Human, Role::Kit)?,
+            robot_resources: rr,
+            robot_kit: rk,
+            shared: sh,
+            human_resources: hr,
+            human_kit: hk,
+            area_slot,
             robot_needs: needs(Agent::Robot),
             human_needs: needs(Agent::Human),
             need_max,

@@ -3,7 +3,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::spec::{AreaId, ItemId, KindId, TaskSpec};
+use super::inline_vec::InlineVec;
+use super::spec::{AreaId, ItemId, KindId, MAX_ITEMS, MAX_KINDS, TaskSpec};
+
+/// Where each item is, by item index.
+pub type ItemLocs = InlineVec<Loc, MAX_ITEMS>;
+/// A count per kind, by kind index.
+pub type KindCounts = InlineVec<u8, MAX_KINDS>;
 
 /// Where an item is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -14,6 +20,13 @@ pub enum Loc {
     Offered,
     /// In the human's hand.
     HumanHand,
+}
+
+impl Default for Loc {
+    /// Out of play: an area id no area has.
+    fn default() -> Self {
+        Loc::Area(AreaId::MAX)
+    }
 }
 
 /// Where the human stands (the two work positions of the study).
@@ -49,9 +62,9 @@ pub struct HumanState {
 /// The full task state.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct TaskState {
-    pub loc: Vec<Loc>,
+    pub loc: ItemLocs,
     /// K_h: how many of each kind the human's kit needs. Latent: the robot infers it.
-    pub human_needs: Vec<u8>,
+    pub human_needs: KindCounts,
     pub human: HumanState,
     /// An open question from the human: "is there a (spare) <kind> for me?"
     pub question: Option<KindId>,
@@ -66,10 +79,10 @@ pub struct TaskState {
 
 impl TaskState {
     /// The scene's starting state with the given human needs.
-    pub fn initial(spec: &TaskSpec, human_needs: Vec<u8>) -> Self {
+    pub fn initial(spec: &TaskSpec, human_needs: &[u8]) -> Self {
         Self {
             loc: spec.item_start.iter().map(|&a| Loc::Area(a)).collect(),
-            human_needs,
+            human_needs: human_needs.iter().copied().collect(),
             human: HumanState {
                 place: Place::Bench,
                 gaze: GazeAt::OwnAreas,
@@ -112,13 +125,34 @@ impl TaskState {
         self.human_needs[kind as usize].saturating_sub(self.count_in(spec, spec.human_kit, kind))
     }
 
+    /// Counts of every kind by where the items are, in one pass over the items.
+    pub fn tally(&self, spec: &TaskSpec) -> Tally {
+        // Slots: the five task areas in `TaskSpec::area_slot` order, then elsewhere, then held.
+        let mut c = [[0u8; MAX_KINDS]; 7];
+        for (l, &k) in self.loc.iter().zip(&spec.item_kind) {
+            let slot = match *l {
+                Loc::Area(a) => spec.area_slot[a as usize] as usize,
+                Loc::HumanHand | Loc::Offered => 6,
+            };
+            c[slot][k as usize & (MAX_KINDS - 1)] += 1;
+        }
+        Tally {
+            robot_kit: c[0],
+            human_kit: c[1],
+            robot_resources: c[2],
+            human_resources: c[3],
+            shared: c[4],
+            held: c[6],
+        }
+    }
+
     /// d_r = |K_r \\ C_r|: still-needed items the robot cannot get (own resources + shared).
     pub fn robot_unmet(&self, spec: &TaskSpec) -> u32 {
-        (0..spec.kinds() as KindId)
+        let t = self.tally(spec);
+        (0..spec.kinds())
             .map(|k| {
-                let accessible = self.count_in(spec, spec.robot_resources, k)
-                    + self.count_in(spec, spec.shared, k);
-                self.robot_missing(spec, k).saturating_sub(accessible) as u32
+                let missing = spec.robot_needs[k].saturating_sub(t.robot_kit[k]);
+                missing.saturating_sub(t.robot_resources[k] + t.shared[k]) as u32
             })
             .sum()
     }
@@ -126,18 +160,11 @@ impl TaskState {
     /// d_h = |K_h \\ C_h|: still-needed items the human cannot get (own resources + shared +
     /// whatever is in its hand or held out to it).
     pub fn human_unmet(&self, spec: &TaskSpec) -> u32 {
-        (0..spec.kinds() as KindId)
+        let t = self.tally(spec);
+        (0..spec.kinds())
             .map(|k| {
-                let held = self
-                    .loc
-                    .iter()
-                    .zip(&spec.item_kind)
-                    .filter(|(l, kk)| matches!(l, Loc::HumanHand | Loc::Offered) && **kk == k)
-                    .count() as u8;
-                let accessible = self.count_in(spec, spec.human_resources, k)
-                    + self.count_in(spec, spec.shared, k)
-                    + held;
-                self.human_missing(spec, k).saturating_sub(accessible) as u32
+                let missing = self.human_needs[k].saturating_sub(t.human_kit[k]);
+                missing.saturating_sub(t.human_resources[k] + t.shared[k] + t.held[k]) as u32
             })
             .sum()
     }
@@ -151,10 +178,24 @@ impl TaskState {
     }
 
     pub fn robot_kit_complete(&self, spec: &TaskSpec) -> bool {
-        (0..spec.kinds() as KindId).all(|k| self.robot_missing(spec, k) == 0)
+        let t = self.tally(spec);
+        (0..spec.kinds()).all(|k| t.robot_kit[k] >= spec.robot_needs[k])
     }
 
     pub fn human_kit_complete(&self, spec: &TaskSpec) -> bool {
-        (0..spec.kinds() as KindId).all(|k| self.human_missing(spec, k) == 0)
+        let t = self.tally(spec);
+        (0..spec.kinds()).all(|k| t.human_kit[k] >= self.human_needs[k])
     }
+}
+
+/// Per-kind item counts by where the items are ([`TaskState::tally`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Tally {
+    pub robot_kit: [u8; MAX_KINDS],
+    pub human_kit: [u8; MAX_KINDS],
+    pub robot_resources: [u8; MAX_KINDS],
+    pub human_resources: [u8; MAX_KINDS],
+    pub shared: [u8; MAX_KINDS],
+    /// In the human's hand or held out to it by the robot.
+    pub held: [u8; MAX_KINDS],
 }
