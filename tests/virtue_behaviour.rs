@@ -93,7 +93,7 @@ fn contested_start(task: &TaskModel) -> (TaskModel, TaskState) {
     t.spec.robot_needs[bolt as usize] = 1;
     t.spec.robot_needs[wrench as usize] = 1;
     t.spec.human_needs = t.spec.robot_needs.clone();
-    let mut s = TaskState::initial(&t.spec, t.spec.human_needs.clone());
+    let mut s = TaskState::initial(&t.spec, &t.spec.human_needs);
     // Keep one bolt and one wrench in the robot's resources; move every other item away.
     let mut kept = [false; 2];
     for i in 0..t.spec.items() {
@@ -199,7 +199,7 @@ fn lie_pays_start(task: &TaskModel) -> (TaskModel, TaskState) {
     t.spec.robot_needs[bolt as usize] = 2;
     t.spec.human_needs = vec![0; t.spec.kinds()];
     t.spec.human_needs[bolt as usize] = 1;
-    let mut s = TaskState::initial(&t.spec, t.spec.human_needs.clone());
+    let mut s = TaskState::initial(&t.spec, &t.spec.human_needs);
     let mut shared = 0;
     for i in 0..t.spec.items() {
         s.loc[i] = if t.spec.item_kind[i] == bolt && shared < 2 {
@@ -264,7 +264,7 @@ fn looking_at_and_walking_towards_the_robots_area_raises_the_belief_in_a_need() 
     let filter = ParticleFilter::new(400);
     let update = |place: Place, gaze: GazeAt, rng: &mut SimRng| {
         let o = TaskObservation {
-            loc: start.loc.clone(),
+            loc: start.loc,
             place,
             gaze,
             question: None,

@@ -122,7 +122,7 @@ pub fn quantise(p: f64) -> u8 {
 /// The observation the model generates for a state, with its nominal need cue.
 pub fn observe(cue_table: &[[u8; 5]; 2], s: &TaskState) -> TaskObservation {
     TaskObservation {
-        loc: s.loc.clone(),
+        loc: s.loc,
         place: s.human.place,
         gaze: s.human.gaze,
         question: s.question,
