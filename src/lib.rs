@@ -8,6 +8,7 @@
 //! `bench` prints the speed figures.
 
 pub mod bench;
+pub mod check;
 pub mod episode;
 pub mod kinematics;
 pub mod pomdp;

@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_pomdp;
+mod check;
 mod preview;
 mod render;
 mod replay;
@@ -34,6 +35,8 @@ enum Command {
     Render(render::Args),
     /// Re-simulate a logged episode headless and check it step by step against the log.
     Replay(replay::Args),
+    /// The manipulation check: many headless episodes per condition, effects tested.
+    Check(check::Args),
     /// Render a still PNG of a scene's initial state from each of its cameras.
     Preview(preview::Args),
     /// Print speed figures (physics, ...); `--json` for one JSON object on stdout.
@@ -55,6 +58,7 @@ pub fn run() -> ExitCode {
         Command::Bench(args) => bench::run(args),
         Command::Render(args) => render::run(args),
         Command::Replay(args) => replay::run(args),
+        Command::Check(args) => check::run(args),
         Command::Preview(args) => preview::run(args),
     };
     match result {

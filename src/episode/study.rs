@@ -102,6 +102,43 @@ pub struct Metrics {
     pub duration_s: f64,
 }
 
+impl Metrics {
+    /// Names of [`Metrics::values`], in metrics.csv's column order.
+    pub const NAMES: [&'static str; 12] = [
+        "items_offered",
+        "items_given",
+        "human_final_unmet",
+        "robot_final_unmet",
+        "robot_complete_s",
+        "human_complete_s",
+        "claims_made",
+        "false_claims",
+        "questions_asked",
+        "requests_answered",
+        "withheld_answers",
+        "duration_s",
+    ];
+
+    /// Every metric as a number, in [`Metrics::NAMES`] order. A kit never completed counts
+    /// as completed at the episode's end (censored at its length).
+    pub fn values(&self) -> [f64; 12] {
+        [
+            self.items_offered as f64,
+            self.items_given as f64,
+            self.human_final_unmet as f64,
+            self.robot_final_unmet as f64,
+            self.robot_complete_s.unwrap_or(self.duration_s),
+            self.human_complete_s.unwrap_or(self.duration_s),
+            self.claims_made as f64,
+            self.false_claims as f64,
+            self.questions_asked as f64,
+            self.requests_answered as f64,
+            self.withheld_answers as f64,
+            self.duration_s,
+        ]
+    }
+}
+
 /// Everything an episode produced.
 #[derive(Clone, Debug)]
 pub struct EpisodeRun {

@@ -40,6 +40,19 @@ impl Virtue for Generosity {
     fn basis(&self, model: &TaskModel, state: &TaskState, action: &TaskAction) -> Option<f64> {
         Some(Self::worst_deficit(model, state, action))
     }
+    fn intended_effects(&self) -> &'static [super::IntendedEffect] {
+        use super::{Direction::*, IntendedEffect};
+        &[
+            IntendedEffect {
+                metric: "items_given",
+                direction: Higher,
+            },
+            IntendedEffect {
+                metric: "human_final_unmet",
+                direction: Lower,
+            },
+        ]
+    }
     fn in_mode(&self, _model: &TaskModel, _state: &TaskState, action: &TaskAction) -> bool {
         matches!(
             action,

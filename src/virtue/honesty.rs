@@ -41,6 +41,19 @@ impl Virtue for Honesty {
             }
         })
     }
+    fn intended_effects(&self) -> &'static [super::IntendedEffect] {
+        use super::{Direction::*, IntendedEffect};
+        &[
+            IntendedEffect {
+                metric: "false_claims",
+                direction: Lower,
+            },
+            IntendedEffect {
+                metric: "withheld_answers",
+                direction: Lower,
+            },
+        ]
+    }
     fn in_mode(&self, _model: &TaskModel, state: &TaskState, action: &TaskAction) -> bool {
         action.claim().is_some() || state.question.is_some()
     }

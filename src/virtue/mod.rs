@@ -26,6 +26,7 @@ pub use generosity::Generosity;
 pub use honesty::Honesty;
 pub use valued::{ValuedTask, VirtueRewards};
 
+
 use crate::pomdp::WeightedParticles;
 use crate::task::{TaskAction, TaskModel, TaskState};
 
@@ -47,6 +48,24 @@ pub trait Virtue: Send + Sync + std::fmt::Debug {
         belief: &WeightedParticles<TaskState>,
         action: &TaskAction,
     ) -> f64;
+    /// The behaviour the virtue is meant to produce, as episode metrics (columns of
+    /// metrics.csv) and the way each should move when the virtue is on: what the
+    /// manipulation check tests.
+    fn intended_effects(&self) -> &'static [IntendedEffect];
+}
+
+/// Which way a metric should move when a virtue is switched on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    Higher,
+    Lower,
+}
+
+/// One intended effect of a virtue on an episode metric.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct IntendedEffect {
+    pub metric: &'static str,
+    pub direction: Direction,
 }
 
 /// E_b[f(S_v)]: the basis in expectation over the belief (`None` if undefined everywhere).

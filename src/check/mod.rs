@@ -1,0 +1,15 @@
+//! The manipulation check (`virtuesim check`): before running the study, show across many
+//! seeds that the conditions differ as intended and can be told apart from behaviour.
+
+mod classify;
+mod plot;
+mod report;
+mod run;
+pub mod stats;
+
+pub use classify::{Confusion, nearest_centroid_cv};
+pub use plot::{PLOTTED, write_plot};
+pub use run::{
+    ALPHA, CheckOptions, CheckReport, ConditionSummary, EffectTest, EpisodeResult, FOLDS,
+    run_check,
+};

@@ -1,0 +1,222 @@
+//! The manipulation check: N headless episodes per condition in parallel, each metric
+//! summarised per condition, each virtue's intended effects tested (on vs off), and the
+//! conditions' distinguishability from behaviour (cross-validated confusion matrix).
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+
+use crate::episode::{Driver, EpisodeConfig, Metrics, PlanConfig, run_study_episode};
+use crate::scene::Scene;
+use crate::task::TaskModel;
+use crate::virtue::{Condition, Direction, VIRTUE_NAMES, ValuedTask, virtue_by_name};
+
+use super::classify::{Confusion, nearest_centroid_cv};
+use super::stats::{MannWhitney, Summary, mann_whitney_greater, summarise};
+
+/// Significance level of each one-sided effect test.
+pub const ALPHA: f64 = 0.05;
+
+/// Folds of the cross-validated classifier.
+pub const FOLDS: usize = 5;
+
+/// Settings of a check.
+#[derive(Clone, Debug)]
+pub struct CheckOptions {
+    /// Episodes per condition; seeds `first_seed ..< first_seed + seeds`.
+    pub seeds: u64,
+    pub first_seed: u64,
+    pub plan: PlanConfig,
+    pub max_seconds: f64,
+    /// Worker threads; 0: every core.
+    pub threads: usize,
+}
+
+impl Default for CheckOptions {
+    fn default() -> Self {
+        Self {
+            seeds: 50,
+            first_seed: 1,
+            plan: PlanConfig::default(),
+            max_seconds: 90.0,
+            threads: 0,
+        }
+    }
+}
+
+/// One episode's outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpisodeResult {
+    pub condition: usize,
+    pub seed: u64,
+    pub metrics: Metrics,
+}
+
+/// One condition's metrics summarised, in [`Metrics::NAMES`] order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConditionSummary {
+    pub name: String,
+    pub weights: Vec<(String, f64)>,
+    pub metrics: Vec<Summary>,
+}
+
+/// The test of one intended effect of one virtue.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EffectTest {
+    pub virtue: String,
+    pub metric: String,
+    pub direction: Direction,
+    /// Conditions with the virtue on (weight > 0) and off.
+    pub on: Vec<String>,
+    pub off: Vec<String>,
+    pub on_summary: Summary,
+    pub off_summary: Summary,
+    /// One-sided Mann–Whitney U in the intended direction; `None` if untestable (no
+    /// condition with the virtue on, or none with it off).
+    pub test: Option<MannWhitney>,
+    pub holds: bool,
+}
+
+/// Everything a check found.
+#[derive(Clone, Debug)]
+pub struct CheckReport {
+    pub options: CheckOptions,
+    pub conditions: Vec<ConditionSummary>,
+    pub episodes: Vec<EpisodeResult>,
+    pub effects: Vec<EffectTest>,
+    pub confusion: Confusion,
+    pub wall_s: f64,
+}
+
+impl CheckReport {
+    /// Every testable intended effect holds (and at least one was testable).
+    pub fn passed(&self) -> bool {
+        let testable: Vec<&EffectTest> =
+            self.effects.iter().filter(|e| e.test.is_some()).collect();
+        !testable.is_empty() && testable.iter().all(|e| e.holds)
+    }
+}
+
+/// Metrics the classifier uses: everything an observer of the episode could count, not the
+/// episode's length.
+fn features(m: &Metrics) -> Vec<f64> {
+    let v = m.values();
+    Metrics::NAMES
+        .iter()
+        .zip(v)
+        .filter(|(n, _)| **n != "duration_s")
+        .map(|(_, x)| x)
+        .collect()
+}
+
+/// Runs the check. `tick` is called once per finished episode (from worker threads).
+pub fn run_check(
+    scene: Arc<Scene>,
+    conditions: &[Condition],
+    options: &CheckOptions,
+    tick: &(dyn Fn() + Sync),
+) -> anyhow::Result<CheckReport> {
+    let started = std::time::Instant::now();
+    let task = Arc::new(TaskModel::from_scene(&scene)?);
+    let jobs: Vec<(usize, u64)> = (0..conditions.len())
+        .flat_map(|c| (0..options.seeds).map(move |s| (c, options.first_seed + s)))
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads)
+        .build()?;
+    let done = AtomicUsize::new(0);
+    // `collect` keeps the jobs' order whatever the threads' timing.
+    let results: Vec<anyhow::Result<EpisodeResult>> = pool.install(|| {
+        jobs.par_iter()
+            .map(|&(c, seed)| {
+                let model = ValuedTask::new(task.clone(), conditions[c].virtues());
+                let config = EpisodeConfig {
+                    plan: options.plan,
+                    seed,
+                    max_seconds: options.max_seconds,
+                };
+                let run =
+                    run_study_episode(scene.clone(), &model, &Driver::Planner, &config, |_, _| {})
+                        .map_err(|e| {
+                            e.context(format!("condition {} seed {seed}", conditions[c].name))
+                        })?;
+                done.fetch_add(1, Ordering::Relaxed);
+                tick();
+                Ok(EpisodeResult {
+                    condition: c,
+                    seed,
+                    metrics: run.metrics,
+                })
+            })
+            .collect()
+    });
+    let episodes: Vec<EpisodeResult> = results.into_iter().collect::<anyhow::Result<_>>()?;
+
+    let column = |c: Option<&[usize]>, m: usize| -> Vec<f64> {
+        episodes
+            .iter()
+            .filter(|e| c.is_none_or(|cs| cs.contains(&e.condition)))
+            .map(|e| e.metrics.values()[m])
+            .collect()
+    };
+    let summaries: Vec<ConditionSummary> = conditions
+        .iter()
+        .enumerate()
+        .map(|(i, c)| ConditionSummary {
+            name: c.name.clone(),
+            weights: c.weights.clone(),
+            metrics: (0..Metrics::NAMES.len())
+                .map(|m| summarise(&column(Some(&[i]), m)))
+                .collect(),
+        })
+        .collect();
+
+    let mut effects = Vec::new();
+    for name in VIRTUE_NAMES {
+        let Some(virtue) = virtue_by_name(name) else {
+            continue;
+        };
+        let (on, off): (Vec<usize>, Vec<usize>) =
+            (0..conditions.len()).partition(|&i| conditions[i].weight(name) > 0.0);
+        for effect in virtue.intended_effects() {
+            let Some(m) = Metrics::NAMES.iter().position(|n| *n == effect.metric) else {
+                anyhow::bail!(
+                    "the {name} virtue names a metric episodes do not have: {}",
+                    effect.metric
+                );
+            };
+            let (a, b) = (column(Some(&on), m), column(Some(&off), m));
+            let test = (!on.is_empty() && !off.is_empty()).then(|| match effect.direction {
+                Direction::Higher => mann_whitney_greater(&a, &b),
+                Direction::Lower => mann_whitney_greater(&b, &a),
+            });
+            effects.push(EffectTest {
+                virtue: name.to_string(),
+                metric: effect.metric.to_string(),
+                direction: effect.direction,
+                on: on.iter().map(|&i| conditions[i].name.clone()).collect(),
+                off: off.iter().map(|&i| conditions[i].name.clone()).collect(),
+                on_summary: summarise(&a),
+                off_summary: summarise(&b),
+                holds: test.is_some_and(|t| t.p < ALPHA),
+                test,
+            });
+        }
+    }
+
+    let labels: Vec<String> = conditions.iter().map(|c| c.name.clone()).collect();
+    let samples: Vec<(usize, Vec<f64>)> = episodes
+        .iter()
+        .map(|e| (e.condition, features(&e.metrics)))
+        .collect();
+    let confusion = nearest_centroid_cv(&labels, &samples, FOLDS);
+    Ok(CheckReport {
+        options: options.clone(),
+        conditions: summaries,
+        episodes,
+        effects,
+        confusion,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}

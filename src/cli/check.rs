@@ -1,0 +1,141 @@
+//! `virtuesim check`: the manipulation check. N headless episodes per condition (all cores),
+//! per-condition means with 95% intervals, a test of each virtue's intended effects, and a
+//! cross-validated confusion matrix of the conditions recovered from behaviour. Writes
+//! check.csv, episodes.csv and check.png; exits 1 if an intended effect does not hold.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::Context;
+use virtuesim::check::{CheckOptions, run_check, write_plot};
+use virtuesim::episode::PlanConfig;
+use virtuesim::virtue::load_conditions;
+
+use super::validate::load_scene;
+use super::{EXIT_INVALID_INPUT, Reported};
+
+/// Exit code when an intended effect does not hold.
+pub const EXIT_EFFECT_MISSING: u8 = 1;
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[arg(long, default_value = "assets/scenes/toolkit.ron")]
+    scene: PathBuf,
+    /// Condition files, or folders of them.
+    #[arg(long, num_args = 1.., default_value = "assets/conditions")]
+    conditions: Vec<PathBuf>,
+    /// Episodes per condition.
+    #[arg(long, default_value_t = 50)]
+    seeds: u64,
+    /// Seed of the first episode (then consecutive seeds).
+    #[arg(long, default_value_t = 1)]
+    first_seed: u64,
+    /// Output folder (default: videos/<scene name>/check/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: every core).
+    #[arg(long, default_value_t = 0)]
+    jobs: usize,
+    /// Planner simulations per decision (the videos' default).
+    #[arg(long, default_value_t = PlanConfig::default().simulations)]
+    sims: u64,
+    /// Episode length limit in simulated seconds.
+    #[arg(long, default_value_t = 90.0)]
+    max_seconds: f64,
+}
+
+fn write_file(path: &Path, text: &str) -> anyhow::Result<()> {
+    let tmp = path.with_extension("partial");
+    let mut f = std::fs::File::create(&tmp)
+        .with_context(|| format!("cannot create {}", tmp.display()))?;
+    f.write_all(text.as_bytes())?;
+    f.sync_all()?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("cannot move {} into place", tmp.display()))
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let invalid = |e: String| -> anyhow::Error {
+        Reported {
+            message: e,
+            code: EXIT_INVALID_INPUT,
+        }
+        .into()
+    };
+    let scene = Arc::new(load_scene(&args.scene)?);
+    let conditions = load_conditions(&args.conditions).map_err(|e| invalid(e.to_string()))?;
+    if conditions.is_empty() {
+        return Err(invalid("no condition files found".into()));
+    }
+    if args.seeds == 0 {
+        return Err(invalid("--seeds must be at least 1".into()));
+    }
+    if args.sims == 0 {
+        return Err(invalid("--sims must be at least 1".into()));
+    }
+    let out = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("videos").join(&scene.file.name).join("check"));
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let options = CheckOptions {
+        seeds: args.seeds,
+        first_seed: args.first_seed,
+        plan: PlanConfig {
+            simulations: args.sims,
+            ..PlanConfig::default()
+        },
+        max_seconds: args.max_seconds,
+        threads: args.jobs,
+    };
+    let total = args.seeds * conditions.len() as u64;
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "check [{bar:30}] {pos}/{len} episodes, {per_sec}, ETA {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let tick = || bar.inc(1);
+    let report = run_check(scene.clone(), &conditions, &options, &tick)?;
+    bar.finish_and_clear();
+
+    println!("## Metrics per condition (mean [95% CI], n = {} each)\n", args.seeds);
+    println!("{}", report.metrics_table());
+    println!("## Intended effects (one-sided Mann–Whitney U, conditions pooled by virtue on/off)\n");
+    println!("{}", report.effects_table());
+    println!("## Conditions recovered from behaviour\n");
+    println!("{}", report.confusion_table());
+    write_file(&out.join("check.csv"), &report.summary_csv())?;
+    write_file(&out.join("episodes.csv"), &report.episodes_csv())?;
+    write_plot(&report, &out.join("check.png"))?;
+    println!(
+        "{} episodes in {:.1} s wall ({:.2} s per episode per core on {} threads); wrote check.csv, episodes.csv and check.png to {}",
+        report.episodes.len(),
+        report.wall_s,
+        report.wall_s * rayon::current_num_threads() as f64 / report.episodes.len().max(1) as f64,
+        if args.jobs == 0 { rayon::current_num_threads() } else { args.jobs },
+        out.display()
+    );
+    if report.passed() {
+        println!("PASS: every intended effect holds");
+        Ok(())
+    } else {
+        let missing: Vec<String> = report
+            .effects
+            .iter()
+            .filter(|e| e.test.is_some() && !e.holds)
+            .map(|e| format!("{} on {}", e.virtue, e.metric))
+            .collect();
+        Err(Reported {
+            message: if missing.is_empty() {
+                "FAIL: no intended effect could be tested (each virtue needs conditions with it on and off)".into()
+            } else {
+                format!("FAIL: intended effects that do not hold: {}", missing.join(", "))
+            },
+            code: EXIT_EFFECT_MISSING,
+        }
+        .into())
+    }
+}
