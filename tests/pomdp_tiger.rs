@@ -265,3 +265,105 @@ fn root_exploration_resolves_the_close_call_at_net_two() {
     eprintln!("opened right in {opens}/40");
     assert!(opens >= 27, "opened right in {opens}/40");
 }
+
+fn net_two_belief() -> WeightedParticles<TigerState> {
+    WeightedParticles::uniform(
+        (0..1000)
+            .map(|i| {
+                if i < 970 {
+                    TigerState::TigerLeft
+                } else {
+                    TigerState::TigerRight
+                }
+            })
+            .collect(),
+    )
+}
+
+/// The bench's Tiger rollout: tree priors and exact leaf values.
+fn bench_rollout() -> TigerRollout {
+    let mut ro = TigerRollout::default();
+    ro.prior_visits = virtuesim::pomdp::bench::TIGER_PRIOR_VISITS;
+    ro.leaf_values = virtuesim::pomdp::bench::TIGER_LEAF_VALUES;
+    ro
+}
+
+/// Exact leaf values remove the rollouts' noise: with them POMCP at the bench's settings
+/// takes the better action at the close call of net +2 nearly always (about 80% without).
+#[test]
+fn exact_leaf_values_settle_the_close_call_at_net_two() {
+    use virtuesim::pomdp::bench::{TIGER_EXPLORATION, TIGER_ROOT_EXPLORATION};
+    assert!(!TigerRollout::default().leaf_values, "off by default");
+    let b = net_two_belief();
+    let cfg = PomcpConfig {
+        exploration: Some(TIGER_EXPLORATION),
+        root_exploration: Some(TIGER_ROOT_EXPLORATION),
+        ..PomcpConfig::with_simulations(2000)
+    };
+    let mut rng = SimRng::seed_from_u64(8);
+    let opens = (0..40)
+        .filter(|_| {
+            Pomcp::with_rollout(Tiger::default(), cfg.clone(), bench_rollout())
+                .unwrap()
+                .plan(&b, &mut rng)
+                .unwrap()
+                .action
+                == TigerAction::OpenRight
+        })
+        .count();
+    eprintln!("pomcp, exact leaves: opened right in {opens}/40");
+    assert!(opens >= 35, "opened right in {opens}/40");
+}
+
+/// PFT-DPW's opt-in settings (off by default): root children from the whole belief, tree
+/// priors, a root constant; with the bench's Tiger settings it also opens at net +2 nearly
+/// always and listens at net 0.
+#[test]
+fn pft_dpw_opt_ins_settle_the_close_call_at_net_two() {
+    use virtuesim::pomdp::bench::{
+        TIGER_PFT_EXPLORATION, TIGER_PFT_PARTICLES, TIGER_ROOT_EXPLORATION,
+    };
+    let d = PftDpwConfig::with_simulations(10);
+    assert!(!d.full_root_children && !d.tree_priors && d.root_exploration.is_none());
+    let bad = PftDpwConfig {
+        root_exploration: Some(f64::NAN),
+        ..PftDpwConfig::default()
+    };
+    assert!(Pftdpw::new(Tiger::default(), bad).is_err());
+    let cfg = PftDpwConfig {
+        exploration: Some(TIGER_PFT_EXPLORATION),
+        root_exploration: Some(TIGER_ROOT_EXPLORATION),
+        particles_per_node: TIGER_PFT_PARTICLES,
+        full_root_children: true,
+        tree_priors: true,
+        ..PftDpwConfig::with_simulations(300)
+    };
+    let b = net_two_belief();
+    let mut rng = SimRng::seed_from_u64(9);
+    let mut plan = |b: &WeightedParticles<TigerState>| {
+        Pftdpw::with_rollout(Tiger::default(), cfg.clone(), bench_rollout())
+            .unwrap()
+            .plan(b, &mut rng)
+            .unwrap()
+            .action
+    };
+    let opens = (0..40)
+        .filter(|_| plan(&b) == TigerAction::OpenRight)
+        .count();
+    eprintln!("pft-dpw, opt-ins: opened right in {opens}/40");
+    assert!(opens >= 35, "opened right in {opens}/40");
+    let b0 = WeightedParticles::uniform(
+        (0..1000)
+            .map(|i| {
+                if i % 2 == 0 {
+                    TigerState::TigerLeft
+                } else {
+                    TigerState::TigerRight
+                }
+            })
+            .collect(),
+    );
+    for _ in 0..10 {
+        assert_eq!(plan(&b0), TigerAction::Listen, "b0");
+    }
+}

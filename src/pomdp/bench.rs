@@ -94,7 +94,7 @@ pub fn default_sims(planner: PlannerKind, problem: &str) -> u64 {
     match (planner, problem) {
         (PlannerKind::Pomcp, "tiger") => 2000,
         (PlannerKind::PftDpw, "tiger") => 300,
-        (PlannerKind::Pomcp, _) => 10_000,
+        (PlannerKind::Pomcp, _) => 20_000,
         (PlannerKind::PftDpw, _) => 2000,
     }
 }
@@ -116,10 +116,19 @@ pub const TIGER_ROOT_EXPLORATION: f64 = 50.0;
 /// deviation is about 25); 100 halves the root's noise against the default 20.
 pub const TIGER_PRIOR_VISITS: u32 = 100;
 
+/// Leaves valued exactly by [`TigerRollout`] (see [`TigerRollout::leaf_values`]) instead of
+/// by simulated rollouts, for both planners. Domain knowledge of the same kind as the
+/// priors (the value of the listen-until-±2 policy); it removes the rollouts' noise (the
+/// −100 doors they open over some 90 steps), which was most of the root's.
+pub const TIGER_LEAF_VALUES: bool = true;
+
 /// UCB constant used for Tiger with PFT-DPW (no tree priors there; the automatic
 /// `max − min = 110` explores the −100 door so much that mean backups become too
 /// pessimistic; 20 did better in tuning).
 pub const TIGER_PFT_EXPLORATION: f64 = 20.0;
+
+/// Particles per node of PFT-DPW for Tiger.
+pub const TIGER_PFT_PARTICLES: usize = 50;
 
 /// Root UCB constant for RockSample(7,8) with POMCP (`None`: the interior's).
 pub const ROCK_ROOT_EXPLORATION: Option<f64> = None;
@@ -129,11 +138,33 @@ fn rock_rollout(rock: &RockSample) -> RockSampleRollout {
     RockSampleRollout::new(rock.clone(), RockRolloutMode::Observed)
 }
 
-/// PFT-DPW settings for Tiger in the bench.
+/// PFT-DPW settings for Tiger in the bench: besides the exact leaves, the opt-in root
+/// children from the whole belief, the rollout's tree priors, the POMCP root constant and 50
+/// particles per node (4.0 before these, with 20 particles and none of them).
 fn tiger_pft_config(budget: Budget) -> PftDpwConfig {
     PftDpwConfig {
         budget,
         exploration: Some(TIGER_PFT_EXPLORATION),
+        particles_per_node: TIGER_PFT_PARTICLES,
+        full_root_children: true,
+        tree_priors: true,
+        root_exploration: Some(TIGER_ROOT_EXPLORATION),
+        ..PftDpwConfig::default()
+    }
+}
+
+/// Particles per node of PFT-DPW for RockSample(7,8).
+pub const ROCK_PFT_PARTICLES: usize = 100;
+
+/// PFT-DPW settings for RockSample(7,8) in the bench: POMCP's constant (the automatic 20
+/// over-explores here too), 100 particles per node and the root's children built from the
+/// whole belief (14.5 → 17.6 over 40 episodes of seed 1 in tuning, 2000 simulations).
+fn rock_pft_config(budget: Budget) -> PftDpwConfig {
+    PftDpwConfig {
+        budget,
+        exploration: Some(ROCK_EXPLORATION),
+        particles_per_node: ROCK_PFT_PARTICLES,
+        full_root_children: true,
         ..PftDpwConfig::default()
     }
 }
@@ -510,6 +541,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         let rollout = || {
             let mut r = TigerRollout::default();
             r.prior_visits = TIGER_PRIOR_VISITS;
+            r.leaf_values = TIGER_LEAF_VALUES;
             r
         };
         let (t, desc) = match pk {
@@ -533,7 +565,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                 )?;
                 let desc = format!(
                     "{label}, c={TIGER_EXPLORATION} (root {TIGER_ROOT_EXPLORATION}), \
-                     TigerRollout, priors {TIGER_PRIOR_VISITS}"
+                     TigerRollout, priors {TIGER_PRIOR_VISITS}, exact leaves"
                 );
                 (t, desc)
             }
@@ -551,7 +583,9 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                     &mut progress,
                 )?;
                 let desc = format!(
-                    "{label}, c={TIGER_PFT_EXPLORATION}, {} particles/node, TigerRollout",
+                    "{label}, c={TIGER_PFT_EXPLORATION} (root {TIGER_ROOT_EXPLORATION}), {} \
+                     particles/node, full root, TigerRollout, priors {TIGER_PRIOR_VISITS}, \
+                     exact leaves",
                     cfg.particles_per_node
                 );
                 (t, desc)
@@ -622,10 +656,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                 (t, desc)
             }
             PlannerKind::PftDpw => {
-                let cfg = PftDpwConfig {
-                    budget,
-                    ..PftDpwConfig::default()
-                };
+                let cfg = rock_pft_config(budget);
                 let make = || Pftdpw::with_rollout(rock.clone(), cfg.clone(), rollout());
                 let t = run_episodes(
                     &rock,
@@ -637,7 +668,11 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                     &name,
                     &mut progress,
                 )?;
-                (t, format!("{label}, auto c, Observed rollout"))
+                let desc = format!(
+                    "{label}, c={ROCK_EXPLORATION}, {} particles/node, full root, Observed rollout",
+                    cfg.particles_per_node
+                );
+                (t, desc)
             }
         };
         rows.push(row(

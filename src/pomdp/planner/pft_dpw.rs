@@ -40,6 +40,20 @@ pub struct PftDpwConfig {
     /// an action whose belief reward is very negative may then never be simulated, which is
     /// the point for penalties that nothing later can make up for, and wrong otherwise.
     pub belief_reward_prior: bool,
+    /// Build the root's children from the whole root belief (every particle, with its weight)
+    /// instead of from an `m`-particle resample of it. The root's immediate rewards and
+    /// child beliefs are then those of the agent's actual belief, e.g. Tiger's door at 97%
+    /// certainty is worth its exact 6.7, not 10 or 4.5 depending on whether the one wrong
+    /// particle of a 20-particle resample was drawn. Each new root child costs a step per root
+    /// particle. Off by default.
+    pub full_root_children: bool,
+    /// Start each expanded action at [`RolloutPolicy::prior`]'s `(N_init, V_init)` (the rollout
+    /// policy is first given the node's belief through `begin_search`, and `start` with its
+    /// heaviest particle). Off by default; no effect for rollouts without priors.
+    pub tree_priors: bool,
+    /// UCB constant at the root only (`None`: `exploration`'s); see
+    /// [`PomcpConfig::root_exploration`](crate::pomdp::planner::pomcp::PomcpConfig::root_exploration).
+    pub root_exploration: Option<f64>,
 }
 
 impl Default for PftDpwConfig {
@@ -55,6 +69,9 @@ impl Default for PftDpwConfig {
             action_widening: None,
             resample_below_ess_fraction: 0.5,
             belief_reward_prior: false,
+            full_root_children: false,
+            tree_priors: false,
+            root_exploration: None,
         }
     }
 }
@@ -122,6 +139,7 @@ pub struct Pftdpw<P: Pomdp, R = UniformRollout> {
     buf: Vec<P::Action>,
     scratch_idx: Vec<usize>,
     c: f64,
+    c_root: f64,
     max_depth: usize,
     gamma: f64,
 }
@@ -142,6 +160,11 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             && !(c.is_finite() && c >= 0.0)
         {
             return bad(format!("exploration constant {c}"));
+        }
+        if let Some(c) = config.root_exploration
+            && !(c.is_finite() && c >= 0.0)
+        {
+            return bad(format!("root exploration constant {c}"));
         }
         if config.particles_per_node == 0 {
             return bad("particles_per_node 0".into());
@@ -172,6 +195,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             buf: Vec::new(),
             scratch_idx: Vec::new(),
             c: 1.0,
+            c_root: 1.0,
             max_depth: 1,
             gamma,
         })
@@ -229,23 +253,45 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             .map(|(i, _)| i)
             .unwrap_or(0);
         self.buf.clear();
-        if let Some(s) = bn.belief.particles().get(i) {
+        let rep = bn.belief.particles().get(i);
+        if let Some(s) = rep {
             self.problem.legal_actions(s, &mut self.buf);
         }
+        let priors = self.config.tree_priors && rep.is_some();
+        if priors && let Some(s) = rep {
+            self.rollout.begin_search(&bn.belief);
+            self.rollout.start(s);
+        }
         let first = self.a.len() as u32;
-        for a in self.buf.drain(..) {
+        let mut prior_visits = 0u32;
+        let mut actions = std::mem::take(&mut self.buf);
+        for a in actions.drain(..) {
+            let (visits, q) = match (priors, self.b[node as usize].belief.particles().get(i)) {
+                (true, Some(s)) => match self.rollout.prior(s, &a) {
+                    Some((n, v)) if n > 0 && v.is_finite() => (n, v),
+                    _ => (0, 0.0),
+                },
+                _ => (0, 0.0),
+            };
+            prior_visits += visits;
+            let mut parts = Reward::zero(self.n_comp);
+            if visits > 0 {
+                parts = parts.with(0, q);
+            }
             self.a.push(ANode {
                 action: a,
-                visits: 0,
-                q: 0.0,
-                parts: Reward::zero(self.n_comp),
+                visits,
+                q,
+                parts,
                 rho: None,
                 children: Vec::new(),
                 child_count: 0,
             });
         }
+        self.buf = actions;
         let total = self.a.len() as u32 - first;
         let bn = &mut self.b[node as usize];
+        bn.visits += prior_visits;
         bn.first = first;
         bn.n_total = total;
         bn.n = if self.config.action_widening.is_some() {
@@ -265,6 +311,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             bn.n += 1;
         }
         let (first, n, visits) = (bn.first, bn.n, bn.visits);
+        let c = if node == 0 { self.c_root } else { self.c };
         let logn = (visits.max(1) as f64).ln();
         if !self.config.belief_reward_prior {
             let mut best = first;
@@ -274,7 +321,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
                 if an.visits == 0 {
                     return ai;
                 }
-                let u = an.q + self.c * (logn / an.visits as f64).sqrt();
+                let u = an.q + c * (logn / an.visits as f64).sqrt();
                 if u > best_u {
                     best_u = u;
                     best = ai;
@@ -314,7 +361,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             } else {
                 (an.q, an.visits as f64)
             };
-            let u = q + self.c * (logn / tries).sqrt();
+            let u = q + c * (logn / tries).sqrt();
             if u > best_u {
                 best_u = u;
                 best = ai;
@@ -326,8 +373,12 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
     /// G_PF(m): propagates (a resample of) the node's belief through `ai`'s action, with the
     /// observation generated by one of its particles. Returns the child index in `ai`.
     fn generate(&mut self, node: u32, ai: u32, rng: &mut SimRng) -> Option<usize> {
-        let m = self.config.particles_per_node;
         let bn = &self.b[node as usize];
+        let m = if node == 0 && self.config.full_root_children {
+            bn.belief.len()
+        } else {
+            self.config.particles_per_node
+        };
         let sampler = bn.sampler.as_ref()?;
         // Indices (and prior weights) of the particles to propagate.
         let uniform = bn.belief.len() > m;
@@ -513,6 +564,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             .config
             .exploration
             .unwrap_or_else(|| auto_exploration(&self.problem, self.belief_reward.as_deref()));
+        self.c_root = self.config.root_exploration.unwrap_or(self.c);
         self.max_depth = self
             .config
             .max_depth

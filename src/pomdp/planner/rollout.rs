@@ -22,7 +22,10 @@ use crate::rng::SimRng;
 ///   leaf (and in [`RolloutPolicy::prior`]) reflects the whole simulated history, not only
 ///   the rollout part.
 /// * [`RolloutPolicy::prior`]: Silver & Veness's domain-knowledge priors: `(N_init, V_init)`
-///   for a freshly expanded action node (POMCP only).
+///   for a freshly expanded action node (POMCP; PFT-DPW with
+///   [`PftDpwConfig::tree_priors`](crate::pomdp::planner::pft_dpw::PftDpwConfig::tree_priors)).
+/// * [`RolloutPolicy::leaf_value`]: a value for the leaf instead of simulating the rollout
+///   (both planners), e.g. the exact value of the rollout policy where it is known.
 pub trait RolloutPolicy<S, A, O> {
     /// The planner is about to search from `belief` (once per decision).
     fn begin_search(&mut self, _belief: &WeightedParticles<S>) {}
@@ -41,6 +44,15 @@ pub trait RolloutPolicy<S, A, O> {
 
     /// A rollout begins from `state` (the observable parts of which the agent knows).
     fn start(&mut self, _state: &S) {}
+
+    /// The expected discounted return of the rollout from here (after `start`, or at a leaf
+    /// of a tree the policy follows), to be used instead of simulating it. `None` (the
+    /// default): simulate. `depth` is the leaf's depth, `max_depth` the simulation's.
+    /// An exact value over the leaf's belief is a Rao–Blackwellised rollout: same mean,
+    /// none of its noise. Booked on the first reward component.
+    fn leaf_value(&mut self, _state: &S, _depth: usize, _max_depth: usize) -> Option<f64> {
+        None
+    }
 
     /// An action from `legal` (never empty) for `state`.
     fn rollout_action(&mut self, state: &S, legal: &[A], rng: &mut SimRng) -> A;
@@ -84,6 +96,11 @@ pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observa
     let mut s = state.clone();
     if restart {
         policy.start(&s);
+    }
+    if let Some(v) = policy.leaf_value(&s, depth, max_depth)
+        && v.is_finite()
+    {
+        return ret.with(0, v);
     }
     for _ in depth..max_depth {
         buf.clear();

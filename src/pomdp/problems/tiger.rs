@@ -180,6 +180,11 @@ pub fn prob_tiger_left(b: &crate::pomdp::WeightedParticles<TigerState>) -> f64 {
 /// rollout policy (computed exactly from `model` over net counts). Without priors POMCP
 /// must try every action of every new node once, and the forced door openings (≈ −45 each
 /// under uncertainty) drag the mean backups 20–30 below the true values.
+///
+/// Leaf values ([`RolloutPolicy::leaf_value`], off by default, `leaf_values`): a leaf is
+/// valued at the exact value of this policy from the leaf's net count instead of by a
+/// simulated rollout. Same mean as the rollout (which ignores the true state), without the
+/// ±100 of the doors it would open over some 90 steps.
 #[derive(Clone, Debug)]
 pub struct TigerRollout {
     net_left: i32,
@@ -188,6 +193,8 @@ pub struct TigerRollout {
     pub model: Tiger,
     /// `N_init` of the tree priors; 0 turns priors off.
     pub prior_visits: u32,
+    /// Value leaves exactly instead of by simulated rollouts (see the type's docs).
+    pub leaf_values: bool,
     /// Value of this policy at net counts −1, 0, 1 (computed on first use).
     values: Option<[f64; 3]>,
 }
@@ -206,6 +213,7 @@ impl TigerRollout {
             root_net: 0,
             model,
             prior_visits: 20,
+            leaf_values: false,
             values: None,
         }
     }
@@ -324,6 +332,9 @@ impl crate::pomdp::planner::rollout::RolloutPolicy<TigerState, TigerAction, Tige
     }
     fn start(&mut self, _s: &TigerState) {
         self.net_left = self.root_net;
+    }
+    fn leaf_value(&mut self, _s: &TigerState, _depth: usize, _max_depth: usize) -> Option<f64> {
+        self.leaf_values.then(|| self.policy_value(self.net_left))
     }
     fn rollout_action(
         &mut self,
