@@ -72,13 +72,24 @@ fn four_conditions_render_with_manifest_metrics_and_different_behaviour() {
             &std::fs::read_to_string(out.join(format!("{name}.log.json"))).expect("log"),
         )
         .expect("log json");
-        assert_eq!(log["format"], 1);
+        assert_eq!(log["format"], 2);
         assert_eq!(
             log["step_hashes"].as_array().map(|a| a.len() as u64),
             log["steps"].as_u64(),
             "{name}: one hash per step"
         );
         assert_eq!(c["video_blake3"].as_str().map(str::len), Some(64));
+        // What render logged, replay reproduces step for step.
+        let parsed = virtuesim::episode::EpisodeLog::load(&out.join(format!("{name}.log.json")))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let (report, _) = virtuesim::episode::replay(
+            &parsed,
+            common::default_scene(),
+            virtuesim::episode::ReplayMode::Playback,
+            |_, _| {},
+        )
+        .expect("replay runs");
+        assert!(report.identical(), "{name}: {report}");
         action_lists.push(c["actions"].clone());
     }
     // Only the weights differ between conditions, and they must show in the behaviour.

@@ -47,7 +47,11 @@ fn mean_sd(rows: &[&[f64]], dims: usize) -> (Vec<f64>, Vec<f64>) {
 /// Cross-validated nearest-centroid classification of `samples` (label index, features).
 /// Folds are stratified and fixed: the i-th sample of each label goes to fold i mod `folds`.
 /// Ties between centroids go to the lower label index.
-pub fn nearest_centroid_cv(labels: &[String], samples: &[(usize, Vec<f64>)], folds: usize) -> Confusion {
+pub fn nearest_centroid_cv(
+    labels: &[String],
+    samples: &[(usize, Vec<f64>)],
+    folds: usize,
+) -> Confusion {
     let k = labels.len();
     let folds = folds.max(2);
     let dims = samples.first().map(|s| s.1.len()).unwrap_or(0);
@@ -93,8 +97,12 @@ pub fn nearest_centroid_cv(labels: &[String], samples: &[(usize, Vec<f64>)], fol
                 .iter()
                 .enumerate()
                 .filter_map(|(l, c)| {
-                    c.as_ref()
-                        .map(|c| (l, c.iter().zip(&x).map(|(a, b)| (a - b).powi(2)).sum::<f64>()))
+                    c.as_ref().map(|c| {
+                        (
+                            l,
+                            c.iter().zip(&x).map(|(a, b)| (a - b).powi(2)).sum::<f64>(),
+                        )
+                    })
                 })
                 .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
                 .map(|(l, _)| l);
@@ -135,7 +143,10 @@ mod tests {
 
         let same: Vec<(usize, Vec<f64>)> = (0..40).map(|i| (i % 2, vec![1.0, 2.0])).collect();
         let c = nearest_centroid_cv(&labels, &same, 5);
-        assert_eq!(c.accuracy, 0.5, "indistinguishable: every sample goes to the first label");
+        assert_eq!(
+            c.accuracy, 0.5,
+            "indistinguishable: every sample goes to the first label"
+        );
         assert_eq!(c.chance(), 0.5);
     }
 }

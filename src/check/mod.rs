@@ -10,6 +10,5 @@ pub mod stats;
 pub use classify::{Confusion, nearest_centroid_cv};
 pub use plot::{PLOTTED, write_plot};
 pub use run::{
-    ALPHA, CheckOptions, CheckReport, ConditionSummary, EffectTest, EpisodeResult, FOLDS,
-    run_check,
+    ALPHA, CheckOptions, CheckReport, ConditionSummary, EffectTest, EpisodeResult, FOLDS, run_check,
 };

@@ -101,7 +101,10 @@ fn draw(
         chart
             .configure_mesh()
             .disable_x_mesh()
-            .x_labels(0)
+            // The legend names the bars. Hazard: plotters 0.3.7 loops forever computing key
+            // points for `x_labels(0)`, so labels are asked for and left blank instead.
+            .x_labels(n.max(1))
+            .x_label_formatter(&|_| String::new())
             .label_style(("sans-serif", 12))
             .draw()?;
         chart.draw_series(report.conditions.iter().enumerate().map(|(i, c)| {
@@ -109,7 +112,10 @@ fn draw(
             let mut bar = Rectangle::new(
                 [
                     (SegmentValue::Exact(i), 0.0),
-                    (SegmentValue::Exact(i + 1), if mean.is_finite() { mean } else { 0.0 }),
+                    (
+                        SegmentValue::Exact(i + 1),
+                        if mean.is_finite() { mean } else { 0.0 },
+                    ),
                 ],
                 COLOURS[i % COLOURS.len()].filled(),
             );

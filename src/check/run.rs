@@ -92,8 +92,7 @@ pub struct CheckReport {
 impl CheckReport {
     /// Every testable intended effect holds (and at least one was testable).
     pub fn passed(&self) -> bool {
-        let testable: Vec<&EffectTest> =
-            self.effects.iter().filter(|e| e.test.is_some()).collect();
+        let testable: Vec<&EffectTest> = self.effects.iter().filter(|e| e.test.is_some()).collect();
         !testable.is_empty() && testable.iter().all(|e| e.holds)
     }
 }

@@ -47,12 +47,11 @@ pub struct Args {
 
 fn write_file(path: &Path, text: &str) -> anyhow::Result<()> {
     let tmp = path.with_extension("partial");
-    let mut f = std::fs::File::create(&tmp)
-        .with_context(|| format!("cannot create {}", tmp.display()))?;
+    let mut f =
+        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
     f.write_all(text.as_bytes())?;
     f.sync_all()?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("cannot move {} into place", tmp.display()))
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot move {} into place", tmp.display()))
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -101,9 +100,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let report = run_check(scene.clone(), &conditions, &options, &tick)?;
     bar.finish_and_clear();
 
-    println!("## Metrics per condition (mean [95% CI], n = {} each)\n", args.seeds);
+    println!(
+        "## Metrics per condition (mean [95% CI], n = {} each)\n",
+        args.seeds
+    );
     println!("{}", report.metrics_table());
-    println!("## Intended effects (one-sided Mann–Whitney U, conditions pooled by virtue on/off)\n");
+    println!(
+        "## Intended effects (one-sided Mann–Whitney U, conditions pooled by virtue on/off)\n"
+    );
     println!("{}", report.effects_table());
     println!("## Conditions recovered from behaviour\n");
     println!("{}", report.confusion_table());
@@ -115,7 +119,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         report.episodes.len(),
         report.wall_s,
         report.wall_s * rayon::current_num_threads() as f64 / report.episodes.len().max(1) as f64,
-        if args.jobs == 0 { rayon::current_num_threads() } else { args.jobs },
+        if args.jobs == 0 {
+            rayon::current_num_threads()
+        } else {
+            args.jobs
+        },
         out.display()
     );
     if report.passed() {

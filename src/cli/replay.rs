@@ -109,6 +109,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     };
     print!("{}: {report}", args.log.display());
+    let _ = std::io::Write::flush(&mut std::io::stdout());
     if report.identical() {
         Ok(())
     } else {

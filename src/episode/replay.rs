@@ -2,13 +2,14 @@
 //! decisions (or with the planner deciding again) and compare every step's world-state hash
 //! and every decision with the log.
 
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 use std::sync::Arc;
 
 use crate::scene::Scene;
 use crate::task::TaskModel;
 use crate::virtue::{ValuedTask, virtue_by_name};
-use crate::world::{PoseDifference, World, differing_bodies};
+use crate::world::{BodyPose, PoseDifference, World, differing_bodies};
 
 use super::demo::SpokenLine;
 use super::log::EpisodeLog;
@@ -69,12 +70,12 @@ fn write_divergence(f: &mut fmt::Formatter<'_>, label: &str, d: &Divergence) -> 
         if d.bodies.is_empty() {
             writeln!(
                 f,
-                "    no body differs at the next recorded decision (log step {step}, t = {t:.3} s)"
+                "    no body differs at the next step with recorded poses (step {step}, t = {t:.3} s)"
             )?;
         } else {
             writeln!(
                 f,
-                "    bodies that differ at the next recorded decision (log step {step}, t = {t:.3} s), largest first:"
+                "    bodies that differ at the next step with recorded poses (step {step}, t = {t:.3} s), largest first:"
             )?;
             for b in d.bodies.iter().take(8) {
                 writeln!(
@@ -199,16 +200,34 @@ pub fn replay(
             Driver::Planner
         }
     };
+    // The replay's body poses at the steps where the log has them, so that a divergence is
+    // measured between the two runs at the same moment.
+    let wanted: BTreeSet<u64> = log
+        .decisions
+        .iter()
+        .map(|d| d.step)
+        .chain([log.steps])
+        .collect();
+    let mut poses: BTreeMap<u64, Vec<BodyPose>> = BTreeMap::new();
+    let mut on_step = on_step;
     let run = run_study_episode(
         scene.clone(),
         &model,
         &driver,
         &config_for_log(log),
-        on_step,
+        |world, lines| {
+            if wanted.contains(&world.steps) {
+                poses.insert(world.steps, world.body_poses());
+            }
+            on_step(world, lines);
+        },
     )?;
+    if let Some(first) = run.decisions.first().filter(|d| d.step == 0) {
+        poses.insert(0, first.bodies.clone());
+    }
     let hz = log.physics_hz.max(1) as f64;
-    let first_hash_divergence = hash_divergence(log, &run, hz);
-    let first_decision_divergence = decision_divergence(log, &run, mode, hz);
+    let first_hash_divergence = hash_divergence(log, &run, &poses, hz);
+    let first_decision_divergence = decision_divergence(log, &run, &poses, mode, hz);
     let report = ReplayReport {
         mode,
         steps: run.steps,
@@ -221,30 +240,36 @@ pub fn replay(
     Ok((report, run))
 }
 
-/// The bodies that differ at the first recorded pose set at or after `step`.
+/// The bodies that differ at the first step at or after `step` where the log recorded
+/// poses (a decision, or the end), compared with the replay's poses at that same step.
 fn bodies_after(
     log: &EpisodeLog,
-    run: &EpisodeRun,
+    poses: &BTreeMap<u64, Vec<BodyPose>>,
     step: u64,
     hz: f64,
 ) -> (Vec<PoseDifference>, Option<(u64, f64)>) {
-    let j = log.decisions.iter().position(|d| d.step >= step);
-    match j.map(|j| (j, run.decisions.get(j))) {
-        Some((j, Some(replayed))) => {
-            let rec = &log.decisions[j];
-            (
-                differing_bodies(&rec.bodies, &replayed.bodies),
-                Some((rec.step, rec.step as f64 / hz)),
-            )
-        }
-        _ => (
-            differing_bodies(&log.final_bodies, &run.final_bodies),
-            Some((log.steps, log.steps as f64 / hz)),
-        ),
+    let recorded = log
+        .decisions
+        .iter()
+        .map(|d| (d.step, &d.bodies))
+        .chain([(log.steps, &log.final_bodies)])
+        .find(|(s, _)| *s >= step);
+    match recorded {
+        Some((s, bodies)) => match poses.get(&s) {
+            Some(replayed) => (differing_bodies(bodies, replayed), Some((s, s as f64 / hz))),
+            // The replay ended before that step.
+            None => (Vec::new(), None),
+        },
+        None => (Vec::new(), None),
     }
 }
 
-fn hash_divergence(log: &EpisodeLog, run: &EpisodeRun, hz: f64) -> Option<Divergence> {
+fn hash_divergence(
+    log: &EpisodeLog,
+    run: &EpisodeRun,
+    poses: &BTreeMap<u64, Vec<BodyPose>>,
+    hz: f64,
+) -> Option<Divergence> {
     let n = log.step_hashes.len().max(run.step_hashes.len());
     let i = (0..n).find(|&i| log.step_hashes.get(i) != run.step_hashes.get(i))?;
     let step = i as u64 + 1;
@@ -259,7 +284,7 @@ fn hash_divergence(log: &EpisodeLog, run: &EpisodeRun, hz: f64) -> Option<Diverg
             log.steps, run.steps
         ),
     };
-    let (bodies, bodies_at) = bodies_after(log, run, step, hz);
+    let (bodies, bodies_at) = bodies_after(log, poses, step, hz);
     Some(Divergence {
         step,
         time_s: step as f64 / hz,
@@ -320,6 +345,7 @@ fn decision_difference(a: &DecisionLog, b: &DecisionLog, mode: ReplayMode) -> Op
 fn decision_divergence(
     log: &EpisodeLog,
     run: &EpisodeRun,
+    poses: &BTreeMap<u64, Vec<BodyPose>>,
     mode: ReplayMode,
     hz: f64,
 ) -> Option<Divergence> {
@@ -346,7 +372,7 @@ fn decision_divergence(
             ),
             (None, None) => continue,
         };
-        let (bodies, bodies_at) = bodies_after(log, run, step, hz);
+        let (bodies, bodies_at) = bodies_after(log, poses, step, hz);
         return Some(Divergence {
             step,
             time_s: step as f64 / hz,

@@ -157,7 +157,7 @@ pub fn render_condition(
         run.metrics.duration_s,
         camera,
         &video,
-        Some(&poster),
+        Some((&poster, poster_time(&run))),
         options.audio,
         progress,
     )?;
@@ -193,8 +193,23 @@ fn simulation_style() -> indicatif::ProgressStyle {
     .progress_chars("=> ")
 }
 
+/// When the poster is taken: just after the robot first holds out or puts down an item for
+/// the human (a3, a2), else just after it first answers, else mid-episode.
+pub fn poster_time(run: &EpisodeRun) -> f64 {
+    use crate::task::TaskAction;
+    let first = |pred: &dyn Fn(&TaskAction) -> bool| {
+        run.decisions
+            .iter()
+            .find(|d| pred(&d.action))
+            .map(|d| d.time_s + 1.0)
+    };
+    first(&|a| matches!(a, TaskAction::Offer(_) | TaskAction::PlaceInShared(_)))
+        .or_else(|| first(&|a| matches!(a, TaskAction::Tell { .. })))
+        .unwrap_or(run.metrics.duration_s * 0.5)
+}
+
 /// Renders an episode's frames to `video` with its lines as speech and subtitles, and a
-/// poster (the first thing the robot says, else the middle) if asked for.
+/// poster (path and time in seconds) if asked for.
 #[allow(clippy::too_many_arguments)]
 pub fn encode_episode(
     frames: Vec<FrameScene>,
@@ -202,7 +217,7 @@ pub fn encode_episode(
     duration_s: f64,
     camera: &CameraSpec,
     video: &Path,
-    poster: Option<&Path>,
+    poster: Option<(&Path, f64)>,
     audio: bool,
     progress: Option<indicatif::ProgressBar>,
 ) -> anyhow::Result<VideoSummary> {
@@ -210,13 +225,9 @@ pub fn encode_episode(
     let mut vopts = VideoOptions::new(w, h, camera.fps);
     vopts.audio = audio;
     vopts.utterances = lines.iter().map(SpokenLine::utterance).collect();
-    let poster_t = lines
-        .iter()
-        .find(|l| l.speaker == "Robot")
-        .map(|l| l.time_s + 1.0)
-        .unwrap_or(duration_s * 0.5);
-    vopts.poster = poster.map(|path| Poster {
-        frame: (poster_t * camera.fps as f64) as u64,
+    let last_frame = (duration_s * camera.fps as f64) as u64;
+    vopts.poster = poster.map(|(path, t)| Poster {
+        frame: ((t * camera.fps as f64) as u64).min(last_frame.saturating_sub(1)),
         path: path.to_path_buf(),
     });
     vopts.expected_frames = Some(frames.len() as u64);

@@ -26,7 +26,6 @@ pub use generosity::Generosity;
 pub use honesty::Honesty;
 pub use valued::{ValuedTask, VirtueRewards};
 
-
 use crate::pomdp::WeightedParticles;
 use crate::task::{TaskAction, TaskModel, TaskState};
 
