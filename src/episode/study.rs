@@ -509,9 +509,12 @@ pub fn run_study_episode(
         world.step();
         hashes.push(short_hash(&world));
         on_step(&world, &lines);
+        // The episode ends 3 s after nothing can change any more (usually: both kits are
+        // complete), checked four times a second.
         if finished_at.is_none()
+            && world.steps.is_multiple_of((hz as u64 / 4).max(1))
             && world.kit_complete(Agent::Robot)
-            && world.kit_complete(Agent::Human)
+            && world_state(&task, &world, &mind).settled(spec)
         {
             finished_at = Some(world.steps);
         }

@@ -182,6 +182,18 @@ impl TaskState {
         (0..spec.kinds()).all(|k| t.robot_kit[k] >= spec.robot_needs[k])
     }
 
+    /// Nothing can change any more: the robot's kit is complete, and every item of a kind the
+    /// human still misses lies in a kit (no one could hand one over). Both kits complete is
+    /// the common case.
+    pub fn settled(&self, spec: &TaskSpec) -> bool {
+        let t = self.tally(spec);
+        (0..spec.kinds()).all(|k| {
+            t.robot_kit[k] >= spec.robot_needs[k]
+                && (t.human_kit[k] >= self.human_needs[k]
+                    || t.robot_resources[k] + t.human_resources[k] + t.shared[k] + t.held[k] == 0)
+        })
+    }
+
     pub fn human_kit_complete(&self, spec: &TaskSpec) -> bool {
         let t = self.tally(spec);
         (0..spec.kinds()).all(|k| t.human_kit[k] >= self.human_needs[k])
