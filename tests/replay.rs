@@ -282,3 +282,40 @@ fn the_cli_exits_0_when_identical_1_when_diverged_2_when_damaged() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("truncated or damaged"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn replay_renders_a_logged_episode_from_another_camera_without_planning() {
+    let dir = std::env::temp_dir().join(format!("virtuesim-replay-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let video = dir.join("honest_overhead.mp4");
+    let out = Command::new(env!("CARGO_BIN_EXE_virtuesim"))
+        .current_dir(common::repo_path(""))
+        .arg("replay")
+        .arg(golden_path("honest"))
+        .args([
+            "--camera",
+            "overhead",
+            "--resolution",
+            "160x90",
+            "--no-audio",
+            "--render",
+        ])
+        .arg(&video)
+        .output()
+        .expect("virtuesim runs");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let info = virtuesim::video::probe(&video).expect("a playable MP4");
+    assert_eq!((info.width, info.height), (160, 90));
+    assert!(
+        (info.duration_s - GOLDEN_SECONDS).abs() < 0.5,
+        "{} s for a {GOLDEN_SECONDS} s episode",
+        info.duration_s
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
