@@ -43,6 +43,42 @@ enum Command {
     Bench(bench::Args),
 }
 
+/// An invalid input (exit code 2), with its message.
+pub fn invalid(e: impl std::fmt::Display) -> anyhow::Error {
+    Reported {
+        message: e.to_string(),
+        code: EXIT_INVALID_INPUT,
+    }
+    .into()
+}
+
+/// The scene's camera `id` (its first when `None`) with the resolution overridden if given.
+pub fn pick_camera(
+    scene: &virtuesim::scene::Scene,
+    id: Option<&str>,
+    resolution: Option<(u32, u32)>,
+) -> anyhow::Result<virtuesim::scene::CameraSpec> {
+    let mut camera = match id {
+        Some(id) => scene
+            .file
+            .cameras
+            .iter()
+            .find(|c| c.id == id)
+            .cloned()
+            .ok_or_else(|| invalid(format!("the scene has no camera `{id}`")))?,
+        None => scene
+            .file
+            .cameras
+            .first()
+            .cloned()
+            .ok_or_else(|| invalid("the scene has no camera"))?,
+    };
+    if let Some(r) = resolution {
+        camera.resolution = r;
+    }
+    Ok(camera)
+}
+
 /// An error that has already been reported in full, with the exit code to use.
 #[derive(Debug, thiserror::Error)]
 #[error("{message}")]

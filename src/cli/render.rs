@@ -14,7 +14,7 @@ use virtuesim::task::TaskModel;
 use virtuesim::virtue::load_conditions;
 
 use super::validate::load_scene;
-use super::{EXIT_INVALID_INPUT, Reported};
+use super::{invalid, pick_camera};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -81,29 +81,9 @@ pub fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-fn invalid(e: impl std::fmt::Display) -> anyhow::Error {
-    Reported {
-        message: e.to_string(),
-        code: EXIT_INVALID_INPUT,
-    }
-    .into()
-}
-
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scene = Arc::new(load_scene(&args.scene)?);
-    let mut camera = match &args.camera {
-        Some(id) => scene
-            .file
-            .cameras
-            .iter()
-            .find(|c| &c.id == id)
-            .cloned()
-            .ok_or_else(|| invalid(format!("the scene has no camera `{id}`")))?,
-        None => scene.file.cameras[0].clone(),
-    };
-    if let Some(res) = args.resolution {
-        camera.resolution = res;
-    }
+    let mut camera = pick_camera(&scene, args.camera.as_deref(), args.resolution)?;
     if let Some(fps) = args.fps {
         if fps == 0 || scene.file.timing.physics_hz % fps != 0 {
             return Err(invalid(format!(

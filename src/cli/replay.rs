@@ -12,7 +12,7 @@ use virtuesim::episode::{
 
 use super::render::parse_resolution;
 use super::validate::load_scene;
-use super::{EXIT_INVALID_INPUT, Reported};
+use super::{Reported, invalid, pick_camera};
 
 /// Exit code when a replay diverges from its log.
 pub const EXIT_DIVERGED: u8 = 1;
@@ -42,14 +42,6 @@ pub struct Args {
     no_audio: bool,
 }
 
-fn invalid(e: impl std::fmt::Display) -> anyhow::Error {
-    Reported {
-        message: e.to_string(),
-        code: EXIT_INVALID_INPUT,
-    }
-    .into()
-}
-
 pub fn run(args: Args) -> anyhow::Result<()> {
     let log = EpisodeLog::load(&args.log).map_err(invalid)?;
     let scene_path = args.scene.clone().unwrap_or_else(|| log.scene_path.clone());
@@ -74,19 +66,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let report: ReplayReport = match &args.render {
         None => replay(&log, scene.clone(), mode, |_, _| {})?.0,
         Some(out) => {
-            let mut camera = match &args.camera {
-                Some(id) => scene
-                    .file
-                    .cameras
-                    .iter()
-                    .find(|c| &c.id == id)
-                    .cloned()
-                    .ok_or_else(|| invalid(format!("the scene has no camera `{id}`")))?,
-                None => scene.file.cameras[0].clone(),
-            };
-            if let Some(r) = args.resolution {
-                camera.resolution = r;
-            }
+            let camera = pick_camera(&scene, args.camera.as_deref(), args.resolution)?;
             let mut recorder = FrameRecorder::new(&scene, &camera, None);
             let (report, run) = replay(&log, scene.clone(), mode, |w, l| recorder.on_step(w, l))?;
             let summary = encode_episode(
