@@ -63,7 +63,8 @@ pub fn planner(model: &ValuedTask, simulations: u64) -> Result<Pftdpw<ValuedTask
     // Action progressive widening (in the model's action order, answers first) keeps nodes
     // visited a few times from trying every action once: with a question open most actions
     // withhold the answer, and those single penalised tries would otherwise make any
-    // situation with a question look bad, so a robot penalised for withheld answers would avoid being asked.
+    // situation with a question look bad, so a robot penalised for withheld answers would
+    // avoid being asked.
     let config = PftDpwConfig {
         particles_per_node: 30,
         exploration: Some(EXPLORATION),
