@@ -1,6 +1,6 @@
 //! `virtuesim replay LOG`: re-simulates a logged episode headless and compares every step's
 //! world-state hash and every decision with the log. Exit 0 when identical, 1 with the first
-//! divergence, 2 when the log or scene cannot be used. `--render OUT.mp4` re-renders the video
+//! divergence, 2 when the log or scene cannot be used or the replay cannot run. `--render OUT.mp4` re-renders the video
 //! from the recorded decisions (no planning).
 
 use std::path::PathBuf;
@@ -42,6 +42,12 @@ pub struct Args {
     no_audio: bool,
 }
 
+/// A replay that could not run (a log that does not fit the scene, a planner or video
+/// failure): exit 2, so that exit 1 always means "diverged".
+fn cannot_replay(e: anyhow::Error) -> anyhow::Error {
+    invalid(format!("error: cannot replay: {e:#}"))
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
     let log = EpisodeLog::load(&args.log).map_err(invalid)?;
     let scene_path = args.scene.clone().unwrap_or_else(|| log.scene_path.clone());
@@ -64,11 +70,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ReplayMode::Playback
     };
     let report: ReplayReport = match &args.render {
-        None => replay(&log, scene.clone(), mode, |_, _| {})?.0,
+        None => {
+            replay(&log, scene.clone(), mode, |_, _| {})
+                .map_err(cannot_replay)?
+                .0
+        }
         Some(out) => {
             let camera = pick_camera(&scene, args.camera.as_deref(), args.resolution)?;
             let mut recorder = FrameRecorder::new(&scene, &camera, None);
-            let (report, run) = replay(&log, scene.clone(), mode, |w, l| recorder.on_step(w, l))?;
+            let (report, run) = replay(&log, scene.clone(), mode, |w, l| recorder.on_step(w, l))
+                .map_err(cannot_replay)?;
             let summary = encode_episode(
                 recorder.frames,
                 &run.lines,
@@ -78,7 +89,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 None,
                 !args.no_audio,
                 None,
-            )?;
+            )
+            .map_err(cannot_replay)?;
             eprintln!(
                 "wrote {} ({} frames, {:.1} s)",
                 summary.path.display(),

@@ -166,6 +166,13 @@ impl EpisodeLog {
         if self.physics_hz == 0 {
             return Err(invalid("physics_hz".into(), "is 0".into(), remake));
         }
+        if self.simulations == 0 {
+            return Err(invalid(
+                "simulations".into(),
+                "is 0 (the planner needs at least one per decision)".into(),
+                remake,
+            ));
+        }
         if self.step_hashes.len() as u64 != self.steps {
             return Err(invalid(
                 "step_hashes".into(),
