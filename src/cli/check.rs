@@ -76,7 +76,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("videos").join(&scene.file.name).join("check"));
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    std::fs::create_dir_all(&out)
+        .map_err(|e| invalid(format!("error: cannot create {}: {e}", out.display())))?;
     let options = CheckOptions {
         seeds: args.seeds,
         first_seed: args.first_seed,
@@ -97,7 +98,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .progress_chars("=> "),
     );
     let tick = || bar.inc(1);
-    let report = run_check(scene.clone(), &conditions, &options, &tick)?;
+    // Exit 1 is kept for "an effect does not hold"; a check that cannot run exits 2.
+    let report = run_check(scene.clone(), &conditions, &options, &tick)
+        .map_err(|e| invalid(format!("error: the check could not run: {e:#}")))?;
     bar.finish_and_clear();
 
     println!(
@@ -111,9 +114,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     println!("{}", report.effects_table());
     println!("## Conditions recovered from behaviour\n");
     println!("{}", report.confusion_table());
-    write_file(&out.join("check.csv"), &report.summary_csv())?;
-    write_file(&out.join("episodes.csv"), &report.episodes_csv())?;
-    write_plot(&report, &out.join("check.png"))?;
+    let write_all = || -> anyhow::Result<()> {
+        write_file(&out.join("check.csv"), &report.summary_csv())?;
+        write_file(&out.join("episodes.csv"), &report.episodes_csv())?;
+        write_plot(&report, &out.join("check.png"))
+    };
+    write_all().map_err(|e| invalid(format!("error: {e:#}")))?;
     println!(
         "{} episodes in {:.1} s wall ({:.2} s per episode per core on {} threads); wrote check.csv, episodes.csv and check.png to {}",
         report.episodes.len(),
