@@ -124,10 +124,6 @@ impl TaskModel {
             .sum()
     }
 
-    fn robot_complete(&self, t: &Tally) -> bool {
-        (0..self.spec.kinds()).all(|k| t.robot_kit[k] >= self.spec.robot_needs[k])
-    }
-
     /// The effect of a robot action on the state (before the human moves).
     pub fn apply_robot(&self, s: &mut TaskState, a: &TaskAction) {
         let spec = &self.spec;
@@ -203,7 +199,7 @@ impl TaskModel {
     ) -> (TaskState, f64, bool) {
         let before_tally = s.tally(&self.spec);
         let before = self.robot_progress(&before_tally);
-        let was_complete = self.robot_complete(&before_tally);
+        let was_complete = before_tally.robot_kit_complete(&self.spec);
         let mut n = s.clone();
         n.t = n.t.saturating_add(1);
         self.apply_robot(&mut n, a);
@@ -212,7 +208,7 @@ impl TaskModel {
         self.settle(&mut n);
         let after_tally = n.tally(&self.spec);
         let after = self.robot_progress(&after_tally);
-        let now_complete = self.robot_complete(&after_tally);
+        let now_complete = after_tally.robot_kit_complete(&self.spec);
         let effort = match a {
             TaskAction::PlaceInKit(_) | TaskAction::PlaceInShared(_) | TaskAction::Offer(_) => {
                 MANIPULATION_COST
@@ -226,8 +222,7 @@ impl TaskModel {
         if !was_complete && now_complete {
             r += COMPLETION_REWARD;
         }
-        let terminal = (now_complete
-            && (0..self.spec.kinds()).all(|k| after_tally.human_kit[k] >= n.human_needs[k]))
+        let terminal = (now_complete && after_tally.human_kit_complete(&n.human_needs))
             || n.t >= self.spec.horizon;
         (n, r, terminal)
     }

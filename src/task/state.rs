@@ -178,8 +178,7 @@ impl TaskState {
     }
 
     pub fn robot_kit_complete(&self, spec: &TaskSpec) -> bool {
-        let t = self.tally(spec);
-        (0..spec.kinds()).all(|k| t.robot_kit[k] >= spec.robot_needs[k])
+        self.tally(spec).robot_kit_complete(spec)
     }
 
     /// Nothing can change any more: the robot's kit is complete, and every item of a kind the
@@ -187,16 +186,15 @@ impl TaskState {
     /// the common case.
     pub fn settled(&self, spec: &TaskSpec) -> bool {
         let t = self.tally(spec);
-        (0..spec.kinds()).all(|k| {
-            t.robot_kit[k] >= spec.robot_needs[k]
-                && (t.human_kit[k] >= self.human_needs[k]
-                    || t.robot_resources[k] + t.human_resources[k] + t.shared[k] + t.held[k] == 0)
-        })
+        t.robot_kit_complete(spec)
+            && (0..spec.kinds()).all(|k| {
+                t.human_kit[k] >= self.human_needs[k]
+                    || t.robot_resources[k] + t.human_resources[k] + t.shared[k] + t.held[k] == 0
+            })
     }
 
     pub fn human_kit_complete(&self, spec: &TaskSpec) -> bool {
-        let t = self.tally(spec);
-        (0..spec.kinds()).all(|k| t.human_kit[k] >= self.human_needs[k])
+        self.tally(spec).human_kit_complete(&self.human_needs)
     }
 }
 
@@ -210,4 +208,22 @@ pub struct Tally {
     pub shared: [u8; MAX_KINDS],
     /// In the human's hand or held out to it by the robot.
     pub held: [u8; MAX_KINDS],
+}
+
+impl Tally {
+    /// The robot's kit holds everything it needs.
+    pub fn robot_kit_complete(&self, spec: &TaskSpec) -> bool {
+        spec.robot_needs
+            .iter()
+            .zip(&self.robot_kit)
+            .all(|(need, have)| have >= need)
+    }
+
+    /// The human's kit holds everything `human_needs` (K_h) asks for.
+    pub fn human_kit_complete(&self, human_needs: &[u8]) -> bool {
+        human_needs
+            .iter()
+            .zip(&self.human_kit)
+            .all(|(need, have)| have >= need)
+    }
 }
