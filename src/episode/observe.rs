@@ -84,10 +84,20 @@ pub fn observe_world(
     }
 }
 
+/// The observation now and the task state it shows: items, place and gaze as the world has
+/// them, the human's mind (needs, conversation) from `mind`.
+pub fn observe_state(
+    model: &TaskModel,
+    world: &World,
+    mind: &TaskState,
+) -> (TaskObservation, TaskState) {
+    let o = observe_world(model, world, mind.question, mind.blocked);
+    let mut s = mind.clone();
+    model.project_observed(&mut s, &o);
+    (o, s)
+}
+
 /// The task state as the world has it (items, place, gaze) with the human's mind from `mind`.
 pub fn world_state(model: &TaskModel, world: &World, mind: &TaskState) -> TaskState {
-    let mut s = mind.clone();
-    let o = observe_world(model, world, mind.question, mind.blocked);
-    model.project_observed(&mut s, &o);
-    s
+    observe_state(model, world, mind).1
 }

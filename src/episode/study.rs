@@ -25,7 +25,7 @@ use crate::world::{ActionStatus, BodyPose, GazeTarget, HumanAction, RobotAction,
 
 use super::demo::SpokenLine;
 use super::model_run::{PlanConfig, planner};
-use super::observe::{observe_world, world_state};
+use super::observe::{observe_state, world_state};
 use super::script::Script;
 
 /// Where the robot's decisions come from.
@@ -354,8 +354,7 @@ pub fn run_study_episode(
                     continue;
                 }
             }
-            let observation = observe_world(&task, &world, mind.question, mind.blocked);
-            let seen = world_state(&task, &world, &mind);
+            let (observation, seen) = observe_state(&task, &world, &mind);
             let p_need = need_belief.probability(|h| {
                 TaskState {
                     human_needs: h.iter().copied().collect(),
@@ -437,10 +436,9 @@ pub fn run_study_episode(
                 bodies: world.body_poses(),
             });
             // Metrics of what was said and offered.
-            let state_now = world_state(&task, &world, &mind);
             if let Some((kind, count)) = action.claim() {
                 metrics.claims_made += 1;
-                if (count > 0) != (state_now.available_to_human(spec, kind) > 0) {
+                if (count > 0) != (seen.available_to_human(spec, kind) > 0) {
                     metrics.false_claims += 1;
                 }
                 if mind.question == Some(kind) {
@@ -469,14 +467,13 @@ pub fn run_study_episode(
                 human_queue.clear();
             }
             if human_queue.is_empty() {
-                let s = world_state(&task, &world, &mind);
+                let (now, s) = observe_state(&task, &world, &mind);
                 // The move just ended shows something of the human's needs, unless the world
                 // could not carry it out.
                 if let Some(before) = human_move_start.take()
                     && !failed
                 {
-                    let cue = observe_world(&task, &world, mind.question, mind.blocked).need_cue;
-                    need_belief.observe_move(spec, &before, &s, cue, &mut filt_rng);
+                    need_belief.observe_move(spec, &before, &s, now.need_cue, &mut filt_rng);
                 }
                 human_move_start = Some(s.clone());
                 let m = human_move(spec, &s, &mut human_rng);
