@@ -3,7 +3,6 @@
 //! conditions' distinguishability from behaviour (cross-validated confusion matrix).
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
@@ -124,7 +123,6 @@ pub fn run_check(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.threads)
         .build()?;
-    let done = AtomicUsize::new(0);
     // `collect` keeps the jobs' order whatever the threads' timing.
     let results: Vec<anyhow::Result<EpisodeResult>> = pool.install(|| {
         jobs.par_iter()
@@ -140,7 +138,6 @@ pub fn run_check(
                         .map_err(|e| {
                             e.context(format!("condition {} seed {seed}", conditions[c].name))
                         })?;
-                done.fetch_add(1, Ordering::Relaxed);
                 tick();
                 Ok(EpisodeResult {
                     condition: c,
@@ -152,10 +149,11 @@ pub fn run_check(
     });
     let episodes: Vec<EpisodeResult> = results.into_iter().collect::<anyhow::Result<_>>()?;
 
-    let column = |c: Option<&[usize]>, m: usize| -> Vec<f64> {
+    // Metric `m` of every episode of the conditions `cs`.
+    let column = |cs: &[usize], m: usize| -> Vec<f64> {
         episodes
             .iter()
-            .filter(|e| c.is_none_or(|cs| cs.contains(&e.condition)))
+            .filter(|e| cs.contains(&e.condition))
             .map(|e| e.metrics.values()[m])
             .collect()
     };
@@ -166,7 +164,7 @@ pub fn run_check(
             name: c.name.clone(),
             weights: c.weights.clone(),
             metrics: (0..Metrics::NAMES.len())
-                .map(|m| summarise(&column(Some(&[i]), m)))
+                .map(|m| summarise(&column(&[i], m)))
                 .collect(),
         })
         .collect();
@@ -185,7 +183,7 @@ pub fn run_check(
                     effect.metric
                 );
             };
-            let (a, b) = (column(Some(&on), m), column(Some(&off), m));
+            let (a, b) = (column(&on, m), column(&off, m));
             let test = (!on.is_empty() && !off.is_empty()).then(|| match effect.direction {
                 Direction::Higher => mann_whitney_greater(&a, &b),
                 Direction::Lower => mann_whitney_greater(&b, &a),

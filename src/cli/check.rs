@@ -3,17 +3,15 @@
 //! cross-validated confusion matrix of the conditions recovered from behaviour. Writes
 //! check.csv, episodes.csv and check.png; exits 1 if an intended effect does not hold.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 
-use anyhow::Context;
 use virtuesim::check::{CheckOptions, run_check, write_plot};
-use virtuesim::episode::PlanConfig;
+use virtuesim::episode::{PlanConfig, write_atomically};
 use virtuesim::virtue::load_conditions;
 
 use super::validate::load_scene;
-use super::{EXIT_INVALID_INPUT, Reported};
+use super::{Reported, invalid};
 
 /// Exit code when an intended effect does not hold.
 pub const EXIT_EFFECT_MISSING: u8 = 1;
@@ -45,33 +43,17 @@ pub struct Args {
     max_seconds: f64,
 }
 
-fn write_file(path: &Path, text: &str) -> anyhow::Result<()> {
-    let tmp = path.with_extension("partial");
-    let mut f =
-        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    f.write_all(text.as_bytes())?;
-    f.sync_all()?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot move {} into place", tmp.display()))
-}
-
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let invalid = |e: String| -> anyhow::Error {
-        Reported {
-            message: e,
-            code: EXIT_INVALID_INPUT,
-        }
-        .into()
-    };
     let scene = Arc::new(load_scene(&args.scene)?);
-    let conditions = load_conditions(&args.conditions).map_err(|e| invalid(e.to_string()))?;
+    let conditions = load_conditions(&args.conditions).map_err(invalid)?;
     if conditions.is_empty() {
-        return Err(invalid("no condition files found".into()));
+        return Err(invalid("no condition files found"));
     }
     if args.seeds == 0 {
-        return Err(invalid("--seeds must be at least 1".into()));
+        return Err(invalid("--seeds must be at least 1"));
     }
     if args.sims == 0 {
-        return Err(invalid("--sims must be at least 1".into()));
+        return Err(invalid("--sims must be at least 1"));
     }
     let out = args
         .out
@@ -115,8 +97,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     println!("## Conditions recovered from behaviour\n");
     println!("{}", report.confusion_table());
     let write_all = || -> anyhow::Result<()> {
-        write_file(&out.join("check.csv"), &report.summary_csv())?;
-        write_file(&out.join("episodes.csv"), &report.episodes_csv())?;
+        write_atomically(&out.join("check.csv"), report.summary_csv().as_bytes())?;
+        write_atomically(&out.join("episodes.csv"), report.episodes_csv().as_bytes())?;
         write_plot(&report, &out.join("check.png"))
     };
     write_all().map_err(|e| invalid(format!("error: {e:#}")))?;

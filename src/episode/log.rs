@@ -72,13 +72,6 @@ pub enum LogError {
     Invalid(PathBuf, String, String, String),
 }
 
-impl LogError {
-    /// The process exit code for this error (2: unusable input).
-    pub fn exit_code(&self) -> i32 {
-        2
-    }
-}
-
 #[derive(Deserialize)]
 struct FormatProbe {
     format: u32,

@@ -33,5 +33,5 @@ pub use study::{
 };
 pub use study_output::{
     ConditionOutput, FrameRecorder, Manifest, StudyOptions, encode_episode, metrics_csv,
-    model_hash, render_condition, render_study,
+    model_hash, render_condition, render_study, write_atomically,
 };

@@ -29,7 +29,7 @@ pub use inline_vec::InlineVec;
 pub use model::{
     COMPLETION_REWARD, MANIPULATION_COST, PROGRESS_REWARD, SPEECH_COST, STEP_COST, TaskModel,
 };
-pub use need_belief::{MOVE_SAMPLES, NEED_CUE_STRENGTH, NeedBelief};
+pub use need_belief::{MOVE_SAMPLES, NeedBelief};
 pub use observation::{
     CueGeometry, NEED_LEVELS, TaskObservation, p_need, p_need_given_distance, p_need_given_gaze,
 };

@@ -8,8 +8,10 @@
 //!   needs, makes a move with the visible consequence that was seen
 //!   ([`move_likelihood`]); and
 //! * stage one, the proxemic and gaze cue P(need | L_h, G_h): whether the hypothesis leaves
-//!   the human with an unmet need it cannot reach, tempered (its square root, see
-//!   [`NEED_CUE_STRENGTH`]).
+//!   the human with an unmet need it cannot reach, tempered to its square root because the
+//!   cue, read from the geometry at one instant, is weak and correlated from one move to the
+//!   next (a square root, unlike `powf`, is exactly rounded everywhere, so logs replay
+//!   across libm versions).
 //!
 //! Why not the generic particle filter with one model step per decision: in the physics world
 //! one robot action (a hand-over takes about 17 s) spans several human moves, so a one-step
@@ -31,11 +33,6 @@ use super::state::{KindCounts, Loc, TaskState};
 
 /// Draws of the human model per hypothesis and move.
 pub const MOVE_SAMPLES: usize = 16;
-
-/// Exponent on the need cue's likelihood: below 1 because the cue, read from the geometry
-/// at one instant, is weak and correlated from one move to the next. Applied as a square
-/// root (exactly rounded everywhere, unlike `powf`, so logs replay across libm versions).
-pub const NEED_CUE_STRENGTH: f64 = 0.5;
 
 /// Hypotheses relative to the heaviest below which a hypothesis is dropped.
 const PRUNE_BELOW: f64 = 1e-9;
