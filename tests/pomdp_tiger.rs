@@ -61,20 +61,6 @@ fn pft_dpw_beats_listen_twice_then_open() {
 #[test]
 fn decisions_are_sensible_at_key_beliefs() {
     let tiger = Tiger::default();
-    let at = |p_left: f64| {
-        let k = (p_left * 1000.0).round() as usize;
-        WeightedParticles::uniform(
-            (0..1000)
-                .map(|i| {
-                    if i < k {
-                        TigerState::TigerLeft
-                    } else {
-                        TigerState::TigerRight
-                    }
-                })
-                .collect(),
-        )
-    };
     let mut rng = SimRng::seed_from_u64(5);
     let cfg = PomcpConfig {
         exploration: Some(virtuesim::pomdp::bench::TIGER_EXPLORATION),
@@ -87,16 +73,24 @@ fn decisions_are_sensible_at_key_beliefs() {
             .unwrap()
             .action
     };
-    assert_eq!(decide(&at(0.5)), TigerAction::Listen, "b0");
-    assert_eq!(decide(&at(0.995)), TigerAction::OpenRight, "sure of left");
-    assert_eq!(decide(&at(0.005)), TigerAction::OpenLeft, "sure of right");
+    assert_eq!(decide(&belief_left(0.5)), TigerAction::Listen, "b0");
+    assert_eq!(
+        decide(&belief_left(0.995)),
+        TigerAction::OpenRight,
+        "sure of left"
+    );
+    assert_eq!(
+        decide(&belief_left(0.005)),
+        TigerAction::OpenLeft,
+        "sure of right"
+    );
     let pcfg = PftDpwConfig {
         exploration: Some(20.0),
         ..PftDpwConfig::with_simulations(1000)
     };
     let mut p = Pftdpw::with_rollout(tiger.clone(), pcfg, TigerRollout::default()).unwrap();
     assert_eq!(
-        p.plan(&at(0.5), &mut rng).unwrap().action,
+        p.plan(&belief_left(0.5), &mut rng).unwrap().action,
         TigerAction::Listen,
         "pft-dpw at b0"
     );
@@ -231,18 +225,7 @@ fn pomcp_is_near_optimal_on_tiger() {
 #[test]
 fn root_exploration_resolves_the_close_call_at_net_two() {
     use virtuesim::pomdp::bench::{TIGER_EXPLORATION, TIGER_PRIOR_VISITS, TIGER_ROOT_EXPLORATION};
-    let k = 970; // P(left) = 0.97: net count +2
-    let b = WeightedParticles::uniform(
-        (0..1000)
-            .map(|i| {
-                if i < k {
-                    TigerState::TigerLeft
-                } else {
-                    TigerState::TigerRight
-                }
-            })
-            .collect(),
-    );
+    let b = net_two_belief();
     let cfg = PomcpConfig {
         exploration: Some(TIGER_EXPLORATION),
         root_exploration: Some(TIGER_ROOT_EXPLORATION),
@@ -266,11 +249,13 @@ fn root_exploration_resolves_the_close_call_at_net_two() {
     assert!(opens >= 27, "opened right in {opens}/40");
 }
 
-fn net_two_belief() -> WeightedParticles<TigerState> {
+/// 1000 particles, the tiger on the left in a fraction `p_left` of them.
+fn belief_left(p_left: f64) -> WeightedParticles<TigerState> {
+    let k = (p_left * 1000.0).round() as usize;
     WeightedParticles::uniform(
         (0..1000)
             .map(|i| {
-                if i < 970 {
+                if i < k {
                     TigerState::TigerLeft
                 } else {
                     TigerState::TigerRight
@@ -278,6 +263,11 @@ fn net_two_belief() -> WeightedParticles<TigerState> {
             })
             .collect(),
     )
+}
+
+/// P(left) = 0.97: a net count of +2 agreeing listens.
+fn net_two_belief() -> WeightedParticles<TigerState> {
+    belief_left(0.97)
 }
 
 /// The bench's Tiger rollout: tree priors and exact leaf values.
