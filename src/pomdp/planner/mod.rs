@@ -39,6 +39,34 @@ impl Budget {
     }
 }
 
+/// UCB1 over the action nodes `first..first + n` of a node visited `parent_visits` times:
+/// the first untried one (visits 0) if any, else the one of highest
+/// `q + c·sqrt(ln N / visits)`; ties keep the lower index. `stats(i)` gives (visits, q).
+#[inline]
+pub(crate) fn ucb1(
+    first: u32,
+    n: u32,
+    parent_visits: u32,
+    c: f64,
+    stats: impl Fn(u32) -> (u32, f64),
+) -> u32 {
+    let logn = (parent_visits.max(1) as f64).ln();
+    let mut best = first;
+    let mut best_u = f64::NEG_INFINITY;
+    for i in first..first + n {
+        let (visits, q) = stats(i);
+        if visits == 0 {
+            return i;
+        }
+        let u = q + c * (logn / visits as f64).sqrt();
+        if u > best_u {
+            best_u = u;
+            best = i;
+        }
+    }
+    best
+}
+
 /// Default exploration constant: `c = (max − min)` of the problem's one-step reward range
 /// plus the belief reward's range (Silver & Veness 2010 use the range of returns seen;
 /// the one-step span is a cheap, problem-scaled stand-in). Falls back to 1 when the range is

@@ -6,7 +6,7 @@ use crate::pomdp::diagnostics::{Diagnostics, root_stats};
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::model::{Pomdp, component_count};
 use crate::pomdp::planner::rollout::{RolloutPolicy, UniformRollout, rollout};
-use crate::pomdp::planner::{Budget, auto_exploration, horizon_depth};
+use crate::pomdp::planner::{Budget, auto_exploration, horizon_depth, ucb1};
 use crate::pomdp::policy::{Decision, Policy};
 use crate::pomdp::reward::{BeliefReward, Reward};
 use crate::rng::SimRng;
@@ -312,23 +312,13 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         }
         let (first, n, visits) = (bn.first, bn.n, bn.visits);
         let c = if node == 0 { self.c_root } else { self.c };
-        let logn = (visits.max(1) as f64).ln();
         if !self.config.belief_reward_prior {
-            let mut best = first;
-            let mut best_u = f64::NEG_INFINITY;
-            for ai in first..first + n {
+            return ucb1(first, n, visits, c, |ai| {
                 let an = &self.a[ai as usize];
-                if an.visits == 0 {
-                    return ai;
-                }
-                let u = an.q + c * (logn / an.visits as f64).sqrt();
-                if u > best_u {
-                    best_u = u;
-                    best = ai;
-                }
-            }
-            return best;
+                (an.visits, an.q)
+            });
         }
+        let logn = (visits.max(1) as f64).ln();
         // First-play values: an untried action counts as tried once, worth the node's mean
         // value so far plus its own belief reward. Actions whose belief reward alone rules them
         // out are then not simulated merely to be tried once (their penalty would otherwise

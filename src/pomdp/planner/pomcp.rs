@@ -6,7 +6,7 @@ use crate::pomdp::diagnostics::{Diagnostics, root_stats};
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::model::{Pomdp, component_count};
 use crate::pomdp::planner::rollout::{RolloutPolicy, UniformRollout, rollout};
-use crate::pomdp::planner::{Budget, auto_exploration, horizon_depth};
+use crate::pomdp::planner::{Budget, auto_exploration, horizon_depth, ucb1};
 use crate::pomdp::policy::{Decision, Policy};
 use crate::pomdp::reward::{BeliefReward, Reward};
 use crate::rng::SimRng;
@@ -343,21 +343,10 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
     #[inline]
     fn select(&self, node: u32, c: f64) -> u32 {
         let v = &self.tree.v[node as usize];
-        let logn = (v.visits.max(1) as f64).ln();
-        let mut best = v.first;
-        let mut best_u = f64::NEG_INFINITY;
-        for qi in v.first..v.first + v.n {
+        ucb1(v.first, v.n, v.visits, c, |qi| {
             let q = &self.tree.q[qi as usize];
-            if q.visits == 0 {
-                return qi;
-            }
-            let u = q.q + c * (logn / q.visits as f64).sqrt();
-            if u > best_u {
-                best_u = u;
-                best = qi;
-            }
-        }
-        best
+            (q.visits, q.q)
+        })
     }
 
     fn node_rho(&mut self, node: u32, qi: u32, s: &P::State) -> Reward {
