@@ -72,13 +72,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let total = args.seeds * conditions.len() as u64;
     let bar = indicatif::ProgressBar::new(total);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "check [{bar:30}] {pos}/{len} episodes, {per_sec}, ETA {eta}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
+    bar.set_style(virtuesim::video::progress::bar_style(
+        "check [{bar:30}] {pos}/{len} episodes, {per_sec}, ETA {eta}",
+    ));
     let tick = || bar.inc(1);
     // Exit 1 is kept for "an effect does not hold"; a check that cannot run exits 2.
     let report = run_check(scene.clone(), &conditions, &options, &tick)

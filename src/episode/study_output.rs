@@ -186,11 +186,9 @@ pub fn render_condition(
 
 /// The bar's style while the episode is simulated: simulated seconds out of the limit.
 fn simulation_style() -> indicatif::ProgressStyle {
-    indicatif::ProgressStyle::with_template(
+    crate::video::progress::bar_style(
         "{msg} simulating [{bar:30}] {pos}/{len} s simulated, ETA {eta}",
     )
-    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-    .progress_chars("=> ")
 }
 
 /// When the poster is taken: just after the robot first holds out or puts down an item for

@@ -21,6 +21,12 @@ pub fn style(known_length: bool) -> ProgressStyle {
     } else {
         "{spinner} {msg} {pos} frames, {per_sec}"
     };
+    bar_style(template)
+}
+
+/// A style from an indicatif `template` with the project's bar characters (the default
+/// style if the template does not parse).
+pub fn bar_style(template: &str) -> ProgressStyle {
     ProgressStyle::with_template(template)
         .unwrap_or_else(|_| ProgressStyle::default_bar())
         .progress_chars("=> ")
