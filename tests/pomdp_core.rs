@@ -243,8 +243,18 @@ fn bench_smoke_run_prints_and_serialises() {
     let mut lines = 0;
     let report = bench::run(&opts, |_| lines += 1).unwrap();
     assert!(lines > 0);
-    // Tiger: optimal, listen-twice, 2 planners; RockSample: exit, 2 planners.
-    assert_eq!(report.rows.len(), 7);
+    // Tiger: optimal, listen-twice, 2 planners; RockSample: exit, 2 planners; then the two
+    // throughput rows.
+    assert_eq!(report.rows.len(), 9);
+    assert!(
+        report.rows[7..]
+            .iter()
+            .all(|r| r.simulations_per_second > 0.0 && r.budget.contains("random rollouts"))
+    );
+    // The optimal policy has no regret against itself; Tiger rows carry a regret.
+    assert_eq!(report.rows[0].regret, Some((0.0, 0.0)));
+    assert!(report.rows[1].regret.is_some_and(|(m, _)| m >= 0.0));
+    assert!(report.rows[4].regret.is_none());
     // Same options, same table (episodes run in parallel on per-episode streams).
     let again = bench::run(&opts, |_| {}).unwrap();
     let returns = |r: &bench::BenchReport| -> Vec<f64> {

@@ -196,3 +196,48 @@ fn observed_rollout_tracks_rock_beliefs() {
     ro.observe(&RockAction::Sample, &RockObservation::Nothing);
     assert_eq!(ro.rock_beliefs()[1], 0.0);
 }
+
+/// The bench's exact-belief score: a good check of rock 1 from two squares away, two moves
+/// and a sample are worth `γ³ · 10 · (2·P(good) − 1)` with `P(good)` the check's accuracy.
+#[test]
+fn belief_expected_return_follows_bayes_on_checks_and_samples() {
+    use virtuesim::pomdp::bench::score_rock_sample;
+    use virtuesim::pomdp::problems::rock_sample::RockObservation;
+    use virtuesim::pomdp::{BeliefSummary, History, HistoryStep, Reward};
+    let rock = RockSample::rs_7_8();
+    let at = |x, y| RockState { x, y, good: 0 };
+    let step = |state, action, observation| HistoryStep {
+        state,
+        action,
+        observation,
+        reward: Reward::zero(2),
+        belief: BeliefSummary {
+            particles: 1,
+            ess: 1.0,
+            reinvigorated: false,
+            features: Vec::new(),
+        },
+        diagnostics: None,
+    };
+    use RockObservation::{Good, Nothing};
+    let h = History {
+        steps: vec![
+            step(at(0, 3), RockAction::Check(1), Good),
+            step(at(0, 3), RockAction::South, Nothing),
+            step(at(0, 2), RockAction::South, Nothing),
+            step(at(0, 1), RockAction::Sample, Nothing),
+            // Sampled once, the rock is known to be bad.
+            step(at(0, 1), RockAction::Sample, Nothing),
+        ],
+        final_state: at(0, 1),
+        terminated: false,
+        discounted_return: 0.0,
+        undiscounted_return: 0.0,
+        discounted_components: vec![0.0, 0.0],
+    };
+    let p = rock.check_accuracy(0, 3, 1);
+    assert!((p - 0.5 * (1.0 + 2f64.powf(-0.1))).abs() < 1e-12);
+    let want = 0.95f64.powi(3) * 10.0 * (2.0 * p - 1.0) - 0.95f64.powi(4) * 10.0;
+    let got = score_rock_sample(&rock, &h).belief_expected_return;
+    assert!((got - want).abs() < 1e-9, "{got} vs {want}");
+}

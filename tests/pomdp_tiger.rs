@@ -357,3 +357,76 @@ fn pft_dpw_opt_ins_settle_the_close_call_at_net_two() {
         assert_eq!(plan(&b0), TigerAction::Listen, "b0");
     }
 }
+
+/// The bench's exact-belief scores: the belief-expected return estimates the same mean as
+/// the realised return with far less noise, and the optimal policy has (almost) no regret:
+/// it acts on a 200-particle filter, whose count is now and then one listen off.
+#[test]
+fn belief_expected_return_has_the_realised_mean_with_less_noise() {
+    use virtuesim::pomdp::bench::{ThresholdTiger, score_tiger};
+    let tiger = Tiger::default();
+    let sim = Simulator::<Tiger>::new(100, ParticleFilter::new(200));
+    let root = SimRng::seed_from_u64(5);
+    let (mut realised, mut expected, mut regret) = (Vec::new(), Vec::new(), 0.0);
+    for e in 0..600 {
+        let h = sim
+            .run_episode(&tiger, &mut ThresholdTiger::default(), &mut root.fork(e))
+            .unwrap();
+        let score = score_tiger(&tiger, &h);
+        regret += score.regret.unwrap_or(f64::NAN);
+        realised.push(h.discounted_return);
+        expected.push(score.belief_expected_return);
+    }
+    let (rm, rse) = mean_and_se(&realised);
+    let (em, ese) = mean_and_se(&expected);
+    let diff: Vec<f64> = realised.iter().zip(&expected).map(|(r, e)| r - e).collect();
+    let (dm, dse) = mean_and_se(&diff);
+    assert!(
+        dm.abs() < 3.0 * dse,
+        "realised {rm} vs expected {em}: {dm} ± {dse}"
+    );
+    assert!(ese < rse / 4.0, "s.e. expected {ese} vs realised {rse}");
+    assert!(regret / 600.0 < 0.01, "mean regret {}", regret / 600.0);
+    // V*(b0) over 100 steps is 19.26 (../shared/PLATFORM.md).
+    assert!((em - 19.26).abs() < 3.0 * ese, "{em} ± {ese}");
+}
+
+/// One listen at net +2, where opening the right door is optimal, costs exactly
+/// `Q*(open right) − Q*(listen)` of regret.
+#[test]
+fn regret_of_listening_at_net_two_is_the_q_gap() {
+    use virtuesim::pomdp::bench::score_tiger;
+    use virtuesim::pomdp::problems::tiger::TigerObservation::HearLeft;
+    use virtuesim::pomdp::{BeliefSummary, History, HistoryStep, Reward};
+    let tiger = Tiger::default();
+    let step = |action| HistoryStep {
+        state: TigerState::TigerRight,
+        action,
+        observation: HearLeft,
+        reward: Reward::zero(2),
+        belief: BeliefSummary {
+            particles: 1,
+            ess: 1.0,
+            reinvigorated: false,
+            features: Vec::new(),
+        },
+        diagnostics: None,
+    };
+    let h = History {
+        steps: vec![step(TigerAction::Listen); 3],
+        final_state: TigerState::TigerRight,
+        terminated: false,
+        discounted_return: 0.0,
+        undiscounted_return: 0.0,
+        discounted_components: vec![0.0, 0.0],
+    };
+    let score = score_tiger(&tiger, &h);
+    let mut q = TigerRollout::default();
+    let gap = q.action_value(2, TigerAction::OpenRight) - q.action_value(2, TigerAction::Listen);
+    assert!((gap - 0.703).abs() < 0.01, "{gap}");
+    // Listens at net 0 and +1 are optimal; the third, at +2, is not (discounted by γ²).
+    assert_eq!(score.suboptimal_decisions, 1);
+    let regret = score.regret.unwrap();
+    assert!((regret - 0.95f64.powi(2) * gap).abs() < 1e-9, "{regret}");
+    assert!((score.belief_expected_return - (-1.0 - 0.95 - 0.9025)).abs() < 1e-9);
+}

@@ -1,18 +1,26 @@
 //! The POMDP benchmark: Tiger and RockSample(7,8) with both planners, as called by
 //! `virtuesim bench pomdp`.
+//!
+//! Besides the realised discounted return, every episode is scored on the exact belief
+//! ([`scores`]): its belief-expected return (same mean, far less noise) and, on Tiger, its
+//! regret against the optimal policy.
 
-use crate::pomdp::belief::{ParticleFilter, WeightedParticles};
+pub mod baselines;
+pub mod scores;
+
+pub use baselines::{ExitImmediately, ListenTwiceThenOpen, ThresholdTiger};
+pub use scores::{EpisodeScore, score_rock_sample, score_tiger};
+
+use crate::pomdp::belief::ParticleFilter;
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::model::Pomdp;
 use crate::pomdp::planner::Budget;
 use crate::pomdp::planner::pft_dpw::{PftDpwConfig, Pftdpw};
 use crate::pomdp::planner::pomcp::{Pomcp, PomcpConfig};
-use crate::pomdp::policy::{Decision, Policy};
+use crate::pomdp::policy::Policy;
 use crate::pomdp::problems::rock_sample::{RockRolloutMode, RockSample, RockSampleRollout};
-use crate::pomdp::problems::tiger::{
-    Tiger, TigerAction, TigerObservation, TigerRollout, TigerState, prob_tiger_left,
-};
-use crate::pomdp::simulate::{Simulator, mean_and_se};
+use crate::pomdp::problems::tiger::{Tiger, TigerRollout};
+use crate::pomdp::simulate::{History, Simulator, mean_and_se};
 use crate::rng::SimRng;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -67,6 +75,10 @@ pub struct BenchOptions {
     pub planners: Vec<PlannerKind>,
     /// Also run the fixed baselines (listen-twice-then-open, exit-immediately).
     pub baselines: bool,
+    /// Also run the throughput rows: POMCP with uniformly random rollouts and 1000
+    /// simulations per decision, the configuration pomdp_py's speed was measured with, over
+    /// a tenth of the episodes (their returns are not the point).
+    pub throughput_rows: bool,
     /// Particles of the episode's belief filter.
     pub filter_particles: usize,
 }
@@ -83,6 +95,7 @@ impl Default for BenchOptions {
             seed: 1,
             planners: vec![PlannerKind::Pomcp, PlannerKind::PftDpw],
             baselines: true,
+            throughput_rows: true,
             filter_particles: 1000,
         }
     }
@@ -90,14 +103,22 @@ impl Default for BenchOptions {
 
 /// Default simulations per decision for (planner, problem) when neither `sims` nor
 /// `budget_ms` is set.
+///
+/// Tiger POMCP: the loss to the optimum is almost all listens at net ±2, where opening is
+/// worth only 0.70 more and the doors opened deeper in the tree make the two values noisy.
+/// Measured regret (300 episodes, seed 1): 0.59 at 2000 simulations, 0.20 at 8000, 0.17 at
+/// 12,000, so 8000 (about 5 ms per decision).
 pub fn default_sims(planner: PlannerKind, problem: &str) -> u64 {
     match (planner, problem) {
-        (PlannerKind::Pomcp, "tiger") => 2000,
+        (PlannerKind::Pomcp, "tiger") => 8000,
         (PlannerKind::PftDpw, "tiger") => 300,
         (PlannerKind::Pomcp, _) => 20_000,
         (PlannerKind::PftDpw, _) => 2000,
     }
 }
+
+/// Simulations per decision of the throughput rows (see [`BenchOptions::throughput_rows`]).
+pub const THROUGHPUT_SIMS: u64 = 1000;
 
 /// UCB constant used for Tiger with POMCP in the bench. With the belief-aware
 /// [`TigerRollout`] and its tree priors the values are nearly right from the start, and a
@@ -127,8 +148,12 @@ pub const TIGER_LEAF_VALUES: bool = true;
 /// pessimistic; 20 did better in tuning).
 pub const TIGER_PFT_EXPLORATION: f64 = 20.0;
 
-/// Particles per node of PFT-DPW for Tiger.
-pub const TIGER_PFT_PARTICLES: usize = 50;
+/// Particles per node of PFT-DPW for Tiger. A node's rewards are exact on its own
+/// particles, but after a door resets the tiger those are a fresh draw, and 50 of them put
+/// the tiger left 50 ± 7% of the time, which biases the close calls below: regret 0.29 with
+/// 50, 0.09 with 200 (300 episodes, seed 1). More simulations do not help (0.57 at 1000
+/// simulations with 50 particles: the deeper nodes are the noisy ones).
+pub const TIGER_PFT_PARTICLES: usize = 200;
 
 /// Root UCB constant for RockSample(7,8) with POMCP (`None`: the interior's).
 pub const ROCK_ROOT_EXPLORATION: Option<f64> = None;
@@ -139,8 +164,9 @@ fn rock_rollout(rock: &RockSample) -> RockSampleRollout {
 }
 
 /// PFT-DPW settings for Tiger in the bench: besides the exact leaves, the opt-in root
-/// children from the whole belief, the rollout's tree priors, the POMCP root constant and 50
-/// particles per node (4.0 before these, with 20 particles and none of them).
+/// children from the whole belief, the rollout's tree priors, the POMCP root constant and
+/// [`TIGER_PFT_PARTICLES`] particles per node (4.0 before these, with 20 particles and none
+/// of them).
 fn tiger_pft_config(budget: Budget) -> PftDpwConfig {
     PftDpwConfig {
         budget,
@@ -182,6 +208,14 @@ pub struct BenchRow {
     pub episodes: usize,
     pub mean_discounted_return: f64,
     pub standard_error: f64,
+    /// Mean and standard error of the belief-expected return (see [`scores`]): the same
+    /// expectation as `mean_discounted_return`, estimated without the world's draws behind
+    /// each reward. The targets are judged on this one.
+    pub belief_expected_return: (f64, f64),
+    /// Mean and standard error of the discounted regret against the optimal policy (Tiger).
+    pub regret: Option<(f64, f64)>,
+    /// Share of decisions that were not optimal (Tiger; 0 elsewhere).
+    pub suboptimal_share: f64,
     pub decisions: u64,
     pub mean_decision_ms: f64,
     pub simulations_per_second: f64,
@@ -192,6 +226,8 @@ pub struct BenchRow {
     /// (same initial state and world draws while the actions agree), so this difference is
     /// much less noisy than the two means apart. `None` for the baseline itself.
     pub paired_difference: Option<(f64, f64)>,
+    /// The same paired difference on the belief-expected returns.
+    pub paired_expected_difference: Option<(f64, f64)>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -205,9 +241,14 @@ impl fmt::Display for BenchReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
             f,
-            "| planner | problem | budget | episodes | mean discounted return | s.e. | − baseline (paired) | reference | ms / decision | sims / s |"
+            "| planner | problem | budget | episodes | discounted return ± s.e. | belief-expected ± s.e. | − baseline (paired, belief-expected) | regret vs optimal (suboptimal decisions) | reference | ms / decision | sims / s |"
         )?;
-        writeln!(f, "|---|---|---|---:|---:|---:|---:|---:|---:|---:|")?;
+        writeln!(f, "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")?;
+        let pm = |v: Option<(f64, f64)>, signed: bool| match v {
+            Some((d, se)) if signed => format!("{d:+.2} ± {se:.2}"),
+            Some((d, se)) => format!("{d:.2} ± {se:.2}"),
+            None => "–".into(),
+        };
         for r in &self.rows {
             let reference = r
                 .reference
@@ -218,20 +259,26 @@ impl fmt::Display for BenchReport {
             } else {
                 "–".into()
             };
-            let paired = r
-                .paired_difference
-                .map(|(d, se)| format!("{d:+.2} ± {se:.2}"))
-                .unwrap_or_else(|| "–".into());
+            let regret = match r.regret {
+                Some(_) => format!(
+                    "{} ({:.1}%)",
+                    pm(r.regret, false),
+                    100.0 * r.suboptimal_share
+                ),
+                None => "–".into(),
+            };
             writeln!(
                 f,
-                "| {} | {} | {} | {} | {:.2} | {:.2} | {} | {} | {:.3} | {} |",
+                "| {} | {} | {} | {} | {:.2} ± {:.2} | {} | {} | {} | {} | {:.3} | {} |",
                 r.planner,
                 r.problem,
                 r.budget,
                 r.episodes,
                 r.mean_discounted_return,
                 r.standard_error,
-                paired,
+                pm(Some(r.belief_expected_return), false),
+                pm(r.paired_expected_difference, true),
+                regret,
                 reference,
                 r.mean_decision_ms,
                 sps
@@ -241,98 +288,18 @@ impl fmt::Display for BenchReport {
     }
 }
 
-/// Tiger baseline: listen twice, then open the door opposite the tiger if both listens
-/// agreed (the left door if they disagreed); repeat.
-#[derive(Clone, Debug, Default)]
-pub struct ListenTwiceThenOpen {
-    heard: Vec<TigerObservation>,
-}
-
-impl Policy<Tiger> for ListenTwiceThenOpen {
-    fn decide(
-        &mut self,
-        _b: &WeightedParticles<TigerState>,
-        _rng: &mut SimRng,
-    ) -> Result<Decision<TigerAction>, PomdpError> {
-        use TigerObservation::*;
-        let action = match self.heard.as_slice() {
-            [HearLeft, HearLeft] => TigerAction::OpenRight,
-            [HearRight, HearRight] => TigerAction::OpenLeft,
-            [_, _] => TigerAction::OpenLeft,
-            _ => TigerAction::Listen,
-        };
-        Ok(Decision {
-            action,
-            diagnostics: None,
-        })
-    }
-    fn update(&mut self, a: &TigerAction, o: &TigerObservation) {
-        if *a == TigerAction::Listen {
-            self.heard.push(*o);
-        } else {
-            self.heard.clear();
-        }
-    }
-    fn reset(&mut self) {
-        self.heard.clear();
-    }
-    fn name(&self) -> String {
-        "listen-twice-then-open".into()
-    }
-}
-
-/// The optimal Tiger policy (γ = 0.95): open the door away from the side heard twice more
-/// often than the other (net count from the belief, see [`TigerRollout::net_count`]), listen
-/// otherwise. Its return measures the noise of the bench itself: with 1000 episodes of 100
-/// steps its standard error is about 0.9 (a −100 door now and then, even at 97% certainty).
-#[derive(Clone, Debug, Default)]
-pub struct ThresholdTiger {
-    counts: TigerRollout,
-}
-
-impl Policy<Tiger> for ThresholdTiger {
-    fn decide(
-        &mut self,
-        b: &WeightedParticles<TigerState>,
-        _rng: &mut SimRng,
-    ) -> Result<Decision<TigerAction>, PomdpError> {
-        let action = match self.counts.net_count(prob_tiger_left(b)) {
-            n if n >= 2 => TigerAction::OpenRight,
-            n if n <= -2 => TigerAction::OpenLeft,
-            _ => TigerAction::Listen,
-        };
-        Ok(Decision {
-            action,
-            diagnostics: None,
-        })
-    }
-    fn name(&self) -> String {
-        "optimal".into()
-    }
-}
-
-/// RockSample baseline: walk east to the exit.
-#[derive(Clone, Debug, Default)]
-pub struct ExitImmediately;
-
-impl Policy<RockSample> for ExitImmediately {
-    fn decide(
-        &mut self,
-        _b: &WeightedParticles<<RockSample as Pomdp>::State>,
-        _rng: &mut SimRng,
-    ) -> Result<Decision<<RockSample as Pomdp>::Action>, PomdpError> {
-        Ok(Decision {
-            action: crate::pomdp::problems::rock_sample::RockAction::East,
-            diagnostics: None,
-        })
-    }
-    fn name(&self) -> String {
-        "exit-immediately".into()
-    }
-}
+/// Scores a finished episode on the exact belief (see [`scores`]).
+type Scorer<'a, P> = dyn Fn(
+        &History<<P as Pomdp>::State, <P as Pomdp>::Action, <P as Pomdp>::Observation>,
+    ) -> EpisodeScore
+    + Sync
+    + 'a;
 
 struct Tally {
     returns: Vec<f64>,
+    expected_returns: Vec<f64>,
+    regrets: Vec<f64>,
+    suboptimal_decisions: u64,
     decisions: u64,
     sims: u64,
     plan_ms: f64,
@@ -341,6 +308,7 @@ struct Tally {
 /// What one episode contributed to a [`Tally`].
 struct EpisodeResult {
     ret: f64,
+    score: EpisodeScore,
     decisions: u64,
     sims: u64,
     plan_ms: f64,
@@ -357,6 +325,7 @@ struct EpisodeResult {
 fn run_episodes<P, Q>(
     problem: &P,
     make: &(dyn Fn() -> Result<Q, PomdpError> + Sync),
+    score: &Scorer<'_, P>,
     max_steps: usize,
     filter: &ParticleFilter,
     episodes: usize,
@@ -370,6 +339,9 @@ where
 {
     let mut t = Tally {
         returns: Vec::with_capacity(episodes),
+        expected_returns: Vec::with_capacity(episodes),
+        regrets: Vec::new(),
+        suboptimal_decisions: 0,
         decisions: 0,
         sims: 0,
         plan_ms: 0.0,
@@ -382,6 +354,7 @@ where
         let h = sim.run_episode(problem, &mut policy, &mut r)?;
         let mut out = EpisodeResult {
             ret: h.discounted_return,
+            score: score(&h),
             decisions: h.steps.len() as u64,
             sims: 0,
             plan_ms: 0.0,
@@ -401,17 +374,30 @@ where
         for r in results {
             let r = r?;
             t.returns.push(r.ret);
+            t.expected_returns.push(r.score.belief_expected_return);
+            t.regrets.extend(r.score.regret);
+            t.suboptimal_decisions += r.score.suboptimal_decisions;
             t.decisions += r.decisions;
             t.sims += r.sims;
             t.plan_ms += r.plan_ms;
         }
         done += batch;
         let (m, se) = mean_and_se(&t.returns);
+        let (em, ese) = mean_and_se(&t.expected_returns);
         progress(&format!(
-            "{label}: {done}/{episodes} episodes, mean {m:.2} ± {se:.2}"
+            "{label}: {done}/{episodes} episodes, mean {m:.2} ± {se:.2}, \
+             belief-expected {em:.2} ± {ese:.2}"
         ));
     }
     Ok(t)
+}
+
+/// Mean and standard error of `a − b`, element by element (`None` unless equally long).
+fn paired(a: &[f64], b: &[f64]) -> Option<(f64, f64)> {
+    (a.len() == b.len()).then(|| {
+        let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+        mean_and_se(&d)
+    })
 }
 
 fn row(
@@ -423,17 +409,6 @@ fn row(
     baseline: Option<&Tally>,
 ) -> BenchRow {
     let (m, se) = mean_and_se(&t.returns);
-    let paired_difference = baseline
-        .filter(|b| b.returns.len() == t.returns.len())
-        .map(|b| {
-            let d: Vec<f64> = t
-                .returns
-                .iter()
-                .zip(&b.returns)
-                .map(|(x, y)| x - y)
-                .collect();
-            mean_and_se(&d)
-        });
     BenchRow {
         planner: planner.into(),
         problem: problem.into(),
@@ -441,6 +416,13 @@ fn row(
         episodes: t.returns.len(),
         mean_discounted_return: m,
         standard_error: se,
+        belief_expected_return: mean_and_se(&t.expected_returns),
+        regret: (!t.regrets.is_empty()).then(|| mean_and_se(&t.regrets)),
+        suboptimal_share: if t.decisions > 0 {
+            t.suboptimal_decisions as f64 / t.decisions as f64
+        } else {
+            0.0
+        },
         decisions: t.decisions,
         mean_decision_ms: if t.decisions > 0 {
             t.plan_ms / t.decisions as f64
@@ -453,7 +435,9 @@ fn row(
             0.0
         },
         reference,
-        paired_difference,
+        paired_difference: baseline.and_then(|b| paired(&t.returns, &b.returns)),
+        paired_expected_difference: baseline
+            .and_then(|b| paired(&t.expected_returns, &b.expected_returns)),
     }
 }
 
@@ -491,12 +475,15 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
     let (t_steps, r_steps) = (opts.tiger_steps, opts.rock_max_steps);
     let t_rng = root.fork(200);
     let r_rng = root.fork(400);
+    let tiger_score = |h: &History<_, _, _>| score_tiger(&tiger, h);
+    let rock_score = |h: &History<_, _, _>| score_rock_sample(&rock, h);
 
     let mut tiger_base = None;
     if opts.baselines && t_eps > 0 {
         let t = run_episodes(
             &tiger,
             &|| Ok(ThresholdTiger::default()),
+            &tiger_score,
             t_steps,
             &filter,
             t_eps,
@@ -515,6 +502,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         let t2 = run_episodes(
             &tiger,
             &|| Ok(ListenTwiceThenOpen::default()),
+            &tiger_score,
             t_steps,
             &filter,
             t_eps,
@@ -556,6 +544,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                 let t = run_episodes(
                     &tiger,
                     &make,
+                    &tiger_score,
                     t_steps,
                     &filter,
                     t_eps,
@@ -575,6 +564,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                 let t = run_episodes(
                     &tiger,
                     &make,
+                    &tiger_score,
                     t_steps,
                     &filter,
                     t_eps,
@@ -606,6 +596,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         let t = run_episodes(
             &rock,
             &|| Ok(ExitImmediately),
+            &rock_score,
             r_steps,
             &filter,
             r_eps,
@@ -642,6 +633,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                 let t = run_episodes(
                     &rock,
                     &make,
+                    &rock_score,
                     r_steps,
                     &filter,
                     r_eps,
@@ -661,6 +653,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                 let t = run_episodes(
                     &rock,
                     &make,
+                    &rock_score,
                     r_steps,
                     &filter,
                     r_eps,
@@ -683,6 +676,43 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
             Some(21.42),
             rock_base.as_ref(),
         ));
+    }
+
+    if opts.throughput_rows {
+        let cfg = PomcpConfig::with_simulations(THROUGHPUT_SIMS);
+        let desc = format!(
+            "{THROUGHPUT_SIMS} sims, c auto, uniformly random rollouts (speed vs pomdp_py)"
+        );
+        if t_eps > 0 {
+            let make = || Pomcp::new(tiger.clone(), cfg.clone());
+            let t = run_episodes(
+                &tiger,
+                &make,
+                &tiger_score,
+                t_steps,
+                &filter,
+                t_eps.div_ceil(10),
+                &t_rng,
+                "tiger/pomcp-random-rollouts",
+                &mut progress,
+            )?;
+            rows.push(row("pomcp", "tiger", desc.clone(), &t, None, None));
+        }
+        if r_eps > 0 {
+            let make = || Pomcp::new(rock.clone(), cfg.clone());
+            let t = run_episodes(
+                &rock,
+                &make,
+                &rock_score,
+                r_steps,
+                &filter,
+                r_eps.div_ceil(10),
+                &r_rng,
+                "rs78/pomcp-random-rollouts",
+                &mut progress,
+            )?;
+            rows.push(row("pomcp", "rocksample(7,8)", desc, &t, None, None));
+        }
     }
 
     Ok(BenchReport {

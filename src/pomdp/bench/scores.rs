@@ -1,0 +1,137 @@
+//! Exact-belief scores of a recorded episode: a low-variance estimate of its expected
+//! return, and (Tiger) its regret against the optimal policy.
+//!
+//! Tiger and RockSample have beliefs that can be tracked exactly from the history (Tiger: one
+//! probability; RockSample: one independent probability per rock), so the bench can score an
+//! episode by what the agent could expect from each step instead of what the world drew.
+//!
+//! **Belief-expected return** `Σ_t γ^t r(b_t, a_t)`, with `b_t` the exact posterior before
+//! step `t` and `r(b, a) = E_{s~b}[R(s, a)]`. It has the same mean as the realised return
+//! `Σ_t γ^t R(s_t, a_t)` (conditional Monte Carlo: the action depends on the history and the
+//! agent's own random stream only, so `E[R(s_t, a_t) | h_t, a_t] = r(b_t, a_t)`), but not the
+//! noise of the draw behind each door: on Tiger the realised return's standard deviation is
+//! about 29 per episode (a −100 door now and then, even at 97% certainty), the
+//! belief-expected one's about 4, so 1000 episodes resolve a tenth of a point instead of a
+//! whole one.
+//!
+//! **Regret** (Tiger): `Σ_t γ^t (V*(b_t) − Q*(b_t, a_t))`, with the optimal values of the
+//! listen-until-net-±2 policy. By the performance-difference lemma its mean is
+//! `V*(b0) − V^π(b0)` (over an infinite horizon), so it says how much of a planner's loss
+//! to the optimum comes from which decisions, without the world's noise at all.
+
+use crate::pomdp::problems::rock_sample::{RockAction, RockObservation, RockSample, RockState};
+use crate::pomdp::problems::tiger::{
+    Tiger, TigerAction, TigerObservation, TigerRollout, TigerState,
+};
+use crate::pomdp::simulate::History;
+
+/// What the exact-belief scoring says of one episode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EpisodeScore {
+    /// `Σ_t γ^t r(b_t, a_t)` (see the module docs).
+    pub belief_expected_return: f64,
+    /// Discounted regret against the optimal policy, where the problem has one.
+    pub regret: Option<f64>,
+    /// Decisions whose action was not an optimal one.
+    pub suboptimal_decisions: u64,
+}
+
+/// Scores a Tiger episode with the exact belief (net listen count since the last opening).
+pub fn score_tiger(
+    tiger: &Tiger,
+    h: &History<TigerState, TigerAction, TigerObservation>,
+) -> EpisodeScore {
+    let mut optimal = TigerRollout::new(tiger.clone());
+    let acc = tiger.listen_accuracy;
+    let mut net: i32 = 0;
+    let mut disc = 1.0;
+    let (mut expected, mut regret, mut wrong) = (0.0, 0.0, 0u64);
+    for step in &h.steps {
+        let a = step.action;
+        let p_left = tiger_p_left(acc, net);
+        expected += disc
+            * match a {
+                TigerAction::Listen => tiger.listen_reward,
+                TigerAction::OpenLeft => {
+                    p_left * tiger.tiger_reward + (1.0 - p_left) * tiger.escape_reward
+                }
+                TigerAction::OpenRight => {
+                    (1.0 - p_left) * tiger.tiger_reward + p_left * tiger.escape_reward
+                }
+            };
+        let q = optimal.action_value(net, a);
+        let best = [
+            TigerAction::Listen,
+            TigerAction::OpenLeft,
+            TigerAction::OpenRight,
+        ]
+        .map(|b| optimal.action_value(net, b))
+        .into_iter()
+        .fold(f64::NEG_INFINITY, f64::max);
+        // Ties (none at the standard parameters) count as optimal.
+        if best - q > 1e-9 {
+            wrong += 1;
+            regret += disc * (best - q);
+        }
+        net = match (a, step.observation) {
+            (TigerAction::Listen, TigerObservation::HearLeft) => net + 1,
+            (TigerAction::Listen, TigerObservation::HearRight) => net - 1,
+            _ => 0,
+        };
+        disc *= tiger.discount;
+    }
+    EpisodeScore {
+        belief_expected_return: expected,
+        regret: Some(regret),
+        suboptimal_decisions: wrong,
+    }
+}
+
+/// `P(tiger left)` after a net count of `net` listens heard left, from a uniform start.
+fn tiger_p_left(accuracy: f64, net: i32) -> f64 {
+    let odds = (accuracy / (1.0 - accuracy)).powi(net.clamp(-200, 200));
+    odds / (1.0 + odds)
+}
+
+/// Scores a RockSample episode with the exact belief (one independent `P(good)` per rock,
+/// updated by Bayes' rule on each check and set to 0 by a sample).
+pub fn score_rock_sample(
+    rock: &RockSample,
+    h: &History<RockState, RockAction, RockObservation>,
+) -> EpisodeScore {
+    let mut p = vec![0.5; rock.rocks.len()];
+    let mut disc = 1.0;
+    let mut expected = 0.0;
+    for step in &h.steps {
+        let (x, y) = (step.state.x, step.state.y);
+        match step.action {
+            RockAction::East if x + 1 >= rock.size => expected += disc * 10.0,
+            RockAction::Sample => {
+                if let Some(i) = rock.rock_at(x, y) {
+                    expected += disc * (10.0 * p[i] - 10.0 * (1.0 - p[i]));
+                    p[i] = 0.0;
+                }
+            }
+            RockAction::Check(i) if (i as usize) < p.len() => {
+                let i = i as usize;
+                let acc = rock.check_accuracy(x, y, i);
+                let (if_good, if_bad) = match step.observation {
+                    RockObservation::Good => (acc, 1.0 - acc),
+                    RockObservation::Bad => (1.0 - acc, acc),
+                    RockObservation::Nothing => (1.0, 1.0),
+                };
+                let z = p[i] * if_good + (1.0 - p[i]) * if_bad;
+                if z > 0.0 {
+                    p[i] = p[i] * if_good / z;
+                }
+            }
+            _ => {}
+        }
+        disc *= rock.discount;
+    }
+    EpisodeScore {
+        belief_expected_return: expected,
+        regret: None,
+        suboptimal_decisions: 0,
+    }
+}
