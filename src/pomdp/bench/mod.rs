@@ -107,13 +107,18 @@ impl Default for BenchOptions {
 /// Tiger POMCP: the loss to the optimum is almost all listens at net ±2, where opening is
 /// worth only 0.70 more and the doors opened deeper in the tree make the two values noisy.
 /// Measured regret (300 episodes, seed 1): 0.59 at 2000 simulations, 0.20 at 8000, 0.17 at
-/// 12,000, so 8000 (about 5 ms per decision).
+/// 12,000, so 8000 (about 10 ms per decision).
+///
+/// RockSample PFT-DPW: per simulation it is close to POMCP (17.7 against 18.4 at 2000
+/// simulations), but each costs a step of every particle of the new node, about ten times
+/// POMCP's; at 20,000 simulations (about 0.2 s per decision) it matched POMCP's 20,000 on
+/// 60 episodes of seed 1 (20.8 against 21.0).
 pub fn default_sims(planner: PlannerKind, problem: &str) -> u64 {
     match (planner, problem) {
         (PlannerKind::Pomcp, "tiger") => 8000,
         (PlannerKind::PftDpw, "tiger") => 300,
         (PlannerKind::Pomcp, _) => 20_000,
-        (PlannerKind::PftDpw, _) => 2000,
+        (PlannerKind::PftDpw, _) => 20_000,
     }
 }
 
