@@ -111,14 +111,14 @@ impl Default for BenchOptions {
 ///
 /// RockSample PFT-DPW: per simulation it is close to POMCP (17.7 against 18.4 at 2000
 /// simulations), but each costs a step of every particle of the new node, about ten times
-/// POMCP's; at 20,000 simulations (about 0.2 s per decision) it matched POMCP's 20,000 on
-/// 60 episodes of seed 1 (20.8 against 21.0).
+/// POMCP's. Over the bench's 200 episodes: 20.55 at 20,000 simulations (0.2 s per
+/// decision), 20.88 at 40,000 (0.6 s per decision, within the 1 s target).
 pub fn default_sims(planner: PlannerKind, problem: &str) -> u64 {
     match (planner, problem) {
         (PlannerKind::Pomcp, "tiger") => 8000,
         (PlannerKind::PftDpw, "tiger") => 300,
         (PlannerKind::Pomcp, _) => 20_000,
-        (PlannerKind::PftDpw, _) => 20_000,
+        (PlannerKind::PftDpw, _) => 40_000,
     }
 }
 
