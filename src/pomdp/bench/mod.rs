@@ -319,82 +319,92 @@ struct EpisodeResult {
     plan_ms: f64,
 }
 
-/// Runs `episodes` episodes, in parallel over the available cores (rayon), collecting
-/// returns and planner statistics.
-///
-/// Episode `e` gets its own stream `rng.fork(e)` and a fresh policy from `make`, so the
-/// results do not depend on the number of threads or their scheduling: the same seed gives
-/// the same table. Timings are per decision on the thread that made it (per core); other load
-/// on the machine slows them down.
-#[allow(clippy::too_many_arguments)]
-fn run_episodes<P, Q>(
-    problem: &P,
-    make: &(dyn Fn() -> Result<Q, PomdpError> + Sync),
-    score: &Scorer<'_, P>,
+/// What every row of one problem shares: the problem, how its episodes are scored, their
+/// length, the belief filter and the seed stream.
+struct Episodes<'a, P: Pomdp> {
+    problem: &'a P,
+    score: &'a Scorer<'a, P>,
     max_steps: usize,
-    filter: &ParticleFilter,
-    episodes: usize,
-    rng: &SimRng,
-    label: &str,
-    progress: &mut dyn FnMut(&str),
-) -> Result<Tally, PomdpError>
-where
-    P: Pomdp + Sync,
-    Q: Policy<P>,
-{
-    let mut t = Tally {
-        returns: Vec::with_capacity(episodes),
-        expected_returns: Vec::with_capacity(episodes),
-        regrets: Vec::new(),
-        suboptimal_decisions: 0,
-        decisions: 0,
-        sims: 0,
-        plan_ms: 0.0,
-    };
-    let one = |e: usize| -> Result<EpisodeResult, PomdpError> {
-        let mut sim = Simulator::<P>::new(max_steps, filter.clone());
-        sim.record_diagnostics = true;
-        let mut policy = make()?;
-        let mut r = rng.fork(e as u64);
-        let h = sim.run_episode(problem, &mut policy, &mut r)?;
-        let mut out = EpisodeResult {
-            ret: h.discounted_return,
-            score: score(&h),
-            decisions: h.steps.len() as u64,
+    filter: &'a ParticleFilter,
+    rng: &'a SimRng,
+}
+
+impl<P: Pomdp + Sync> Episodes<'_, P> {
+    /// Runs `episodes` episodes, in parallel over the available cores (rayon), collecting
+    /// returns and planner statistics.
+    ///
+    /// Episode `e` gets its own stream `rng.fork(e)` and a fresh policy from `make`, so the
+    /// results do not depend on the number of threads or their scheduling: the same seed gives
+    /// the same table. Timings are per decision on the thread that made it (per core); other load
+    /// on the machine slows them down.
+    fn run<Q: Policy<P>>(
+        &self,
+        make: &(dyn Fn() -> Result<Q, PomdpError> + Sync),
+        episodes: usize,
+        label: &str,
+        progress: &mut dyn FnMut(&str),
+    ) -> Result<Tally, PomdpError> {
+        let Self {
+            problem,
+            score,
+            max_steps,
+            filter,
+            rng,
+        } = *self;
+        let mut t = Tally {
+            returns: Vec::with_capacity(episodes),
+            expected_returns: Vec::with_capacity(episodes),
+            regrets: Vec::new(),
+            suboptimal_decisions: 0,
+            decisions: 0,
             sims: 0,
             plan_ms: 0.0,
         };
-        for d in h.steps.iter().filter_map(|s| s.diagnostics.as_ref()) {
-            out.sims += d.simulations;
-            out.plan_ms += d.wall_time_ms;
+        let one = |e: usize| -> Result<EpisodeResult, PomdpError> {
+            let mut sim = Simulator::<P>::new(max_steps, filter.clone());
+            sim.record_diagnostics = true;
+            let mut policy = make()?;
+            let mut r = rng.fork(e as u64);
+            let h = sim.run_episode(problem, &mut policy, &mut r)?;
+            let mut out = EpisodeResult {
+                ret: h.discounted_return,
+                score: score(&h),
+                decisions: h.steps.len() as u64,
+                sims: 0,
+                plan_ms: 0.0,
+            };
+            for d in h.steps.iter().filter_map(|s| s.diagnostics.as_ref()) {
+                out.sims += d.simulations;
+                out.plan_ms += d.wall_time_ms;
+            }
+            Ok(out)
+        };
+        let tick = episodes.div_ceil(10).max(1);
+        let mut done = 0;
+        while done < episodes {
+            let batch = tick.min(episodes - done);
+            let results: Vec<Result<EpisodeResult, PomdpError>> =
+                (done..done + batch).into_par_iter().map(one).collect();
+            for r in results {
+                let r = r?;
+                t.returns.push(r.ret);
+                t.expected_returns.push(r.score.belief_expected_return);
+                t.regrets.extend(r.score.regret);
+                t.suboptimal_decisions += r.score.suboptimal_decisions;
+                t.decisions += r.decisions;
+                t.sims += r.sims;
+                t.plan_ms += r.plan_ms;
+            }
+            done += batch;
+            let (m, se) = mean_and_se(&t.returns);
+            let (em, ese) = mean_and_se(&t.expected_returns);
+            progress(&format!(
+                "{label}: {done}/{episodes} episodes, mean {m:.2} ± {se:.2}, \
+                 belief-expected {em:.2} ± {ese:.2}"
+            ));
         }
-        Ok(out)
-    };
-    let tick = episodes.div_ceil(10).max(1);
-    let mut done = 0;
-    while done < episodes {
-        let batch = tick.min(episodes - done);
-        let results: Vec<Result<EpisodeResult, PomdpError>> =
-            (done..done + batch).into_par_iter().map(one).collect();
-        for r in results {
-            let r = r?;
-            t.returns.push(r.ret);
-            t.expected_returns.push(r.score.belief_expected_return);
-            t.regrets.extend(r.score.regret);
-            t.suboptimal_decisions += r.score.suboptimal_decisions;
-            t.decisions += r.decisions;
-            t.sims += r.sims;
-            t.plan_ms += r.plan_ms;
-        }
-        done += batch;
-        let (m, se) = mean_and_se(&t.returns);
-        let (em, ese) = mean_and_se(&t.expected_returns);
-        progress(&format!(
-            "{label}: {done}/{episodes} episodes, mean {m:.2} ± {se:.2}, \
-             belief-expected {em:.2} ± {ese:.2}"
-        ));
+        Ok(t)
     }
-    Ok(t)
 }
 
 /// Mean and standard error of `a − b`, element by element (`None` unless equally long).
@@ -462,7 +472,7 @@ fn budget_for(opts: &BenchOptions, planner: PlannerKind, problem: &str) -> (Budg
 
 /// Runs the benchmark. `progress` receives a line about every tenth of each row.
 ///
-/// Episodes run in parallel over the available cores (see `run_episodes`); the table
+/// Episodes run in parallel over the available cores (see `Episodes::run`); the table
 /// depends only on the options (timings aside). All rows of a problem play the same
 /// episode streams, so their [`BenchRow::paired_difference`] to the first baseline row is a
 /// paired comparison.
@@ -482,17 +492,26 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
     let r_rng = root.fork(400);
     let tiger_score = |h: &History<_, _, _>| score_tiger(&tiger, h);
     let rock_score = |h: &History<_, _, _>| score_rock_sample(&rock, h);
+    let tiger_episodes = Episodes {
+        problem: &tiger,
+        score: &tiger_score,
+        max_steps: t_steps,
+        filter: &filter,
+        rng: &t_rng,
+    };
+    let rock_episodes = Episodes {
+        problem: &rock,
+        score: &rock_score,
+        max_steps: r_steps,
+        filter: &filter,
+        rng: &r_rng,
+    };
 
     let mut tiger_base = None;
     if opts.baselines && t_eps > 0 {
-        let t = run_episodes(
-            &tiger,
+        let t = tiger_episodes.run(
             &|| Ok(ThresholdTiger::default()),
-            &tiger_score,
-            t_steps,
-            &filter,
             t_eps,
-            &t_rng,
             "tiger/optimal",
             &mut progress,
         )?;
@@ -504,14 +523,9 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
             Some(19.26),
             None,
         ));
-        let t2 = run_episodes(
-            &tiger,
+        let t2 = tiger_episodes.run(
             &|| Ok(ListenTwiceThenOpen::default()),
-            &tiger_score,
-            t_steps,
-            &filter,
             t_eps,
-            &t_rng,
             "tiger/listen-twice",
             &mut progress,
         )?;
@@ -546,17 +560,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                     ..PomcpConfig::default()
                 };
                 let make = || Pomcp::with_rollout(tiger.clone(), cfg.clone(), rollout());
-                let t = run_episodes(
-                    &tiger,
-                    &make,
-                    &tiger_score,
-                    t_steps,
-                    &filter,
-                    t_eps,
-                    &t_rng,
-                    &name,
-                    &mut progress,
-                )?;
+                let t = tiger_episodes.run(&make, t_eps, &name, &mut progress)?;
                 let desc = format!(
                     "{label}, c={TIGER_EXPLORATION} (root {TIGER_ROOT_EXPLORATION}), \
                      TigerRollout, priors {TIGER_PRIOR_VISITS}, exact leaves"
@@ -566,17 +570,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
             PlannerKind::PftDpw => {
                 let cfg = tiger_pft_config(budget);
                 let make = || Pftdpw::with_rollout(tiger.clone(), cfg.clone(), rollout());
-                let t = run_episodes(
-                    &tiger,
-                    &make,
-                    &tiger_score,
-                    t_steps,
-                    &filter,
-                    t_eps,
-                    &t_rng,
-                    &name,
-                    &mut progress,
-                )?;
+                let t = tiger_episodes.run(&make, t_eps, &name, &mut progress)?;
                 let desc = format!(
                     "{label}, c={TIGER_PFT_EXPLORATION} (root {TIGER_ROOT_EXPLORATION}), {} \
                      particles/node, full root, TigerRollout, priors {TIGER_PRIOR_VISITS}, \
@@ -598,17 +592,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
 
     let mut rock_base = None;
     if opts.baselines && r_eps > 0 {
-        let t = run_episodes(
-            &rock,
-            &|| Ok(ExitImmediately),
-            &rock_score,
-            r_steps,
-            &filter,
-            r_eps,
-            &r_rng,
-            "rs78/exit",
-            &mut progress,
-        )?;
+        let t = rock_episodes.run(&|| Ok(ExitImmediately), r_eps, "rs78/exit", &mut progress)?;
         rows.push(row(
             "exit-immediately",
             "rocksample(7,8)",
@@ -635,17 +619,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
                     ..PomcpConfig::default()
                 };
                 let make = || Pomcp::with_rollout(rock.clone(), cfg.clone(), rollout());
-                let t = run_episodes(
-                    &rock,
-                    &make,
-                    &rock_score,
-                    r_steps,
-                    &filter,
-                    r_eps,
-                    &r_rng,
-                    &name,
-                    &mut progress,
-                )?;
+                let t = rock_episodes.run(&make, r_eps, &name, &mut progress)?;
                 let root_c = ROCK_ROOT_EXPLORATION
                     .map(|c| format!(" (root {c})"))
                     .unwrap_or_default();
@@ -655,17 +629,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
             PlannerKind::PftDpw => {
                 let cfg = rock_pft_config(budget);
                 let make = || Pftdpw::with_rollout(rock.clone(), cfg.clone(), rollout());
-                let t = run_episodes(
-                    &rock,
-                    &make,
-                    &rock_score,
-                    r_steps,
-                    &filter,
-                    r_eps,
-                    &r_rng,
-                    &name,
-                    &mut progress,
-                )?;
+                let t = rock_episodes.run(&make, r_eps, &name, &mut progress)?;
                 let desc = format!(
                     "{label}, c={ROCK_EXPLORATION}, {} particles/node, full root, Observed rollout",
                     cfg.particles_per_node
@@ -690,14 +654,9 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         );
         if t_eps > 0 {
             let make = || Pomcp::new(tiger.clone(), cfg.clone());
-            let t = run_episodes(
-                &tiger,
+            let t = tiger_episodes.run(
                 &make,
-                &tiger_score,
-                t_steps,
-                &filter,
                 t_eps.div_ceil(10),
-                &t_rng,
                 "tiger/pomcp-random-rollouts",
                 &mut progress,
             )?;
@@ -705,14 +664,9 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         }
         if r_eps > 0 {
             let make = || Pomcp::new(rock.clone(), cfg.clone());
-            let t = run_episodes(
-                &rock,
+            let t = rock_episodes.run(
                 &make,
-                &rock_score,
-                r_steps,
-                &filter,
                 r_eps.div_ceil(10),
-                &r_rng,
                 "rs78/pomcp-random-rollouts",
                 &mut progress,
             )?;

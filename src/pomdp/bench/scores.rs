@@ -42,22 +42,16 @@ pub fn score_tiger(
     h: &History<TigerState, TigerAction, TigerObservation>,
 ) -> EpisodeScore {
     let mut optimal = TigerRollout::new(tiger.clone());
-    let acc = tiger.listen_accuracy;
     let mut net: i32 = 0;
     let mut disc = 1.0;
     let (mut expected, mut regret, mut wrong) = (0.0, 0.0, 0u64);
     for step in &h.steps {
         let a = step.action;
-        let p_left = tiger_p_left(acc, net);
         expected += disc
             * match a {
                 TigerAction::Listen => tiger.listen_reward,
-                TigerAction::OpenLeft => {
-                    p_left * tiger.tiger_reward + (1.0 - p_left) * tiger.escape_reward
-                }
-                TigerAction::OpenRight => {
-                    (1.0 - p_left) * tiger.tiger_reward + p_left * tiger.escape_reward
-                }
+                TigerAction::OpenLeft => optimal.open_reward(net, false),
+                TigerAction::OpenRight => optimal.open_reward(net, true),
             };
         let q = optimal.action_value(net, a);
         let best = [
@@ -85,12 +79,6 @@ pub fn score_tiger(
         regret: Some(regret),
         suboptimal_decisions: wrong,
     }
-}
-
-/// `P(tiger left)` after a net count of `net` listens heard left, from a uniform start.
-fn tiger_p_left(accuracy: f64, net: i32) -> f64 {
-    let odds = (accuracy / (1.0 - accuracy)).powi(net.clamp(-200, 200));
-    odds / (1.0 + odds)
 }
 
 /// Scores a RockSample episode with the exact belief (one independent `P(good)` per rock,

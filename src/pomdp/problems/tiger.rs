@@ -224,7 +224,8 @@ impl TigerRollout {
         self
     }
 
-    fn p_left(&self, net: i32) -> f64 {
+    /// `P(tiger left)` after a net count of `net` listens heard left, from a uniform start.
+    pub fn p_left(&self, net: i32) -> f64 {
         let a = self.model.listen_accuracy;
         let (l, r) = (
             a.powi(net.clamp(-200, 200)),
@@ -237,7 +238,8 @@ impl TigerRollout {
         }
     }
 
-    fn open_reward(&self, net: i32, open_right: bool) -> f64 {
+    /// Expected reward of opening a door at net count `net`.
+    pub fn open_reward(&self, net: i32, open_right: bool) -> f64 {
         let pl = self.p_left(net);
         let p_escape = if open_right { pl } else { 1.0 - pl };
         p_escape * self.model.escape_reward + (1.0 - p_escape) * self.model.tiger_reward
