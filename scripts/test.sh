@@ -16,3 +16,7 @@ echo "dependency check: one version each of glam, parry3d, nalgebra, wgpu, rapie
 
 cargo test --all-targets "$@"
 cargo test --doc
+# Issue 13: the same seed must give the same episode with every build of a commit. The golden
+# logs were blessed under the test profile; the release build (the one that renders videos)
+# must replay them, planner re-run included, bit for bit.
+cargo test --release --test replay --test deterministic_math

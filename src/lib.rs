@@ -11,6 +11,7 @@ pub mod bench;
 pub mod check;
 pub mod episode;
 pub mod kinematics;
+pub mod math;
 pub mod pomdp;
 pub mod render;
 pub mod rng;

@@ -98,7 +98,8 @@ impl ArmModel {
             let home_tool = self
                 .base
                 .inverse_transform_point(self.tool_pose(&self.home).translation);
-            let angle = local.y.atan2(local.x) - home_tool.y.atan2(home_tool.x);
+            let angle = crate::math::atan2_f32(local.y, local.x)
+                - crate::math::atan2_f32(home_tool.y, home_tool.x);
             if angle.is_finite() {
                 q[first] += angle;
             }
@@ -164,6 +165,6 @@ impl ArmModel {
         let pose = self.tool_pose(q);
         // For a top-down tool, R = Rz(yaw)·Rx(π): its local +X maps to (cos yaw, sin yaw, 0).
         let x = pose.rotation * Vec3::X;
-        x.y.atan2(x.x)
+        crate::math::atan2_f32(x.y, x.x)
     }
 }

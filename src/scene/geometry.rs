@@ -103,7 +103,7 @@ pub fn linear_rgba(c: Colour) -> [f32; 4] {
         if v <= 0.04045 {
             v / 12.92
         } else {
-            ((v + 0.055) / 1.055).powf(2.4)
+            crate::math::pow_f32((v + 0.055) / 1.055, 2.4)
         }
     }
     [lin(c.0), lin(c.1), lin(c.2), 1.0]

@@ -607,7 +607,8 @@ fn check_timing(c: &mut Checker, scene: &SceneFile) {
 /// Shoulder positions of the human standing at a work position.
 pub fn shoulders(w: &WorkPositionSpec, shoulder_height: f32) -> [Vec3; 2] {
     let f = w.facing_deg.to_radians();
-    let left = Vec3::new(-f.sin(), f.cos(), 0.0) * SHOULDER_OFFSET;
+    let (sin_f, cos_f) = crate::math::sin_cos_f32(f);
+    let left = Vec3::new(-sin_f, cos_f, 0.0) * SHOULDER_OFFSET;
     let centre = Vec3::new(w.at.0, w.at.1, shoulder_height);
     [centre + left, centre - left]
 }

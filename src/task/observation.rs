@@ -42,7 +42,7 @@ pub struct TaskObservation {
 pub fn p_need_given_distance(p: &HumanModelSpec, distance: f32) -> f64 {
     let floor = p.need_floor as f64;
     let z = ((distance - p.need_distance_m) / p.need_distance_scale_m.max(1e-3)) as f64;
-    floor + (1.0 - 2.0 * floor) / (1.0 + z.exp())
+    floor + (1.0 - 2.0 * floor) / (1.0 + crate::math::exp(z))
 }
 
 /// P(need | G_h): Gaussian in the angle (radians) between the gaze and the nearest of the
@@ -50,7 +50,9 @@ pub fn p_need_given_distance(p: &HumanModelSpec, distance: f32) -> f64 {
 pub fn p_need_given_gaze(p: &HumanModelSpec, angle: f32) -> f64 {
     let floor = p.need_floor as f64;
     let sigma = p.gaze_sigma_deg.to_radians().max(1e-3) as f64;
-    floor + (1.0 - 2.0 * floor) * (-(angle as f64).powi(2) / (2.0 * sigma * sigma)).exp()
+    floor
+        + (1.0 - 2.0 * floor)
+            * crate::math::exp(-(angle as f64 * angle as f64) / (2.0 * sigma * sigma))
 }
 
 /// Stage one: the need signal from both cues, combined as independent evidence over an even

@@ -206,10 +206,12 @@ impl HumanBodies {
     }
 
     fn forward(&self) -> Vec3 {
-        Vec3::new(self.pose.facing.cos(), self.pose.facing.sin(), 0.0)
+        let (s, c) = crate::math::sin_cos_f32(self.pose.facing);
+        Vec3::new(c, s, 0.0)
     }
     fn left(&self) -> Vec3 {
-        Vec3::new(-self.pose.facing.sin(), self.pose.facing.cos(), 0.0)
+        let (s, c) = crate::math::sin_cos_f32(self.pose.facing);
+        Vec3::new(-s, c, 0.0)
     }
     fn hip(&self) -> Vec3 {
         Vec3::new(self.pose.position.x, self.pose.position.y, HIP_HEIGHT)
@@ -282,8 +284,8 @@ impl HumanBodies {
             -SHOULDER_OFFSET
         };
         // Rz(facing)·Ry(lean)·Z, written out.
-        let (sl, cl) = lean.sin_cos();
-        let (sf, cf) = self.pose.facing.sin_cos();
+        let (sl, cl) = crate::math::sin_cos_f32(lean);
+        let (sf, cf) = crate::math::sin_cos_f32(self.pose.facing);
         let up = Vec3::new(cf * sl, sf * sl, cl);
         self.hip() + up * (self.spec.shoulder_height - HIP_HEIGHT) + self.left() * lateral
     }

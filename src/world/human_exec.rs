@@ -202,7 +202,7 @@ fn walk(world: &mut World, to: Vec2, facing: f32, dt: f32) -> bool {
     let turn_rate = spec.turn_speed_deg.to_radians() * dt;
     if d.length() > 1e-3 {
         // Turn towards the way, then walk; the head looks where it goes.
-        let heading = d.y.atan2(d.x);
+        let heading = crate::math::atan2_f32(d.y, d.x);
         let err = super::trajectory::wrap_angle(heading - pose.facing);
         pose.facing += err.clamp(-turn_rate, turn_rate);
         if err.abs() < 0.5 {
@@ -239,8 +239,9 @@ fn nearest_side(world: &World, point: Vec3) -> Side {
 /// Where a hand holds a carried item: in front of the body at waist height.
 fn carry_point(world: &World, side: Side) -> Vec3 {
     let f = world.human.pose.facing;
-    let forward = Vec3::new(f.cos(), f.sin(), 0.0);
-    let left = Vec3::new(-f.sin(), f.cos(), 0.0);
+    let (sin_f, cos_f) = crate::math::sin_cos_f32(f);
+    let forward = Vec3::new(cos_f, sin_f, 0.0);
+    let left = Vec3::new(-sin_f, cos_f, 0.0);
     let lateral = if side == Side::Left { 0.12 } else { -0.12 };
     let p = world.human.pose.position;
     Vec3::new(p.x, p.y, 1.05) + forward * 0.32 + left * lateral

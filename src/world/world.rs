@@ -336,7 +336,7 @@ impl World {
     /// Yaw of an item about +Z.
     pub fn item_yaw(&self, item: usize) -> f32 {
         let x = self.item_pose(item).rotation * Vec3::X;
-        x.y.atan2(x.x)
+        crate::math::atan2_f32(x.y, x.x)
     }
 
     /// Attaches an item to a holder with a fixed joint at their current relative pose.
@@ -394,8 +394,8 @@ impl World {
         let d = target - eyes;
         let flat = Vec2::new(d.x, d.y);
         let spec = &self.scene.file.human;
-        let desired_world_yaw = flat.y.atan2(flat.x);
-        let desired_pitch = (-d.z).atan2(flat.length().max(1e-4));
+        let desired_world_yaw = crate::math::atan2_f32(flat.y, flat.x);
+        let desired_pitch = crate::math::atan2_f32(-d.z, flat.length().max(1e-4));
         let max_head = spec.head.max_yaw_deg.to_radians();
         let rate = spec.head.turn_speed_deg.to_radians() * dt;
         let body_rate = spec.turn_speed_deg.to_radians() * dt;

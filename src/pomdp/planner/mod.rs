@@ -50,7 +50,7 @@ pub(crate) fn ucb1(
     c: f64,
     stats: impl Fn(u32) -> (u32, f64),
 ) -> u32 {
-    let logn = (parent_visits.max(1) as f64).ln();
+    let logn = crate::math::ln(parent_visits.max(1) as f64);
     let mut best = first;
     let mut best_u = f64::NEG_INFINITY;
     for i in first..first + n {
@@ -89,5 +89,5 @@ pub fn horizon_depth(gamma: f64, epsilon: f64) -> usize {
     if !(gamma > 0.0 && gamma < 1.0 && epsilon > 0.0 && epsilon < 1.0) {
         return 100;
     }
-    ((epsilon.ln() / gamma.ln()).ceil() as usize).clamp(1, 1000)
+    ((crate::math::ln(epsilon) / crate::math::ln(gamma)).ceil() as usize).clamp(1, 1000)
 }

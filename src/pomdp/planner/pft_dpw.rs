@@ -306,7 +306,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         let bn = &mut self.b[node as usize];
         if let Some((k, al)) = self.config.action_widening
             && bn.n < bn.n_total
-            && (bn.n as f64) <= k * (bn.visits as f64).powf(al)
+            && (bn.n as f64) <= k * crate::math::pow(bn.visits as f64, al)
         {
             bn.n += 1;
         }
@@ -318,7 +318,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
                 (an.visits, an.q)
             });
         }
-        let logn = (visits.max(1) as f64).ln();
+        let logn = crate::math::ln(visits.max(1) as f64);
         // First-play values: an untried action counts as tried once, worth the node's mean
         // value so far plus its own belief reward. Actions whose belief reward alone rules them
         // out are then not simulated merely to be tried once (their penalty would otherwise
@@ -484,7 +484,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         let widen = n_children == 0
             || (n_children as f64)
                 <= self.config.k_observation
-                    * (an.visits as f64).powf(self.config.alpha_observation);
+                    * crate::math::pow(an.visits as f64, self.config.alpha_observation);
         let before = self.b.len();
         let ci = if widen {
             self.generate(node, ai, rng)

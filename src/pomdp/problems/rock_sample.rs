@@ -123,12 +123,12 @@ impl RockSample {
             return 0.5;
         };
         let d = ((x as f64 - rx as f64).powi(2) + (y as f64 - ry as f64).powi(2)).sqrt();
-        0.5 * (1.0 + (-d / self.half_efficiency_distance).exp2())
+        0.5 * (1.0 + crate::math::exp2(-d / self.half_efficiency_distance))
     }
 
     /// Discounted return of walking east to the exit right away from `start`.
     pub fn exit_immediately_return(&self) -> f64 {
-        10.0 * self.discount.powi((self.size - self.start.0) as i32 - 1)
+        10.0 * crate::math::powi(self.discount, (self.size - self.start.0) as i32 - 1)
     }
 }
 

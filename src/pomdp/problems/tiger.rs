@@ -228,8 +228,8 @@ impl TigerRollout {
     pub fn p_left(&self, net: i32) -> f64 {
         let a = self.model.listen_accuracy;
         let (l, r) = (
-            a.powi(net.clamp(-200, 200)),
-            (1.0 - a).powi(net.clamp(-200, 200)),
+            crate::math::powi(a, net.clamp(-200, 200)),
+            crate::math::powi(1.0 - a, net.clamp(-200, 200)),
         );
         if net >= 0 {
             1.0 / (1.0 + r / l)
@@ -308,12 +308,14 @@ impl TigerRollout {
 
     /// Net listen count (left minus right) equivalent to `P(tiger left) = p_left`.
     pub fn net_count(&self, p_left: f64) -> i32 {
-        let unit = (self.model.listen_accuracy / (1.0 - self.model.listen_accuracy)).ln();
+        let unit = crate::math::ln(self.model.listen_accuracy / (1.0 - self.model.listen_accuracy));
         if !(unit.is_finite() && unit > 0.0) {
             return 0;
         }
         let p = p_left.clamp(1e-9, 1.0 - 1e-9);
-        ((p / (1.0 - p)).ln() / unit).round().clamp(-50.0, 50.0) as i32
+        (crate::math::ln(p / (1.0 - p)) / unit)
+            .round()
+            .clamp(-50.0, 50.0) as i32
     }
 }
 
