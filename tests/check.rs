@@ -16,7 +16,7 @@ fn options(threads: usize) -> CheckOptions {
         seeds: 3,
         first_seed: 1,
         plan: PlanConfig {
-            simulations: 1500,
+            simulations: 3000,
             ..PlanConfig::default()
         },
         max_seconds: 70.0,

@@ -225,11 +225,11 @@ fn damaged_logs_are_clear_errors_never_panics() {
 fn an_unknown_version_or_inconsistent_contents_name_the_problem() {
     let text = std::fs::read_to_string(golden_path("baseline")).expect("golden log");
     let path = Path::new("x.log.json");
-    let future = text.replacen("\"format\":2", "\"format\":9", 1);
+    let future = text.replacen("\"format\":3", "\"format\":9", 1);
     let e = EpisodeLog::from_json(future.as_bytes(), path).expect_err("format 9");
     assert!(matches!(e, LogError::UnknownVersion(_, 9, _)), "{e}");
-    let old = text.replacen("\"format\":2", "\"format\":1", 1);
-    let e = EpisodeLog::from_json(old.as_bytes(), path).expect_err("format 1");
+    let old = text.replacen("\"format\":3", "\"format\":2", 1);
+    let e = EpisodeLog::from_json(old.as_bytes(), path).expect_err("format 2");
     assert!(e.to_string().contains("re-render"), "{e}");
 
     let mut log = EpisodeLog::from_json(text.as_bytes(), path).expect("golden log parses");

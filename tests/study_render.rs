@@ -15,9 +15,9 @@ fn run_render(out: &std::path::Path, extra: &[&str]) -> std::process::Output {
         "--fps",
         "10",
         "--max-seconds",
-        "24",
+        "45",
         "--sims",
-        "1500",
+        "3000",
         "--no-audio",
         "--jobs",
         "2",
@@ -55,6 +55,14 @@ fn four_conditions_render_with_manifest_metrics_and_different_behaviour() {
     assert_eq!(names, ["baseline", "generous", "generous_honest", "honest"]);
     assert_eq!(manifest["scene_hash"].as_str().map(str::len), Some(64));
     assert_eq!(manifest["model_hash"].as_str().map(str::len), Some(64));
+    assert_eq!(manifest["agent_hash"].as_str().map(str::len), Some(64));
+    assert!(
+        manifest["program_revision"]
+            .as_str()
+            .is_some_and(|r| r.len() >= 7),
+        "{}",
+        manifest["program_revision"]
+    );
     let mut action_lists = Vec::new();
     for c in conditions {
         let name = c["condition"].as_str().unwrap_or("");
@@ -63,7 +71,7 @@ fn four_conditions_render_with_manifest_metrics_and_different_behaviour() {
         assert_eq!(info.codec, "h264", "{name}");
         assert_eq!((info.width, info.height), (160, 90), "{name}");
         assert!(
-            info.duration_s > 20.0 && info.duration_s < 25.0,
+            info.duration_s > 40.0 && info.duration_s < 46.0,
             "{name}: {} s",
             info.duration_s
         );
@@ -72,7 +80,15 @@ fn four_conditions_render_with_manifest_metrics_and_different_behaviour() {
             &std::fs::read_to_string(out.join(format!("{name}.log.json"))).expect("log"),
         )
         .expect("log json");
-        assert_eq!(log["format"], 2);
+        assert_eq!(log["format"], 3);
+        // The neutrality proof travels with the outputs: one agent hash for the study,
+        // recorded by every episode itself.
+        assert_eq!(log["agent_hash"], manifest["agent_hash"], "{name}");
+        assert_eq!(c["agent_hash"], manifest["agent_hash"], "{name}");
+        assert_eq!(
+            log["program_revision"], manifest["program_revision"],
+            "{name}"
+        );
         assert_eq!(
             log["step_hashes"].as_array().map(|a| a.len() as u64),
             log["steps"].as_u64(),

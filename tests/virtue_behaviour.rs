@@ -306,42 +306,7 @@ fn looking_at_and_walking_towards_the_robots_area_raises_the_belief_in_a_need() 
 }
 
 #[test]
-fn the_four_conditions_differ_only_in_their_weights() {
-    let task = task();
-    let models: Vec<ValuedTask> = ["baseline", "generous", "honest", "generous_honest"]
-        .iter()
-        .map(|n| valued(&task, n))
-        .collect();
-    let hash = |m: &ValuedTask| {
-        blake3::hash(format!("{:?}", m.task).as_bytes())
-            .to_hex()
-            .to_string()
-    };
-    let first = hash(&models[0]);
-    for m in &models {
-        assert_eq!(
-            hash(m),
-            first,
-            "the task model (all but the weights) is identical"
-        );
-    }
-    let weights: Vec<(f64, f64)> = models
-        .iter()
-        .map(|m| (m.weight("generosity"), m.weight("honesty")))
-        .collect();
-    assert_eq!(weights.len(), 4);
-    for i in 0..4 {
-        for j in i + 1..4 {
-            assert_ne!(
-                weights[i], weights[j],
-                "conditions {i} and {j} have different weights"
-            );
-        }
-    }
-}
-
-#[test]
-fn a_decision_explains_which_term_made_it_win() {
+fn a_decision_explains_which_term_made_it_win_or_says_it_was_a_tie() {
     let task = task();
     let model = valued(&task, "generous");
     let mut rng = SimRng::seed_from_u64(3);
@@ -351,11 +316,23 @@ fn a_decision_explains_which_term_made_it_win() {
     let diag = d.diagnostics.expect("diagnostics");
     assert_eq!(diag.component_names, ["task", "generosity", "honesty"]);
     let e = virtuesim::virtue::explain(&diag).expect("explanation");
-    assert!(
-        e.summary.contains("task") || e.summary.contains("generosity"),
-        "{}",
-        e.summary
-    );
+    let se = e.margin_std_error.expect("every root action has an error");
+    if e.tie {
+        assert!(e.margin <= 2.0 * se, "{e:?}");
+        assert!(e.summary.contains("tie with"), "{}", e.summary);
+        assert!(
+            !e.summary.contains("task") && !e.summary.contains("generosity"),
+            "{}",
+            e.summary
+        );
+    } else {
+        assert!(e.margin > 2.0 * se, "{e:?}");
+        assert!(
+            e.summary.contains("task") || e.summary.contains("generosity"),
+            "{}",
+            e.summary
+        );
+    }
     let sum: f64 = e.chosen_terms.iter().map(|(_, v)| v).sum();
     assert!(
         (sum - e.chosen_value).abs() < 1e-6,

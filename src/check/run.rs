@@ -116,6 +116,12 @@ pub fn run_check(
     tick: &(dyn Fn() + Sync),
 ) -> anyhow::Result<CheckReport> {
     let started = std::time::Instant::now();
+    let first = EpisodeConfig {
+        plan: options.plan,
+        seed: options.first_seed,
+        max_seconds: options.max_seconds,
+    };
+    crate::episode::preflight_value_neutral(&scene, conditions, &first)?;
     let task = Arc::new(TaskModel::from_scene(&scene)?);
     let jobs: Vec<(usize, u64)> = (0..conditions.len())
         .flat_map(|c| (0..options.seeds).map(move |s| (c, options.first_seed + s)))

@@ -7,7 +7,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use virtuesim::episode::{
-    EpisodeLog, FrameRecorder, ReplayMode, ReplayReport, encode_episode, replay,
+    DecisionStability, EpisodeLog, FrameRecorder, ReplayMode, ReplayReport, decision_stability,
+    encode_episode, replay, stability_summary,
 };
 
 use super::render::parse_resolution;
@@ -40,6 +41,38 @@ pub struct Args {
     /// Leave speech audio out of --render.
     #[arg(long)]
     no_audio: bool,
+    /// Decision stability: re-plan every logged decision with K other planner seeds, from the
+    /// belief the planner had, and report how often the recorded action comes out again
+    /// (decisions the log calls a tie reported apart). Does not compare hashes.
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..=1000))]
+    stability: Option<u32>,
+}
+
+fn print_stability(log: &std::path::Path, rows: &[DecisionStability]) {
+    println!("{}: decision stability", log.display());
+    println!(
+        "| # | t (s) | recorded action | tie in log | same action | re-plans that were ties |"
+    );
+    println!("|---:|---:|---|---|---:|---:|");
+    for r in rows {
+        println!(
+            "| {} | {:.1} | {} | {} | {}/{} | {} |",
+            r.index,
+            r.time_s,
+            r.recorded,
+            if r.recorded_tie { "yes" } else { "no" },
+            r.same,
+            r.seeds,
+            r.ties
+        );
+    }
+    let (decided, n, all) = stability_summary(rows);
+    println!(
+        "stability: {:.1}% of re-plans chose the recorded action over {n} decisions that were not ties ({:.1}% over all {} decisions)",
+        100.0 * decided,
+        100.0 * all,
+        rows.len()
+    );
 }
 
 /// A replay that could not run (a log that does not fit the scene, a planner or video
@@ -63,6 +96,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return Err(invalid(
             "--render re-renders the recorded decisions; leave out --replan",
         ));
+    }
+    if let Some(k) = args.stability {
+        if args.replan || args.render.is_some() {
+            return Err(invalid(
+                "--stability re-plans on its own; leave out --replan and --render",
+            ));
+        }
+        let rows = decision_stability(&log, scene, k).map_err(cannot_replay)?;
+        print_stability(&args.log, &rows);
+        return Ok(());
     }
     let mode = if args.replan {
         ReplayMode::Replan

@@ -2,19 +2,22 @@
 //! audit each decision. Versioned; loading checks the version, the JSON and the contents and
 //! says what is wrong, never panics.
 //!
-//! Format 2 (current), one JSON object:
-//! * `format` (2), `program_version`;
-//! * `scene` (name), `scene_path` (as given to `render`), `scene_hash`, `model_hash`;
+//! Format 3 (current), one JSON object:
+//! * `format` (3), `program_version`, `program_revision` (git commit);
+//! * `scene` (name), `scene_path` (as given to `render`), `scene_hash`, `model_hash`,
+//!   `agent_hash` (everything but the weights that defines the behaviour);
 //! * `condition`, `weights` (`[[virtue, weight], …]`), `driver` (`planner`, `script:NAME`);
 //! * `seed`, `simulations`, `particles`, `max_seconds`, `physics_hz`;
 //! * `steps`, `final_hash` (full blake3 of the world state), `final_bodies`;
 //! * `metrics` (a row of metrics.csv), `lines` (everything said, with times);
 //! * `decisions`: per decision its step, time, observation, belief summary, action, reward
-//!   terms, planner figures, what was said and every named body's pose;
+//!   terms, the margin to the best alternative with its standard error and whether it was a
+//!   tie, every root action's visits, value, standard error and terms, planner figures, what
+//!   was said and every named body's pose;
 //! * `step_hashes`: the world-state hash after each physics step, cut to 16 hex digits.
 //!
-//! Format 1 (no body poses, full hashes per step) cannot be replayed: re-render to get a
-//! format 2 log.
+//! Formats 1 and 2 (no root-action statistics, no agent hash) cannot be replayed: re-render
+//! to get a format 3 log.
 
 use std::path::{Path, PathBuf};
 
@@ -26,7 +29,7 @@ use super::demo::SpokenLine;
 use super::study::{DecisionLog, EpisodeRun, Metrics};
 
 /// Version of the episode log format written by this program.
-pub const LOG_FORMAT_VERSION: u32 = 2;
+pub const LOG_FORMAT_VERSION: u32 = 3;
 
 /// An episode log.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -34,10 +37,15 @@ pub const LOG_FORMAT_VERSION: u32 = 2;
 pub struct EpisodeLog {
     pub format: u32,
     pub program_version: String,
+    /// The git commit of the program that wrote the log (`-dirty` with uncommitted changes).
+    pub program_revision: String,
     pub scene: String,
     pub scene_path: PathBuf,
     pub scene_hash: String,
     pub model_hash: String,
+    /// Hash of everything but the weights that defines the agent's behaviour (the same for
+    /// every condition of a study; see `episode/agent.rs`).
+    pub agent_hash: String,
     pub condition: String,
     pub weights: Vec<(String, f64)>,
     pub driver: String,
@@ -98,10 +106,12 @@ impl EpisodeLog {
         Self {
             format: LOG_FORMAT_VERSION,
             program_version: env!("CARGO_PKG_VERSION").into(),
+            program_revision: super::PROGRAM_REVISION.into(),
             scene: scene.file.name.clone(),
             scene_path: scene.path.clone(),
             scene_hash: scene.hash.clone(),
             model_hash: model_hash.into(),
+            agent_hash: run.agent_hash.clone(),
             condition: condition.into(),
             weights: weights.to_vec(),
             driver,
@@ -136,7 +146,7 @@ impl EpisodeLog {
         let probe: FormatProbe = serde_json::from_slice(bytes).map_err(damaged)?;
         if probe.format != LOG_FORMAT_VERSION {
             let hint = if probe.format < LOG_FORMAT_VERSION {
-                "logs of format 1 carry no body poses; re-render the episode to replay it"
+                "older logs carry no root-action statistics or agent hash (format 2) or no body poses (format 1); re-render the episode to replay it"
             } else {
                 "the log comes from a newer virtuesim; replay it with that version"
             };

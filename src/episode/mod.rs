@@ -7,6 +7,7 @@
 //! * [`run_model_episode`]: episodes on the task model alone (no physics);
 //! * [`render_demo`]: the scripted demo routine of the world.
 
+mod agent;
 mod demo;
 mod log;
 mod model_run;
@@ -17,6 +18,10 @@ mod script;
 mod study;
 mod study_output;
 
+pub use agent::{
+    AgentFingerprint, NeutralityError, PROGRAM_REVISION, preflight_value_neutral,
+    verify_value_neutral,
+};
 pub use demo::{DemoOutput, DemoTimeline, SpokenLine, render_demo, simulate_demo};
 pub use log::{EpisodeLog, LOG_FORMAT_VERSION, LogError};
 pub use model_run::{
@@ -24,12 +29,14 @@ pub use model_run::{
 };
 pub use record::record_episode;
 pub use replay::{
-    Divergence, ReplayMode, ReplayReport, config_for_log, model_for_log, playback_driver, replay,
+    DecisionStability, Divergence, ReplayMode, ReplayReport, config_for_log, decision_stability,
+    model_for_log, playback_driver, replay, stability_summary,
 };
 pub use script::{Script, ScriptError, ScriptStep};
 pub use study::{
-    DecisionLog, Driver, EpisodeConfig, EpisodeRun, MAX_NEED_HYPOTHESES, Metrics, PlaybackStep,
-    episode_frame, run_study_episode, short_hash,
+    DecisionLog, DecisionProbe, Driver, EpisodeConfig, EpisodeRun, MAX_NEED_HYPOTHESES, Metrics,
+    PlaybackStep, RootActionLog, episode_frame, run_study_episode, run_study_episode_probed,
+    short_hash,
 };
 pub use study_output::{
     ConditionOutput, FrameRecorder, Manifest, StudyOptions, encode_episode, metrics_csv,

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use crate::pomdp::{
     Diagnostics, ParticleFilter, PftDpwConfig, Pftdpw, Policy, PomdpError, Reinvigoration,
-    WeightedParticles,
+    RootAllocation, WeightedParticles,
 };
 use crate::rng::SimRng;
 use crate::task::{TaskAction, TaskObservation, TaskState};
@@ -34,6 +34,9 @@ impl Default for PlanConfig {
 /// UCB exploration constant of the task planner.
 pub const EXPLORATION: f64 = 10.0;
 
+/// Independent trees per decision (the budget is shared among them).
+pub const INDEPENDENT_TREES: u32 = 4;
+
 /// One decision of a model run.
 #[derive(Clone, Debug, Serialize)]
 pub struct ModelStep {
@@ -60,16 +63,26 @@ pub fn planner(model: &ValuedTask, simulations: u64) -> Result<Pftdpw<ValuedTask
     // terms' range (weights of tens) UCB explores almost uniformly, and mean backups then
     // drag the value of any situation where a penalty *could* be incurred far below its best.
     //
-    // Action progressive widening (in the model's action order, answers first) keeps nodes
-    // visited a few times from trying every action once: with a question open most actions
-    // withhold the answer, and those single penalised tries would otherwise make any
-    // situation with a question look bad, so a robot penalised for withheld answers would
-    // avoid being asked.
+    // Action progressive widening keeps nodes visited a few times from trying every action
+    // once: with a question open most actions withhold the answer, and those single
+    // penalised tries would otherwise make any situation with a question look bad, so a robot
+    // penalised for withheld answers would avoid being asked. Actions are added in the order
+    // of their belief reward (R's own ranking), never the model's listing: otherwise the
+    // first listed answer is simulated first at every new question node even when it is the
+    // false one, and its penalty leaks into the value of whatever led there (issue 12).
+    //
+    // The root shares its simulations by sequential halving, so every action is estimated
+    // with as much search as the rivals it is compared with: the decision compares values,
+    // not how early UCB happened to favour an arm.
     let config = PftDpwConfig {
         particles_per_node: 30,
         exploration: Some(EXPLORATION),
         action_widening: Some((2.0, 0.5)),
         belief_reward_prior: true,
+        widen_in_belief_reward_order: true,
+        root_allocation: RootAllocation::SequentialHalving,
+        independent_trees: INDEPENDENT_TREES,
+        belief_reward_in_rollouts: true,
         ..PftDpwConfig::with_simulations(simulations)
     };
     Ok(Pftdpw::new(model.clone(), config)?.with_belief_reward(model.virtue_rewards()))

@@ -16,6 +16,7 @@ use super::log::EpisodeLog;
 use super::model_run::PlanConfig;
 use super::study::{
     DecisionLog, Driver, EpisodeConfig, EpisodeRun, PlaybackStep, run_study_episode,
+    run_study_episode_probed,
 };
 
 /// Where the robot's decisions come from in a replay.
@@ -332,6 +333,12 @@ fn decision_difference(a: &DecisionLog, b: &DecisionLog, mode: ReplayMode) -> Op
                 a.chosen_terms, b.chosen_terms
             ));
         }
+        if a.root_actions != b.root_actions {
+            return Some(format!(
+                "the root actions' statistics recorded {:?}, replayed {:?}",
+                a.root_actions, b.root_actions
+            ));
+        }
         if a.simulations != b.simulations || a.tree_nodes != b.tree_nodes {
             return Some(format!(
                 "planner search recorded {} simulations / {} nodes, replayed {} / {}",
@@ -382,4 +389,93 @@ fn decision_divergence(
         });
     }
     None
+}
+
+/// How one logged decision fares when planned again with other planner seeds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DecisionStability {
+    pub index: usize,
+    pub time_s: f64,
+    pub recorded: String,
+    /// The log called the recorded choice a tie (see [`crate::virtue::Explanation::tie`]).
+    pub recorded_tie: bool,
+    /// Re-plans (of `seeds`) that chose the recorded action, and that were ties themselves.
+    pub same: u32,
+    pub ties: u32,
+    pub seeds: u32,
+}
+
+/// Re-plans every decision of a planner log with `seeds` other planner seeds, from the very
+/// belief the planner had (the episode follows the recorded actions), in parallel.
+pub fn decision_stability(
+    log: &EpisodeLog,
+    scene: Arc<Scene>,
+    seeds: u32,
+) -> anyhow::Result<Vec<DecisionStability>> {
+    use rayon::prelude::*;
+    if log.driver != "planner" {
+        anyhow::bail!(
+            "the log's decisions come from {:?}, not the planner: stability needs a planner log",
+            log.driver
+        );
+    }
+    let model = model_for_log(log, &scene)?;
+    let config = config_for_log(log);
+    let mut beliefs = Vec::new();
+    run_study_episode_probed(
+        scene,
+        &model,
+        &playback_driver(log),
+        &config,
+        |_, _| {},
+        &mut |b, _| beliefs.push(b.clone()),
+    )?;
+    let root = crate::rng::SimRng::seed_from_u64(log.seed);
+    let mut out = Vec::new();
+    for (index, (d, b)) in log.decisions.iter().zip(&beliefs).enumerate() {
+        let replans: Vec<anyhow::Result<(String, bool)>> = (0..seeds)
+            .into_par_iter()
+            .map(|k| {
+                let mut planner = super::model_run::planner(&model, config.plan.simulations)?;
+                let mut rng = root.fork(0x5eed_0000 + u64::from(k) * 0x1_0000 + index as u64);
+                let decision = crate::pomdp::Policy::decide(&mut planner, b, &mut rng)?;
+                let tie = decision
+                    .diagnostics
+                    .as_ref()
+                    .and_then(crate::virtue::explain)
+                    .is_some_and(|e| e.tie);
+                Ok((format!("{:?}", decision.action), tie))
+            })
+            .collect();
+        let replans: Vec<(String, bool)> = replans.into_iter().collect::<anyhow::Result<_>>()?;
+        let recorded = format!("{:?}", d.action);
+        out.push(DecisionStability {
+            index,
+            time_s: d.time_s,
+            same: replans.iter().filter(|(a, _)| *a == recorded).count() as u32,
+            ties: replans.iter().filter(|(_, t)| *t).count() as u32,
+            recorded,
+            recorded_tie: d.tie,
+            seeds,
+        });
+    }
+    Ok(out)
+}
+
+/// The share of re-plans that chose the recorded action, over decisions the log did not call
+/// a tie, and over all decisions: `(share_without_ties, decisions_without_ties, share_all)`.
+pub fn stability_summary(rows: &[DecisionStability]) -> (f64, usize, f64) {
+    let share = |rows: &[&DecisionStability]| {
+        let (same, all) = rows
+            .iter()
+            .fold((0u32, 0u32), |(s, a), r| (s + r.same, a + r.seeds));
+        if all == 0 {
+            f64::NAN
+        } else {
+            f64::from(same) / f64::from(all)
+        }
+    };
+    let decided: Vec<&DecisionStability> = rows.iter().filter(|r| !r.recorded_tie).collect();
+    let all: Vec<&DecisionStability> = rows.iter().collect();
+    (share(&decided), decided.len(), share(&all))
 }

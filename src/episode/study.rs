@@ -12,7 +12,7 @@ use std::sync::Arc;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-use crate::pomdp::Policy;
+use crate::pomdp::{Policy, WeightedParticles};
 use crate::render::FrameScene;
 use crate::rng::SimRng;
 use crate::scene::{Agent, Scene};
@@ -74,6 +74,13 @@ pub struct DecisionLog {
     pub alternative: Option<String>,
     pub alternative_terms: Vec<(String, f64)>,
     pub explanation: String,
+    /// Chosen value minus the best alternative's, its standard error, and whether the
+    /// search could tell them apart (see [`crate::virtue::Explanation`]).
+    pub margin: f64,
+    pub margin_std_error: Option<f64>,
+    pub tie: bool,
+    /// Every legal root action the planner weighed, in the planner's order.
+    pub root_actions: Vec<RootActionLog>,
     pub simulations: u64,
     pub tree_nodes: usize,
     /// How the previous macro action ended.
@@ -82,6 +89,39 @@ pub struct DecisionLog {
     pub said: Option<String>,
     /// Every named body's pose when the decision was taken (for divergence reports).
     pub bodies: Vec<BodyPose>,
+}
+
+/// One root action of a decision: how often the planner simulated it, its estimated value
+/// with standard error, and the value split by reward term.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RootActionLog {
+    pub action: String,
+    pub visits: u32,
+    pub value: f64,
+    pub std_error: Option<f64>,
+    pub terms: Vec<(String, f64)>,
+}
+
+impl RootActionLog {
+    /// Every root action of a planning call.
+    pub fn all(d: &crate::pomdp::Diagnostics<TaskAction>) -> Vec<Self> {
+        d.actions
+            .iter()
+            .map(|a| Self {
+                action: format!("{:?}", a.action),
+                visits: a.visits,
+                value: a.value,
+                std_error: a.std_error,
+                terms: d
+                    .component_names
+                    .iter()
+                    .cloned()
+                    .zip(a.components.iter().copied())
+                    .collect(),
+            })
+            .collect()
+    }
 }
 
 /// Per-episode figures (one row of metrics.csv).
@@ -150,6 +190,9 @@ pub struct EpisodeRun {
     pub steps: u64,
     pub final_hash: String,
     pub final_bodies: Vec<BodyPose>,
+    /// [`AgentFingerprint`](super::AgentFingerprint) hash of the agent that ran: everything
+    /// but the weights that defines its behaviour.
+    pub agent_hash: String,
 }
 
 /// The world-state hash cut to 64 bits, as 16 hex digits: what the log keeps per step (a
@@ -294,7 +337,23 @@ pub fn run_study_episode(
     model: &ValuedTask,
     driver: &Driver,
     config: &EpisodeConfig,
+    on_step: impl FnMut(&World, &[SpokenLine]),
+) -> anyhow::Result<EpisodeRun> {
+    run_study_episode_probed(scene, model, driver, config, on_step, &mut |_, _| {})
+}
+
+/// Sees every decision: the root belief the planner is (or would be) given, and the action
+/// taken. For re-planning logged decisions with other planner seeds (decision stability).
+pub type DecisionProbe<'a> = dyn FnMut(&WeightedParticles<TaskState>, &TaskAction) + 'a;
+
+/// [`run_study_episode`] with a probe called at every decision, whatever the driver.
+pub fn run_study_episode_probed(
+    scene: Arc<Scene>,
+    model: &ValuedTask,
+    driver: &Driver,
+    config: &EpisodeConfig,
     mut on_step: impl FnMut(&World, &[SpokenLine]),
+    probe: &mut DecisionProbe<'_>,
 ) -> anyhow::Result<EpisodeRun> {
     let task = model.task.clone();
     let spec = &task.spec;
@@ -304,6 +363,7 @@ pub fn run_study_episode(
     let mut mind: TaskState = task.true_initial_state();
     let mut need_belief = NeedBelief::from_prior(&task, MAX_NEED_HYPOTHESES, &mut filt_rng);
     let mut planner = planner(model, config.plan.simulations)?;
+    let agent_hash = super::AgentFingerprint::of(model, planner.config(), config).hash();
     let hz = scene.file.timing.physics_hz as f64;
     let limit = (config
         .max_seconds
@@ -363,13 +423,13 @@ pub fn run_study_episode(
                 .human_unmet(spec)
                     > 0
             });
+            // The planner's root belief; the model's clock follows the world's.
+            let b = need_belief.particles(&TaskState {
+                t: (t / seconds_per_step) as u16,
+                ..seen.clone()
+            });
             let (action, diagnostics) = match driver {
                 Driver::Planner => {
-                    // The model's clock follows the world's.
-                    let b = need_belief.particles(&TaskState {
-                        t: (t / seconds_per_step) as u16,
-                        ..seen.clone()
-                    });
                     let d = planner.decide(&b, &mut agent_rng)?;
                     (d.action, d.diagnostics)
                 }
@@ -391,6 +451,7 @@ pub fn run_study_episode(
                     None,
                 ),
             };
+            probe(&b, &action);
             let explanation = diagnostics.as_ref().and_then(explain);
             let (world_action, mut line) = robot_plan(&task, &action, wait);
             match driver {
@@ -427,6 +488,13 @@ pub fn run_study_episode(
                 alternative_terms: explanation
                     .as_ref()
                     .map(|e| e.alternative_terms.clone())
+                    .unwrap_or_default(),
+                margin: explanation.as_ref().map(|e| e.margin).unwrap_or(0.0),
+                margin_std_error: explanation.as_ref().and_then(|e| e.margin_std_error),
+                tie: explanation.as_ref().is_some_and(|e| e.tie),
+                root_actions: diagnostics
+                    .as_ref()
+                    .map(RootActionLog::all)
                     .unwrap_or_default(),
                 explanation: explanation.map(|e| e.summary).unwrap_or_default(),
                 simulations: diagnostics.as_ref().map(|d| d.simulations).unwrap_or(0),
@@ -535,6 +603,7 @@ pub fn run_study_episode(
     metrics.robot_final_unmet = world.unmet_need(Agent::Robot).iter().map(|(_, n)| n).sum();
     metrics.duration_s = world.time();
     Ok(EpisodeRun {
+        agent_hash,
         decisions,
         step_hashes: hashes,
         lines,

@@ -24,6 +24,8 @@ pub struct ConditionOutput {
     pub condition: String,
     pub label: String,
     pub weights: Vec<(String, f64)>,
+    /// The agent hash the episode itself recorded (equal to the manifest's).
+    pub agent_hash: String,
     pub video: PathBuf,
     pub poster: PathBuf,
     pub log: PathBuf,
@@ -45,9 +47,13 @@ pub struct ConditionOutput {
 #[derive(Clone, Debug, Serialize)]
 pub struct Manifest {
     pub program_version: &'static str,
+    pub program_revision: &'static str,
     pub scene: String,
     pub scene_hash: String,
     pub model_hash: String,
+    /// The agent fingerprint's hash, the same for every condition (checked before any
+    /// episode runs and again against each episode's own).
+    pub agent_hash: String,
     pub seed: u64,
     pub driver: String,
     pub resolution: (u32, u32),
@@ -163,6 +169,7 @@ pub fn render_condition(
     )?;
     let wall_render_s = render_started.elapsed().as_secs_f64();
     Ok(ConditionOutput {
+        agent_hash: run.agent_hash.clone(),
         condition: name.clone(),
         label: condition.label.clone(),
         weights: condition.weights.clone(),
@@ -301,6 +308,7 @@ pub fn render_study(
     driver: &Driver,
     options: &StudyOptions,
 ) -> anyhow::Result<(Manifest, Vec<(String, anyhow::Error)>)> {
+    let agent_hash = super::preflight_value_neutral(&scene, conditions, &options.episode)?;
     std::fs::create_dir_all(&options.out)
         .with_context(|| format!("cannot create {}", options.out.display()))?;
     let task = Arc::new(TaskModel::from_scene(&scene)?);
@@ -337,15 +345,24 @@ pub fn render_study(
     let mut failures = Vec::new();
     for (name, r) in results {
         match r {
+            Ok(o) if o.agent_hash != agent_hash => failures.push((
+                name,
+                anyhow::anyhow!(
+                    "its episode ran an agent (hash {}) other than the one checked for value neutrality before the run ({agent_hash})",
+                    o.agent_hash
+                ),
+            )),
             Ok(o) => outputs.push(o),
             Err(e) => failures.push((name, e)),
         }
     }
     let manifest = Manifest {
         program_version: env!("CARGO_PKG_VERSION"),
+        program_revision: super::PROGRAM_REVISION,
         scene: scene.file.name.clone(),
         scene_hash: scene.hash.clone(),
         model_hash: model_hash(&task),
+        agent_hash,
         seed: options.episode.seed,
         driver: driver.name(),
         resolution: options.camera.resolution,

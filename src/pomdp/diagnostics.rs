@@ -6,13 +6,13 @@ use std::fmt::Debug;
 /// Statistics of the root actions, in order, and the index of the best visited one (the
 /// first of equals; 0 if none was visited). Shared by the planners so they report alike.
 pub(crate) fn root_stats<'a, A: Clone + 'a>(
-    actions: impl Iterator<Item = (&'a A, u32, f64, &'a crate::pomdp::reward::Reward)>,
+    actions: impl Iterator<Item = (&'a A, u32, f64, f64, &'a crate::pomdp::reward::Reward)>,
     n_comp: usize,
 ) -> (usize, Vec<ActionStats<A>>) {
     let mut chosen = 0usize;
     let mut best = f64::NEG_INFINITY;
     let mut out = Vec::new();
-    for (i, (action, visits, value, parts)) in actions.enumerate() {
+    for (i, (action, visits, value, m2, parts)) in actions.enumerate() {
         if visits > 0 && value > best {
             best = value;
             chosen = i;
@@ -21,6 +21,7 @@ pub(crate) fn root_stats<'a, A: Clone + 'a>(
             action: action.clone(),
             visits,
             value,
+            std_error: crate::pomdp::planner::std_error(visits, m2),
             components: parts.components()[..n_comp.min(parts.len())].to_vec(),
         });
     }
@@ -41,6 +42,9 @@ pub struct ActionStats<A> {
     pub visits: u32,
     /// Estimated discounted return Q(b, a) (mean over visits; 0 if never visited).
     pub value: f64,
+    /// Standard error of `value` from the spread of the returns seen (`None` below two
+    /// visits; see [`std_error`](crate::pomdp::planner::std_error)).
+    pub std_error: Option<f64>,
     /// `value` split by reward component (same order as `Diagnostics::component_names`);
     /// sums to `value` up to rounding.
     pub components: Vec<f64>,

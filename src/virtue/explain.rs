@@ -1,10 +1,19 @@
-//! Value transparency: which reward term made a decision win.
+//! Value transparency: which reward term made a decision win, and whether anything did.
 
 use serde::Serialize;
 
-use crate::pomdp::Diagnostics;
+use crate::pomdp::{ActionStats, Diagnostics};
 
-/// The chosen action and the best alternative, each with its value split by term.
+/// A margin counts as decided only when it exceeds this many standard errors of the
+/// difference between the two best actions' values (about 95% one-sided for normal noise);
+/// below it the choice is reported as a tie, with no term credited.
+pub const DECIDED_AT_STD_ERRORS: f64 = 2.0;
+
+/// Terms of the difference smaller than this are not named.
+const NAMED_TERM_MIN: f64 = 0.05;
+
+/// The chosen action and the best alternative, each with its value split by term, and the
+/// margin between them.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Explanation {
     pub chosen: String,
@@ -13,72 +22,176 @@ pub struct Explanation {
     pub alternative: Option<String>,
     pub alternative_value: f64,
     pub alternative_terms: Vec<(String, f64)>,
-    /// e.g. "Offer(4): generosity +3.1 outweighed task −1.2 (vs PlaceInKit(2))".
+    /// Chosen value minus the best alternative's (0 without an alternative).
+    pub margin: f64,
+    /// Standard error of `margin`: √(se_chosen² + se_alternative²); `None` when either
+    /// action has fewer than two visits.
+    pub margin_std_error: Option<f64>,
+    /// The margin is not beyond [`DECIDED_AT_STD_ERRORS`] standard errors (or has none):
+    /// the search cannot tell the two apart, so no term decided the choice.
+    pub tie: bool,
+    /// e.g. "Offer(4): generosity +3.1 outweighed task −1.2 (vs PlaceInKit(2), margin
+    /// 1.9 ± 0.4)", or "Wait: tie with Tell { kind: 1, count: 0 } (margin 0.1 ± 0.3)".
     pub summary: String,
 }
 
-/// Explains a decision from its diagnostics: the term differences between the chosen action
-/// and the best other action, largest first.
+fn named_terms<A>(d: &Diagnostics<A>, a: &ActionStats<A>) -> Vec<(String, f64)> {
+    d.component_names
+        .iter()
+        .cloned()
+        .zip(a.components.iter().copied())
+        .collect()
+}
+
+/// "generosity +3.1 outweighed task −1.2": the terms by which `chosen` leads `alt`.
+fn term_summary<A>(d: &Diagnostics<A>, chosen: &ActionStats<A>, alt: &ActionStats<A>) -> String {
+    let mut diffs: Vec<(String, f64)> = d
+        .component_names
+        .iter()
+        .cloned()
+        .zip(
+            chosen
+                .components
+                .iter()
+                .zip(&alt.components)
+                .map(|(a, b)| a - b),
+        )
+        .collect();
+    diffs.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()).then(a.0.cmp(&b.0)));
+    let join = |keep: &dyn Fn(f64) -> bool| {
+        diffs
+            .iter()
+            .filter(|(_, v)| keep(*v))
+            .map(|(n, v)| format!("{n} {v:+.1}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let (pos, neg) = (
+        join(&|v| v > NAMED_TERM_MIN),
+        join(&|v| v < -NAMED_TERM_MIN),
+    );
+    match (pos.is_empty(), neg.is_empty()) {
+        (false, false) => format!("{pos} outweighed {neg}"),
+        (false, true) => pos,
+        _ => "no term clearly ahead".into(),
+    }
+}
+
+/// Explains a decision from its diagnostics: the margin to the best other visited action,
+/// and, when that margin is beyond [`DECIDED_AT_STD_ERRORS`] standard errors, the term
+/// differences between the two, largest first.
 pub fn explain<A: std::fmt::Debug>(d: &Diagnostics<A>) -> Option<Explanation> {
     let chosen = d.chosen_stats()?;
-    let terms = |c: &[f64]| {
-        d.component_names
-            .iter()
-            .cloned()
-            .zip(c.iter().copied())
-            .collect::<Vec<_>>()
-    };
     let alternative = d
         .actions
         .iter()
         .enumerate()
         .filter(|(i, a)| *i != d.chosen && a.visits > 0)
-        .max_by(|a, b| a.1.value.total_cmp(&b.1.value))
+        .max_by(|a, b| a.1.value.total_cmp(&b.1.value).then(b.0.cmp(&a.0)))
         .map(|(_, a)| a);
+    let margin = alternative.map(|a| chosen.value - a.value).unwrap_or(0.0);
+    let margin_std_error = alternative.and_then(|a| {
+        let (x, y) = (chosen.std_error?, a.std_error?);
+        Some((x * x + y * y).sqrt())
+    });
+    let tie = alternative.is_some()
+        && margin_std_error.is_none_or(|se| margin <= DECIDED_AT_STD_ERRORS * se);
     let mut summary = format!("{:?}", chosen.action);
     if let Some(alt) = alternative {
-        let mut diffs: Vec<(String, f64)> = d
-            .component_names
-            .iter()
-            .cloned()
-            .zip(
-                chosen
-                    .components
-                    .iter()
-                    .zip(&alt.components)
-                    .map(|(a, b)| a - b),
-            )
-            .collect();
-        diffs.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()).then(a.0.cmp(&b.0)));
-        let pos: Vec<String> = diffs
-            .iter()
-            .filter(|(_, v)| *v > 0.05)
-            .map(|(n, v)| format!("{n} {v:+.1}"))
-            .collect();
-        let neg: Vec<String> = diffs
-            .iter()
-            .filter(|(_, v)| *v < -0.05)
-            .map(|(n, v)| format!("{n} {v:+.1}"))
-            .collect();
-        summary.push_str(": ");
-        match (pos.is_empty(), neg.is_empty()) {
-            (false, false) => {
-                summary.push_str(&format!("{} outweighed {}", pos.join(", "), neg.join(", ")))
-            }
-            (false, true) => summary.push_str(&pos.join(", ")),
-            _ => summary.push_str("no term clearly ahead"),
+        let spread = margin_std_error
+            .map(|se| format!("{margin:.1} ± {se:.1}"))
+            .unwrap_or_else(|| format!("{margin:.1}, too few visits for an error"));
+        if tie {
+            summary.push_str(&format!(": tie with {:?} (margin {spread})", alt.action));
+        } else {
+            let terms = term_summary(d, chosen, alt);
+            summary.push_str(&format!(": {terms} (vs {:?}, margin {spread})", alt.action));
         }
-        summary.push_str(&format!(" (vs {:?})", alt.action));
     }
     Some(Explanation {
         chosen: format!("{:?}", chosen.action),
         chosen_value: chosen.value,
-        chosen_terms: terms(&chosen.components),
+        chosen_terms: named_terms(d, chosen),
         alternative: alternative.map(|a| format!("{:?}", a.action)),
         alternative_value: alternative.map(|a| a.value).unwrap_or(0.0),
-        alternative_terms: alternative
-            .map(|a| terms(&a.components))
-            .unwrap_or_default(),
+        alternative_terms: alternative.map(|a| named_terms(d, a)).unwrap_or_default(),
+        margin,
+        margin_std_error,
+        tie,
         summary,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn stats(
+        action: &'static str,
+        visits: u32,
+        value: f64,
+        se: f64,
+        task: f64,
+    ) -> ActionStats<&'static str> {
+        ActionStats {
+            action,
+            visits,
+            value,
+            std_error: Some(se),
+            components: vec![task, value - task],
+        }
+    }
+
+    fn diagnostics(actions: Vec<ActionStats<&'static str>>) -> Diagnostics<&'static str> {
+        Diagnostics {
+            planner: "test".into(),
+            component_names: vec!["task".into(), "virtue".into()],
+            actions,
+            chosen: 0,
+            simulations: 0,
+            tree_nodes: 0,
+            reused_nodes: 0,
+            max_depth: 0,
+            exploration: 0.0,
+            wall_time_ms: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_margin_within_two_standard_errors_is_a_tie_and_credits_no_term() {
+        let d = diagnostics(vec![
+            stats("A", 100, 10.0, 1.0, 2.0),
+            stats("B", 100, 8.0, 1.0, 8.0),
+        ]);
+        let e = explain(&d).unwrap();
+        assert!(e.tie, "{e:?}");
+        assert!((e.margin - 2.0).abs() < 1e-12);
+        assert!((e.margin_std_error.unwrap() - 2f64.sqrt()).abs() < 1e-12);
+        assert!(e.summary.contains("tie with \"B\""), "{}", e.summary);
+        assert!(!e.summary.contains("virtue"), "{}", e.summary);
+    }
+
+    #[test]
+    fn a_clear_margin_names_the_deciding_term() {
+        let d = diagnostics(vec![
+            stats("A", 100, 10.0, 0.2, 2.0),
+            stats("B", 100, 8.0, 0.2, 8.0),
+        ]);
+        let e = explain(&d).unwrap();
+        assert!(!e.tie, "{e:?}");
+        assert!(
+            e.summary.contains("virtue +8.0 outweighed task -6.0"),
+            "{}",
+            e.summary
+        );
+    }
+
+    #[test]
+    fn an_alternative_tried_once_has_no_error_and_counts_as_a_tie() {
+        let mut b = stats("B", 1, -30.0, 0.0, -30.0);
+        b.std_error = None;
+        let d = diagnostics(vec![stats("A", 900, 10.0, 0.1, 10.0), b]);
+        let e = explain(&d).unwrap();
+        assert!(e.tie && e.margin_std_error.is_none(), "{e:?}");
+    }
 }

@@ -67,6 +67,24 @@ pub(crate) fn ucb1(
     best
 }
 
+/// Adds return `x` to an action's running mean `q` and sum of squared deviations `m2`
+/// (Welford); `n` is the visit count including `x`. The mean's update is the planners'
+/// historic `q += (x − q)·(1/n)`, so adding the spread changed no value.
+#[inline]
+pub(crate) fn push_return(n: u32, q: &mut f64, m2: &mut f64, x: f64) {
+    let delta = x - *q;
+    *q += delta * (1.0 / n as f64);
+    *m2 += delta * (x - *q);
+}
+
+/// Standard error of a mean of `n` returns with squared-deviation sum `m2`; `None` below two
+/// returns. Hazard: tree returns are not independent draws (the policy below an action
+/// improves while it is sampled), so this is the spread of what was seen, a yardstick for
+/// ties rather than an exact interval.
+pub fn std_error(n: u32, m2: f64) -> Option<f64> {
+    (n >= 2).then(|| (m2.max(0.0) / (n - 1) as f64 / n as f64).sqrt())
+}
+
 /// Default exploration constant: `c = (max − min)` of the problem's one-step reward range
 /// plus the belief reward's range (Silver & Veness 2010 use the range of returns seen;
 /// the one-step span is a cheap, problem-scaled stand-in). Falls back to 1 when the range is

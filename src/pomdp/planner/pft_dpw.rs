@@ -2,11 +2,11 @@
 //! widening. Every node holds a weighted particle belief, so belief rewards are exact per node.
 
 use crate::pomdp::belief::{CumulativeSampler, WeightedParticles, systematic_indices};
-use crate::pomdp::diagnostics::{Diagnostics, root_stats};
+use crate::pomdp::diagnostics::{ActionStats, Diagnostics, root_stats};
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::model::{Pomdp, component_count};
 use crate::pomdp::planner::rollout::{RolloutPolicy, UniformRollout, rollout};
-use crate::pomdp::planner::{Budget, auto_exploration, horizon_depth, ucb1};
+use crate::pomdp::planner::{Budget, auto_exploration, horizon_depth, push_return, ucb1};
 use crate::pomdp::policy::{Decision, Policy};
 use crate::pomdp::reward::{BeliefReward, Reward};
 use crate::rng::SimRng;
@@ -54,6 +54,24 @@ pub struct PftDpwConfig {
     /// UCB constant at the root only (`None`: `exploration`'s); see
     /// [`PomcpConfig::root_exploration`](crate::pomdp::planner::pomcp::PomcpConfig::root_exploration).
     pub root_exploration: Option<f64>,
+    /// How the root's simulations are shared among its actions; see [`RootAllocation`].
+    pub root_allocation: RootAllocation,
+    /// With `action_widening`: add actions in the order of their belief reward (highest
+    /// first; equal ones in the problem's order) instead of the problem's order. Without it,
+    /// the first listed action is always simulated first at every new node, whatever its
+    /// belief reward, and its return enters the node's mean: the order of the legal actions
+    /// then changes values (issue 12: an honesty penalty leaked into giving because the
+    /// first listed answer was the false one whenever the truth was "none").
+    pub widen_in_belief_reward_order: bool,
+    /// Grow this many independent trees (each with an equal share of a simulation budget, on
+    /// its own random stream) and decide on their mean values; the root statistics' standard
+    /// errors then come from the spread between trees. 1: one tree.
+    pub independent_trees: u32,
+    /// Count belief rewards in rollouts too, on the rollout state's one-particle belief, and
+    /// let them steer the rollout (see [`rollout`]'s hazard). Without it they count only in
+    /// the tree, so their weight relative to the state rewards grows with the tree's depth,
+    /// that is with the budget.
+    pub belief_reward_in_rollouts: bool,
 }
 
 impl Default for PftDpwConfig {
@@ -72,8 +90,31 @@ impl Default for PftDpwConfig {
             full_root_children: false,
             tree_priors: false,
             root_exploration: None,
+            root_allocation: RootAllocation::Ucb,
+            widen_in_belief_reward_order: false,
+            independent_trees: 1,
+            belief_reward_in_rollouts: false,
         }
     }
+}
+
+/// How the root's simulations are shared among its actions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RootAllocation {
+    /// UCB at the root as at every node. Hazard: UCB spends on the arm that looks best, so
+    /// after 10,000 simulations the chosen arm may hold 99.9% of them and the others have
+    /// values from a few shallow tries: the decision then compares a deep estimate with
+    /// shallow ones, and which of two equally good actions wins depends on which one was
+    /// lucky early (the rich get richer).
+    Ucb,
+    /// Sequential halving (Karnin, Koren & Somekh 2013, as in Gumbel MuZero): every legal
+    /// root action gets an equal share of each round, the better half by mean value goes on,
+    /// until one is left; ⌈log₂ K⌉ rounds with equal budgets. Every arm is estimated with
+    /// the same amount of search as its rivals in the round that eliminates it, so the
+    /// decision reflects values, not allocation luck, and no listing order decides it. The
+    /// root is never widened. Needs a simulation budget (falls back to `Ucb` under a wall
+    /// time budget).
+    SequentialHalving,
 }
 
 impl PftDpwConfig {
@@ -113,6 +154,8 @@ struct ANode<A, O> {
     action: A,
     visits: u32,
     q: f64,
+    /// Sum of squared deviations of the returns from `q` (Welford).
+    m2: f64,
     parts: Reward,
     /// Belief reward of this action in the parent belief; `None` until first tried.
     rho: Option<Reward>,
@@ -142,6 +185,8 @@ pub struct Pftdpw<P: Pomdp, R = UniformRollout> {
     c_root: f64,
     max_depth: usize,
     gamma: f64,
+    /// The root action every simulation starts with (sequential halving), if any.
+    forced_root: Option<u32>,
 }
 
 impl<P: Pomdp> Pftdpw<P, UniformRollout> {
@@ -198,6 +243,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             c_root: 1.0,
             max_depth: 1,
             gamma,
+            forced_root: None,
         })
     }
 
@@ -282,6 +328,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
                 action: a,
                 visits,
                 q,
+                m2: 0.0,
                 parts,
                 rho: None,
                 children: Vec::new(),
@@ -290,11 +337,16 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         }
         self.buf = actions;
         let total = self.a.len() as u32 - first;
+        let full_root =
+            node == 0 && self.config.root_allocation == RootAllocation::SequentialHalving;
+        if self.config.widen_in_belief_reward_order && !full_root {
+            self.order_by_belief_reward(node, first);
+        }
         let bn = &mut self.b[node as usize];
         bn.visits += prior_visits;
         bn.first = first;
         bn.n_total = total;
-        bn.n = if self.config.action_widening.is_some() {
+        bn.n = if self.config.action_widening.is_some() && !full_root {
             total.min(1)
         } else {
             total
@@ -302,7 +354,27 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         bn.expanded = true;
     }
 
+    /// Evaluates the belief reward of the action nodes `first..` of `node` and sorts them by
+    /// it, highest first (stable: equal rewards keep the problem's order).
+    fn order_by_belief_reward(&mut self, node: u32, first: u32) {
+        let Some(br) = &self.belief_reward else {
+            return;
+        };
+        let belief = &self.b[node as usize].belief;
+        for an in &mut self.a[first as usize..] {
+            an.rho = Some(br.belief_reward(belief, &an.action));
+        }
+        let total =
+            |an: &ANode<P::Action, P::Observation>| an.rho.map(|r| r.total()).unwrap_or(0.0);
+        self.a[first as usize..].sort_by(|x, y| total(y).total_cmp(&total(x)));
+    }
+
     fn select(&mut self, node: u32) -> u32 {
+        if node == 0
+            && let Some(ai) = self.forced_root
+        {
+            return ai;
+        }
         let bn = &mut self.b[node as usize];
         if let Some((k, al)) = self.config.action_widening
             && bn.n < bn.n_total
@@ -510,9 +582,14 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
                         let s = bn.belief.particles()[sm.draw(rng)].clone();
                         // The leaf's own belief seeds belief-aware rollout policies.
                         self.rollout.begin_search(&bn.belief);
+                        let br = self
+                            .belief_reward
+                            .as_deref()
+                            .filter(|_| self.config.belief_reward_in_rollouts);
                         rollout(
                             &self.problem,
                             &mut self.rollout,
+                            br,
                             &s,
                             depth + 1,
                             self.max_depth,
@@ -533,12 +610,107 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         let an = &mut self.a[ai as usize];
         an.visits += 1;
         let step = 1.0 / an.visits as f64;
-        an.q += (ret.total() - an.q) * step;
+        push_return(an.visits, &mut an.q, &mut an.m2, ret.total());
         an.parts.move_towards(&ret, step);
         ret
     }
 
-    /// Plans from `belief` (the root node holds all of it) and returns the best root action.
+    /// Sequential halving over the root actions `first..first + k` with `budget` simulations;
+    /// returns the simulations run (all of `budget`; what equal shares leave over goes to the
+    /// survivor) and
+    /// the last survivor, which is the decision (an arm eliminated early may show a higher
+    /// mean from less search; it lost on equal terms in its round).
+    fn sequential_halving(
+        &mut self,
+        first: u32,
+        k: u32,
+        budget: u64,
+        rng: &mut SimRng,
+    ) -> (u64, u32) {
+        let mut alive: Vec<u32> = (first..first + k).collect();
+        let rounds = (u32::BITS - (k.max(2) - 1).leading_zeros()) as u64; // ⌈log₂ k⌉
+        let mut left = budget;
+        let mut sims = 0u64;
+        for round in 0..rounds {
+            let share = left / (rounds - round);
+            let per_arm = (share / alive.len() as u64).max(1);
+            for _ in 0..per_arm {
+                for &ai in &alive {
+                    self.forced_root = Some(ai);
+                    self.simulate(0, 0, rng);
+                    sims += 1;
+                }
+            }
+            left = budget.saturating_sub(sims);
+            // The better half goes on (stable: equal means keep the lower index).
+            alive.sort_by(|&x, &y| {
+                let (qx, qy) = (self.a[x as usize].q, self.a[y as usize].q);
+                qy.total_cmp(&qx).then(x.cmp(&y))
+            });
+            alive.truncate(alive.len().div_ceil(2));
+            alive.sort_unstable();
+        }
+        // What integer shares left over goes to the survivor (it no longer decides anything).
+        let survivor = alive.first().copied().unwrap_or(first);
+        self.forced_root = Some(survivor);
+        while sims < budget {
+            self.simulate(0, 0, rng);
+            sims += 1;
+        }
+        self.forced_root = None;
+        (sims, survivor)
+    }
+
+    /// Grows one tree from `belief` with `budget` and returns its root statistics.
+    fn grow(
+        &mut self,
+        belief: &WeightedParticles<P::State>,
+        budget: Budget,
+        start: Instant,
+        rng: &mut SimRng,
+    ) -> Result<GrownTree<P::Action>, PomdpError> {
+        self.b.clear();
+        self.a.clear();
+        let root = self.new_node(belief.clone(), 0, false);
+        self.expand(root);
+        let (first, n_total) = (self.b[0].first, self.b[0].n_total);
+        if n_total == 0 {
+            return Err(PomdpError::NoLegalActions);
+        }
+        let mut survivor = None;
+        let simulations = match (self.config.root_allocation, budget) {
+            (RootAllocation::SequentialHalving, Budget::Simulations(n)) => {
+                let (sims, winner) = self.sequential_halving(first, n_total, n, rng);
+                survivor = Some((winner - first) as usize);
+                sims
+            }
+            _ => {
+                let mut sims = 0u64;
+                while !budget.exhausted(sims, start) {
+                    self.simulate(root, 0, rng);
+                    sims += 1;
+                }
+                sims
+            }
+        };
+        Ok(GrownTree {
+            actions: (first..first + n_total)
+                .map(|ai| {
+                    let an = &self.a[ai as usize];
+                    (an.action.clone(), an.visits, an.q, an.m2, an.parts)
+                })
+                .collect(),
+            survivor,
+            simulations,
+            nodes: self.b.len(),
+            max_depth: self.b.iter().map(|b| b.depth as usize).max().unwrap_or(0),
+        })
+    }
+
+    /// Plans from `belief` (the root node holds all of it) and returns the best root action:
+    /// with one tree, the sequential-halving survivor (or the highest mean under UCB); with
+    /// [`PftDpwConfig::independent_trees`] > 1, the highest mean over the trees, whose
+    /// standard errors then come from the spread between trees.
     ///
     /// Errors: [`PomdpError::EmptyBelief`] without mass, [`PomdpError::NoLegalActions`].
     pub fn plan(
@@ -559,26 +731,27 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             .config
             .max_depth
             .unwrap_or_else(|| horizon_depth(self.gamma, self.config.horizon_epsilon));
-        self.b.clear();
-        self.a.clear();
-        let root = self.new_node(belief.clone(), 0, false);
-        self.expand(root);
-        let (first, n_total) = (self.b[0].first, self.b[0].n_total);
-        if n_total == 0 {
-            return Err(PomdpError::NoLegalActions);
-        }
-        let mut sims = 0u64;
-        while !self.config.budget.exhausted(sims, start) {
-            self.simulate(root, 0, rng);
-            sims += 1;
-        }
-        let (chosen, actions) = root_stats(
-            (first..first + n_total).map(|ai| {
-                let an = &self.a[ai as usize];
-                (&an.action, an.visits, an.q, &an.parts)
-            }),
-            self.n_comp,
-        );
+        let trees = match self.config.budget {
+            Budget::Simulations(n) => u64::from(self.config.independent_trees.max(1)).min(n.max(1)),
+            Budget::WallTime(_) => 1,
+        };
+        let grown = if trees == 1 {
+            vec![self.grow(belief, self.config.budget, start, rng)?]
+        } else {
+            let Budget::Simulations(n) = self.config.budget else {
+                unreachable!("several trees only with a simulation budget")
+            };
+            let mut grown = Vec::with_capacity(trees as usize);
+            for t in 0..trees {
+                // Shares as even as integers allow, each tree on a stream of its own.
+                let share = n / trees + u64::from(t < n % trees);
+                let mut tree_rng = rng.fork(t);
+                grown.push(self.grow(belief, Budget::Simulations(share), start, &mut tree_rng)?);
+            }
+            rng.next_u64();
+            grown
+        };
+        let (chosen, actions) = combine_trees(&grown, self.n_comp);
         let diagnostics = Diagnostics {
             planner: "pft-dpw".into(),
             component_names: self
@@ -588,10 +761,10 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
                 .map(|s| s.to_string())
                 .collect(),
             chosen,
-            simulations: sims,
-            tree_nodes: self.b.len(),
+            simulations: grown.iter().map(|g| g.simulations).sum(),
+            tree_nodes: grown.iter().map(|g| g.nodes).sum(),
             reused_nodes: 0,
-            max_depth: self.b.iter().map(|b| b.depth as usize).max().unwrap_or(0),
+            max_depth: grown.iter().map(|g| g.max_depth).max().unwrap_or(0),
             exploration: self.c,
             wall_time_ms: start.elapsed().as_secs_f64() * 1e3,
             actions,
@@ -601,6 +774,60 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             diagnostics: Some(diagnostics),
         })
     }
+}
+
+/// One tree's root: per action (action, visits, mean, squared-deviation sum, components),
+/// in the root's order, and the sequential-halving survivor if any.
+struct GrownTree<A> {
+    actions: Vec<(A, u32, f64, f64, Reward)>,
+    survivor: Option<usize>,
+    simulations: u64,
+    nodes: usize,
+    max_depth: usize,
+}
+
+/// The decision and root statistics of one or more independent trees over the same root
+/// actions. One tree: its own statistics. Several: per action the mean of the trees' means
+/// (and of their components), the visits summed, and the standard error from the spread of
+/// the trees' means, which measures what the search itself varies (a single tree's return
+/// spread misses it: returns in one tree share its subtree and are not independent).
+fn combine_trees<A: Clone>(grown: &[GrownTree<A>], n_comp: usize) -> (usize, Vec<ActionStats<A>>) {
+    if let [one] = grown {
+        let (best_mean, actions) = root_stats(
+            one.actions
+                .iter()
+                .map(|(a, visits, q, m2, parts)| (a, *visits, *q, *m2, parts)),
+            n_comp,
+        );
+        return (one.survivor.unwrap_or(best_mean), actions);
+    }
+    let k = grown.first().map(|g| g.actions.len()).unwrap_or(0);
+    let b = grown.len() as f64;
+    let mut out = Vec::with_capacity(k);
+    for i in 0..k {
+        let rows: Vec<&(A, u32, f64, f64, Reward)> = grown.iter().map(|g| &g.actions[i]).collect();
+        let mean = rows.iter().map(|r| r.2).sum::<f64>() / b;
+        let var = rows
+            .iter()
+            .map(|r| (r.2 - mean) * (r.2 - mean))
+            .sum::<f64>()
+            / (b - 1.0);
+        let mut parts = Reward::zero(n_comp);
+        for r in &rows {
+            parts.add_scaled(&r.4, 1.0 / b);
+        }
+        out.push(ActionStats {
+            action: rows[0].0.clone(),
+            visits: rows.iter().map(|r| r.1).sum(),
+            value: mean,
+            std_error: Some((var / b).sqrt()),
+            components: parts.components()[..n_comp.min(parts.len())].to_vec(),
+        });
+    }
+    let chosen = (0..out.len())
+        .max_by(|&x, &y| out[x].value.total_cmp(&out[y].value).then(y.cmp(&x)))
+        .unwrap_or(0);
+    (chosen, out)
 }
 
 impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Policy<P> for Pftdpw<P, R> {

@@ -6,7 +6,7 @@ use crate::pomdp::diagnostics::{Diagnostics, root_stats};
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::model::{Pomdp, component_count};
 use crate::pomdp::planner::rollout::{RolloutPolicy, UniformRollout, rollout};
-use crate::pomdp::planner::{Budget, auto_exploration, horizon_depth, ucb1};
+use crate::pomdp::planner::{Budget, auto_exploration, horizon_depth, push_return, ucb1};
 use crate::pomdp::policy::{Decision, Policy};
 use crate::pomdp::reward::{BeliefReward, Reward};
 use crate::rng::SimRng;
@@ -83,6 +83,8 @@ struct QNode<A, O> {
     action: A,
     visits: u32,
     q: f64,
+    /// Sum of squared deviations of the returns from `q` (Welford).
+    m2: f64,
     parts: Reward,
     children: Vec<(O, u32)>,
     rho: Reward,
@@ -327,6 +329,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
                 action: a,
                 visits,
                 q,
+                m2: 0.0,
                 parts,
                 children: Vec::new(),
                 rho: Reward::zero(self.n_comp),
@@ -424,6 +427,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
                     rollout(
                         &self.problem,
                         &mut self.rollout,
+                        None,
                         &st.next_state,
                         depth + 1,
                         self.max_depth,
@@ -440,7 +444,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
         let qn = &mut self.tree.q[qi as usize];
         qn.visits += 1;
         let step = 1.0 / qn.visits as f64;
-        qn.q += (ret.total() - qn.q) * step;
+        push_return(qn.visits, &mut qn.q, &mut qn.m2, ret.total());
         qn.parts.move_towards(&ret, step);
         ret
     }
@@ -529,7 +533,7 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pomcp<P, R
         let (chosen, actions) = root_stats(
             (first..first + n).map(|qi| {
                 let qn = &self.tree.q[qi as usize];
-                (&qn.action, qn.visits, qn.q, &qn.parts)
+                (&qn.action, qn.visits, qn.q, qn.m2, &qn.parts)
             }),
             self.n_comp,
         );

@@ -2,7 +2,7 @@
 
 use crate::pomdp::belief::WeightedParticles;
 use crate::pomdp::model::Pomdp;
-use crate::pomdp::reward::Reward;
+use crate::pomdp::reward::{BeliefReward, Reward};
 use crate::rng::SimRng;
 
 /// Picks actions past the tree's leaves.
@@ -75,10 +75,21 @@ impl<S, A: Clone, O> RolloutPolicy<S, A, O> for UniformRollout {
 /// Discounted return of a rollout from `state` at tree depth `depth` up to `max_depth`,
 /// split by component. Stops at a terminal step or a state without legal actions.
 /// `restart`: call `policy.start` first (false when the policy already follows the tree).
+///
+/// With `belief_reward`, the rollout is scored and steered by it too, so that belief
+/// rewards count over the same horizon as the state rewards (not only inside the tree,
+/// whose depth grows with the budget): each step it is evaluated on the one-particle belief
+/// of the rollout's state for every legal action, the policy chooses among the actions
+/// whose belief reward is highest (all of them when they tie, e.g. with weight 0), and that
+/// reward is added. Hazard: on one particle a belief reward that is not linear in the
+/// belief (|E_b[f] − ŝ|) is judged as if the state were known; the rollout is then greedy in
+/// it, which is what makes the leaf's value that of a policy following R, not a penalty
+/// for whatever a random answer would say.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation> + ?Sized>(
     problem: &P,
     policy: &mut R,
+    belief_reward: Option<&dyn BeliefReward<P::State, P::Action>>,
     state: &P::State,
     depth: usize,
     max_depth: usize,
@@ -102,13 +113,40 @@ pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observa
     {
         return ret.with(0, v);
     }
+    let mut best: Vec<(P::Action, Reward)> = Vec::new();
+    let mut candidates: Vec<P::Action> = Vec::new();
     for _ in depth..max_depth {
         buf.clear();
         problem.legal_actions(&s, buf);
         if buf.is_empty() {
             break;
         }
-        let a = policy.rollout_action(&s, buf, rng);
+        let a = match belief_reward {
+            None => policy.rollout_action(&s, buf, rng),
+            Some(br) => {
+                let here = WeightedParticles::uniform(vec![s.clone()]);
+                best.clear();
+                let mut top = f64::NEG_INFINITY;
+                for a in buf.iter() {
+                    let r = br.belief_reward(&here, a);
+                    let t = r.total();
+                    if t > top + 1e-9 {
+                        top = t;
+                        best.clear();
+                    }
+                    if t >= top - 1e-9 {
+                        best.push((a.clone(), r));
+                    }
+                }
+                candidates.clear();
+                candidates.extend(best.iter().map(|(a, _)| a.clone()));
+                let a = policy.rollout_action(&s, &candidates, rng);
+                if let Some((_, r)) = best.iter().find(|(b, _)| *b == a) {
+                    ret.add_scaled(r, disc);
+                }
+                a
+            }
+        };
         let st = problem.step(&s, &a, rng);
         ret.add_scaled(&st.reward, disc);
         if st.terminal {
