@@ -113,12 +113,7 @@ impl RootActionLog {
                 visits: a.visits,
                 value: a.value,
                 std_error: a.std_error,
-                terms: d
-                    .component_names
-                    .iter()
-                    .cloned()
-                    .zip(a.components.iter().copied())
-                    .collect(),
+                terms: crate::virtue::named_terms(d, a),
             })
             .collect()
     }

@@ -35,7 +35,8 @@ pub struct Explanation {
     pub summary: String,
 }
 
-fn named_terms<A>(d: &Diagnostics<A>, a: &ActionStats<A>) -> Vec<(String, f64)> {
+/// An action's value per reward term, named: `[("task", 3.1), ("generosity", 0.4), …]`.
+pub fn named_terms<A>(d: &Diagnostics<A>, a: &ActionStats<A>) -> Vec<(String, f64)> {
     d.component_names
         .iter()
         .cloned()

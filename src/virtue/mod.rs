@@ -21,7 +21,7 @@ mod honesty;
 mod valued;
 
 pub use condition::{Condition, ConditionError, load_conditions};
-pub use explain::{Explanation, explain};
+pub use explain::{DECIDED_AT_STD_ERRORS, Explanation, explain, named_terms};
 pub use generosity::Generosity;
 pub use honesty::Honesty;
 pub use valued::{ValuedTask, VirtueRewards};
