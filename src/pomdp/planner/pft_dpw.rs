@@ -60,8 +60,9 @@ pub struct PftDpwConfig {
     /// first; equal ones in the problem's order) instead of the problem's order. Without it,
     /// the first listed action is always simulated first at every new node, whatever its
     /// belief reward, and its return enters the node's mean: the order of the legal actions
-    /// then changes values (issue 12: an honesty penalty leaked into giving because the
-    /// first listed answer was the false one whenever the truth was "none").
+    /// then changes values (issue 12: a penalty on the first listed of two answers entered
+    /// the value of the actions that led to the question, whenever that answer was the
+    /// penalised one).
     pub widen_in_belief_reward_order: bool,
     /// Grow this many independent trees (each with an equal share of a simulation budget, on
     /// its own random stream) and decide on their mean values; the root statistics' standard
