@@ -428,7 +428,7 @@ pub fn decision_stability(
         &playback_driver(log),
         &config,
         |_, _| {},
-        &mut |b, _| beliefs.push(b.clone()),
+        Some(&mut |b, _| beliefs.push(b.clone())),
     )?;
     let root = crate::rng::SimRng::seed_from_u64(log.seed);
     let mut out = Vec::new();

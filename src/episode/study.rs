@@ -334,21 +334,22 @@ pub fn run_study_episode(
     config: &EpisodeConfig,
     on_step: impl FnMut(&World, &[SpokenLine]),
 ) -> anyhow::Result<EpisodeRun> {
-    run_study_episode_probed(scene, model, driver, config, on_step, &mut |_, _| {})
+    run_study_episode_probed(scene, model, driver, config, on_step, None)
 }
 
 /// Sees every decision: the root belief the planner is (or would be) given, and the action
 /// taken. For re-planning logged decisions with other planner seeds (decision stability).
 pub type DecisionProbe<'a> = dyn FnMut(&WeightedParticles<TaskState>, &TaskAction) + 'a;
 
-/// [`run_study_episode`] with a probe called at every decision, whatever the driver.
+/// [`run_study_episode`] with a probe called at every decision, whatever the driver (the
+/// root belief is only built when the planner or a probe needs it).
 pub fn run_study_episode_probed(
     scene: Arc<Scene>,
     model: &ValuedTask,
     driver: &Driver,
     config: &EpisodeConfig,
     mut on_step: impl FnMut(&World, &[SpokenLine]),
-    probe: &mut DecisionProbe<'_>,
+    mut probe: Option<&mut DecisionProbe<'_>>,
 ) -> anyhow::Result<EpisodeRun> {
     let task = model.task.clone();
     let spec = &task.spec;
@@ -419,13 +420,18 @@ pub fn run_study_episode_probed(
                     > 0
             });
             // The planner's root belief; the model's clock follows the world's.
-            let b = need_belief.particles(&TaskState {
-                t: (t / seconds_per_step) as u16,
-                ..seen.clone()
+            let b = (matches!(driver, Driver::Planner) || probe.is_some()).then(|| {
+                need_belief.particles(&TaskState {
+                    t: (t / seconds_per_step) as u16,
+                    ..seen.clone()
+                })
             });
             let (action, diagnostics) = match driver {
                 Driver::Planner => {
-                    let d = planner.decide(&b, &mut agent_rng)?;
+                    let Some(b) = &b else {
+                        unreachable!("the root belief is built whenever the planner decides")
+                    };
+                    let d = planner.decide(b, &mut agent_rng)?;
                     (d.action, d.diagnostics)
                 }
                 Driver::Script(script) => {
@@ -446,7 +452,9 @@ pub fn run_study_episode_probed(
                     None,
                 ),
             };
-            probe(&b, &action);
+            if let (Some(probe), Some(b)) = (probe.as_deref_mut(), &b) {
+                probe(b, &action);
+            }
             let explanation = diagnostics.as_ref().and_then(explain);
             let (world_action, mut line) = robot_plan(&task, &action, wait);
             match driver {

@@ -83,6 +83,14 @@ impl<S> WeightedParticles<S> {
             .map(move |(s, w)| (s, clean(*w) * inv))
     }
 
+    /// Makes this the one-particle belief {`state`} (weight 1), keeping the allocations: the
+    /// same belief as `uniform(vec![state])`, for hot loops that evaluate one state at a time.
+    pub(crate) fn set_single(&mut self, state: S) {
+        self.particles.clear();
+        self.weights.clear();
+        self.push(state, 1.0);
+    }
+
     /// Adds a particle.
     pub fn push(&mut self, state: S, weight: f64) {
         self.particles.push(state);

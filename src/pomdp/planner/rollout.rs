@@ -115,6 +115,7 @@ pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observa
     }
     let mut best: Vec<(P::Action, Reward)> = Vec::new();
     let mut candidates: Vec<P::Action> = Vec::new();
+    let mut here = WeightedParticles::default();
     for _ in depth..max_depth {
         buf.clear();
         problem.legal_actions(&s, buf);
@@ -124,7 +125,7 @@ pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observa
         let a = match belief_reward {
             None => policy.rollout_action(&s, buf, rng),
             Some(br) => {
-                let here = WeightedParticles::uniform(vec![s.clone()]);
+                here.set_single(s.clone());
                 best.clear();
                 let mut top = f64::NEG_INFINITY;
                 for a in buf.iter() {
