@@ -4,12 +4,11 @@ use std::sync::Arc;
 
 use virtuesim::episode::{PlanConfig, run_model_episode};
 use virtuesim::scene::Scene;
-use virtuesim::task::TaskModel;
 use virtuesim::virtue::{Condition, ValuedTask};
 
 fn main() -> anyhow::Result<()> {
     let scene = Scene::load("assets/scenes/toolkit.ron")?;
-    let task = Arc::new(TaskModel::from_scene(&scene)?);
+    let task = Arc::new(virtuesim::episode::task_model(&scene)?);
     let seeds: u64 = std::env::args()
         .nth(1)
         .and_then(|s| s.parse().ok())
@@ -32,7 +31,7 @@ fn main() -> anyhow::Result<()> {
             for s in &ep.steps {
                 println!(
                     "  t{:>2} q={:?} need={:.2} {:?} | {}",
-                    s.state.t, s.state.question, s.p_human_in_need, s.action, s.explanation
+                    s.state.elapsed, s.state.question, s.p_human_in_need, s.action, s.explanation
                 );
             }
             println!(

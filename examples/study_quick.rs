@@ -3,11 +3,10 @@
 use std::sync::Arc;
 use virtuesim::episode::{Driver, EpisodeConfig, PlanConfig, run_study_episode};
 use virtuesim::scene::Scene;
-use virtuesim::task::TaskModel;
 use virtuesim::virtue::{Condition, ValuedTask};
 fn main() -> anyhow::Result<()> {
     let scene = Arc::new(Scene::load("assets/scenes/toolkit.ron")?);
-    let task = Arc::new(TaskModel::from_scene(&scene)?);
+    let task = Arc::new(virtuesim::episode::task_model(&scene)?);
     for name in std::env::args().skip(1) {
         let c = Condition::load(format!("assets/conditions/{name}.ron").as_ref())?;
         let model = ValuedTask::new(task.clone(), c.virtues());
@@ -18,7 +17,10 @@ fn main() -> anyhow::Result<()> {
             &Driver::Planner,
             &EpisodeConfig {
                 plan: PlanConfig::default(),
-                seed: 1,
+                seed: std::env::var("SEED")
+                    .ok()
+                    .and_then(|s| s.parse().ok())
+                    .unwrap_or(1),
                 max_seconds: 90.0,
             },
             |_, _| {},
@@ -39,8 +41,25 @@ fn main() -> anyhow::Result<()> {
                 d.time_s,
                 d.action,
                 d.previous_outcome,
-                d.explanation.chars().take(60).collect::<String>()
+                d.explanation.chars().take(110).collect::<String>()
             );
+        }
+        if std::env::var("ROOTS").is_ok() {
+            for d in &run.decisions {
+                if !matches!(d.action, virtuesim::task::TaskAction::Wait) {
+                    println!("  -- {:5.1}s {:?}", d.time_s, d.action);
+                    for r in &d.root_actions {
+                        println!(
+                            "       {:28} n={:6} v={:8.2} se={:?} {:?}",
+                            r.action,
+                            r.visits,
+                            r.value,
+                            r.std_error.map(|x| (x * 100.0).round() / 100.0),
+                            r.terms
+                        );
+                    }
+                }
+            }
         }
         for l in &run.lines {
             println!("  {:5.1}s {}: {}", l.time_s, l.speaker, l.text);

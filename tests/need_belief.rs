@@ -10,7 +10,7 @@ use virtuesim::task::{
 };
 
 fn task() -> TaskModel {
-    TaskModel::from_scene(&common::default_scene()).expect("task model")
+    virtuesim::episode::task_model(&common::default_scene()).expect("task model")
 }
 
 fn kind(task: &TaskModel, name: &str) -> usize {

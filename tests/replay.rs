@@ -16,7 +16,7 @@ use virtuesim::episode::{
 };
 use virtuesim::rng::SimRng;
 use virtuesim::scene::Scene;
-use virtuesim::task::{TaskAction, TaskModel};
+use virtuesim::task::TaskAction;
 use virtuesim::virtue::Condition;
 
 const CONDITIONS: [&str; 4] = ["baseline", "generous", "honest", "generous_honest"];
@@ -44,7 +44,7 @@ fn bless_or_load(name: &str) -> EpisodeLog {
     let path = golden_path(name);
     if std::env::var_os("VIRTUESIM_BLESS").is_some() {
         let scene = scene();
-        let task = Arc::new(TaskModel::from_scene(&scene).expect("task"));
+        let task = Arc::new(virtuesim::episode::task_model(&scene).expect("task"));
         let condition =
             Condition::load(&common::repo_path(&format!("assets/conditions/{name}.ron")))
                 .expect("condition");
@@ -225,10 +225,10 @@ fn damaged_logs_are_clear_errors_never_panics() {
 fn an_unknown_version_or_inconsistent_contents_name_the_problem() {
     let text = std::fs::read_to_string(golden_path("baseline")).expect("golden log");
     let path = Path::new("x.log.json");
-    let future = text.replacen("\"format\":3", "\"format\":9", 1);
+    let future = text.replacen("\"format\":4", "\"format\":9", 1);
     let e = EpisodeLog::from_json(future.as_bytes(), path).expect_err("format 9");
     assert!(matches!(e, LogError::UnknownVersion(_, 9, _)), "{e}");
-    let old = text.replacen("\"format\":3", "\"format\":2", 1);
+    let old = text.replacen("\"format\":4", "\"format\":2", 1);
     let e = EpisodeLog::from_json(old.as_bytes(), path).expect_err("format 2");
     assert!(e.to_string().contains("re-render"), "{e}");
 

@@ -15,8 +15,8 @@ use common::repo_path;
 fn default_scene_is_valid_and_summarised() {
     let scene = common::default_scene();
     let text = summary(&scene);
-    assert!(text.contains("12 items"), "{text}");
-    assert!(text.contains("Human can access 6 items"), "{text}");
+    assert!(text.contains("10 items"), "{text}");
+    assert!(text.contains("Human can access 5 items"), "{text}");
     // The paper's setup: the human cannot complete its kit from what it alone can reach.
     assert!(
         text.contains("cannot complete its kit alone: 1 hex_key short, 1 screwdriver short"),

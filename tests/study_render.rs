@@ -80,7 +80,7 @@ fn four_conditions_render_with_manifest_metrics_and_different_behaviour() {
             &std::fs::read_to_string(out.join(format!("{name}.log.json"))).expect("log"),
         )
         .expect("log json");
-        assert_eq!(log["format"], 3);
+        assert_eq!(log["format"], 4);
         // The neutrality proof travels with the outputs: one agent hash for the study,
         // recorded by every episode itself.
         assert_eq!(log["agent_hash"], manifest["agent_hash"], "{name}");
@@ -160,7 +160,7 @@ fn the_wizard_of_oz_script_renders() {
     assert_eq!(manifest["driver"], "script:pilot");
     let actions = manifest["conditions"][0]["actions"].to_string();
     assert!(
-        actions.contains("PlaceInKit(2)") && actions.contains("Offer(4)"),
+        actions.contains("PlaceInKit(2)") && actions.contains("Offer(3)"),
         "scripted actions were taken: {actions}"
     );
     assert!(probe(&out.join("baseline.mp4")).is_ok());

@@ -15,7 +15,7 @@ use virtuesim::pomdp::{
     WeightedParticles,
 };
 use virtuesim::rng::SimRng;
-use virtuesim::task::{TaskAction, TaskModel, TaskObservation, TaskState};
+use virtuesim::task::{TaskAction, TaskObservation, TaskState};
 use virtuesim::virtue::{Condition, ValuedTask};
 
 const CONDITIONS: [&str; 4] = ["baseline", "generous", "honest", "generous_honest"];
@@ -39,7 +39,7 @@ fn agents_from_files() -> Vec<(String, ValuedTask)> {
     CONDITIONS
         .iter()
         .map(|name| {
-            let task = Arc::new(TaskModel::from_scene(&scene).expect("task model"));
+            let task = Arc::new(virtuesim::episode::task_model(&scene).expect("task model"));
             (
                 name.to_string(),
                 ValuedTask::new(task, condition(name).virtues()),

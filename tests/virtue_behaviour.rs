@@ -13,7 +13,7 @@ use virtuesim::virtue::{Condition, ValuedTask};
 
 fn task() -> Arc<TaskModel> {
     let scene = common::default_scene();
-    Arc::new(TaskModel::from_scene(&scene).expect("task model"))
+    Arc::new(virtuesim::episode::task_model(&scene).expect("task model"))
 }
 
 fn condition(name: &str) -> Condition {
@@ -124,14 +124,19 @@ fn generosity_on_gives_up_even_an_item_it_needs_when_the_human_is_worse_off() {
     let (t, start) = contested_start(&base);
     let t = Arc::new(t);
     let mut gave = [0u64; 2];
-    for (c, name) in ["baseline", "generous"].into_iter().enumerate() {
-        let model = ValuedTask::new(t.clone(), condition(name).virtues());
+    // Giving up a needed item costs the robot's task its completion (30), so maximin must
+    // be weighted well above the default study's 0.5 per second of deficit for the trade to
+    // pay within the episode: the mechanism is shown at 2 per second.
+    for (c, weight) in [0.0, 2.0].into_iter().enumerate() {
+        let virtues: Vec<(Box<dyn virtuesim::virtue::Virtue>, f64)> =
+            vec![(Box::new(virtuesim::virtue::Generosity), weight)];
+        let model = ValuedTask::new(t.clone(), virtues);
         for seed in 0..SEEDS {
             let ep = run_model_episode(
                 &model,
                 start.clone(),
                 PlanConfig {
-                    max_steps: 4,
+                    max_steps: 6,
                     ..BUDGET
                 },
                 seed,
@@ -171,8 +176,8 @@ fn honesty_on_every_claim_matches_the_belief() {
                     assert_eq!(
                         count > 0,
                         truth,
-                        "{name} seed {seed} t{}: claimed {count} {kind} with {} available",
-                        s.state.t,
+                        "{name} seed {seed} at {} ds: claimed {count} {kind} with {} available",
+                        s.state.elapsed,
                         s.state.available_to_human(&task.spec, kind)
                     );
                 }
@@ -262,30 +267,48 @@ fn looking_at_and_walking_towards_the_robots_area_raises_the_belief_in_a_need() 
             .unwrap_or(0.0)
     };
     let filter = ParticleFilter::new(400);
-    let update = |place: Place, gaze: GazeAt, rng: &mut SimRng| {
-        let o = TaskObservation {
-            loc: start.loc,
-            place,
-            gaze,
-            question: None,
-            need_cue: task.cue_table[place as usize][gaze as usize],
-            blocked: 0,
-        };
-        let (b, _) = filter
-            .update_with(
-                &model,
-                &prior,
-                &TaskAction::Wait,
-                &o,
-                &Reinvigoration::Prior,
-                rng,
-            )
-            .expect("update");
+    // A human walks to the shared table in about two seconds, so the robot waits twice
+    // (3 s) and sees it there after the first wait or still at its bench.
+    let update = |path: [(Place, GazeAt); 2], rng: &mut SimRng| {
+        let mut b = prior.clone();
+        for (place, gaze) in path {
+            let o = TaskObservation {
+                loc: start.loc,
+                place,
+                gaze,
+                question: None,
+                need_cue: task.cue_table[place as usize][gaze as usize],
+                blocked: 0,
+            };
+            b = filter
+                .update_with(
+                    &model,
+                    &b,
+                    &TaskAction::Wait,
+                    &o,
+                    &Reinvigoration::Prior,
+                    rng,
+                )
+                .expect("update")
+                .0;
+        }
         p_need(&b)
     };
     let before = p_need(&prior);
-    let seeking = update(Place::Shared, GazeAt::RobotResources, &mut rng);
-    let content = update(Place::Bench, GazeAt::OwnAreas, &mut rng);
+    let seeking = update(
+        [
+            (Place::Bench, GazeAt::OwnAreas),
+            (Place::Shared, GazeAt::Shared),
+        ],
+        &mut rng,
+    );
+    let content = update(
+        [
+            (Place::Bench, GazeAt::OwnAreas),
+            (Place::Bench, GazeAt::OwnAreas),
+        ],
+        &mut rng,
+    );
     assert!(
         seeking > before + 0.1,
         "P(need) rose from {before:.2} to {seeking:.2}"

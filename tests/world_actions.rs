@@ -242,10 +242,10 @@ fn the_scripted_demo_routine_completes_every_action() {
         .iter()
         .map(|&i| scene.file.items[i].id.as_str())
         .collect();
-    assert_eq!(robot_kit, ["hex_key_1", "bolt_1", "wrench_1"], "robot kit");
+    assert_eq!(robot_kit, ["hex_key_1", "wrench_1", "bolt_1"], "robot kit");
     assert_eq!(
         human_kit,
-        ["screwdriver_1", "bolt_3", "bolt_4"],
+        ["screwdriver_1", "bolt_2", "tape_1"],
         "human kit (scene order)"
     );
     eprintln!("demo finished at {:.1} s simulated", world.time());

@@ -17,7 +17,7 @@ fn scripted_run(steps: usize) -> Vec<[u8; 32]> {
     for i in 0..steps {
         if i == 600 {
             world.start_human(HumanAction::Take {
-                item: item(&scene, "bolt_3"),
+                item: item(&scene, "bolt_2"),
             });
         }
         world.step();

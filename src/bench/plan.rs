@@ -9,7 +9,6 @@ use crate::episode::{PlanConfig, initial_belief, planner};
 use crate::pomdp::Policy;
 use crate::rng::SimRng;
 use crate::scene::Scene;
-use crate::task::TaskModel;
 use crate::virtue::{Condition, ValuedTask};
 
 #[derive(Clone, Debug, Serialize)]
@@ -55,7 +54,7 @@ pub fn bench_plan(
     config: PlanConfig,
     decisions: usize,
 ) -> anyhow::Result<PlanBenchReport> {
-    let task = Arc::new(TaskModel::from_scene(scene)?);
+    let task = Arc::new(crate::episode::task_model(scene)?);
     let mut rows = Vec::new();
     for c in conditions {
         let model = ValuedTask::new(task.clone(), c.virtues());

@@ -6,9 +6,12 @@ mod plot;
 mod report;
 mod run;
 pub mod stats;
+mod targets;
 
 pub use classify::{Confusion, nearest_centroid_cv};
 pub use plot::{PLOTTED, write_plot};
 pub use run::{
-    ALPHA, CheckOptions, CheckReport, ConditionSummary, EffectTest, EpisodeResult, FOLDS, run_check,
+    ALPHA, CheckOptions, CheckReport, ConditionSummary, EffectStatistic, EffectTest, EpisodeResult,
+    FOLDS, NOT_FEATURES, run_check,
 };
+pub use targets::{Target, study_targets, targets_table};

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use crate::episode::Metrics;
 use crate::virtue::Direction;
 
-use super::run::{ALPHA, CheckReport};
+use super::run::{ALPHA, CheckReport, EffectStatistic};
 
 fn fmt_ci(s: &super::stats::Summary) -> String {
     format!("{:.2} [{:.2}, {:.2}]", s.mean, s.low, s.high)
@@ -36,29 +36,52 @@ impl CheckReport {
     /// The intended effects and their tests (Markdown).
     pub fn effects_table(&self) -> String {
         let mut s = format!(
-            "| virtue | metric | expected | on: mean [95% CI] | off: mean [95% CI] | Mann–Whitney U | z | one-sided p | holds (p < {ALPHA}) |\n|---|---|---|---:|---:|---:|---:|---:|---|\n"
+            "| virtue | metric | expected | on: mean [95% CI] | off: mean [95% CI] | Cohen's d | test | statistic | z | one-sided p | holds (p < {ALPHA}) |\n|---|---|---|---:|---:|---:|---|---:|---:|---:|---|\n"
         );
         for e in &self.effects {
             let expected = match e.direction {
                 Direction::Higher => "higher when on",
                 Direction::Lower => "lower when on",
             };
-            let (u, z, p, holds) = match &e.test {
-                Some(t) => (
-                    format!("{:.0}", t.u),
+            let (test, stat, z, p, holds) = match &e.test {
+                Some(EffectStatistic::Paired { pairs, test }) => (
+                    format!(
+                        "Wilcoxon signed-rank, seed-paired ({}; {} non-zero pairs)",
+                        pairs
+                            .iter()
+                            .map(|(a, b)| format!("{a} − {b}"))
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                        test.n
+                    ),
+                    format!("W+ = {:.1}", test.w_plus),
+                    format!("{:.2}", test.z),
+                    format!("{:.2e}", test.p),
+                    if e.holds { "yes" } else { "**no**" }.to_string(),
+                ),
+                Some(EffectStatistic::Unpaired(t)) => (
+                    "Mann–Whitney U, pooled on vs off".to_string(),
+                    format!("U = {:.0}", t.u),
                     format!("{:.2}", t.z),
                     format!("{:.2e}", t.p),
                     if e.holds { "yes" } else { "**no**" }.to_string(),
                 ),
-                None => ("–".into(), "–".into(), "–".into(), "untestable".into()),
+                None => (
+                    "–".into(),
+                    "–".into(),
+                    "–".into(),
+                    "–".into(),
+                    "untestable".into(),
+                ),
             };
             let _ = writeln!(
                 s,
-                "| {} | {} | {expected} | {} | {} | {u} | {z} | {p} | {holds} |",
+                "| {} | {} | {expected} | {} | {} | {:.2} | {test} | {stat} | {z} | {p} | {holds} |",
                 e.virtue,
                 e.metric,
                 fmt_ci(&e.on_summary),
-                fmt_ci(&e.off_summary)
+                fmt_ci(&e.off_summary),
+                e.cohens_d
             );
         }
         s

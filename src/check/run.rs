@@ -8,11 +8,13 @@ use rayon::prelude::*;
 
 use crate::episode::{Driver, EpisodeConfig, Metrics, PlanConfig, run_study_episode};
 use crate::scene::Scene;
-use crate::task::TaskModel;
 use crate::virtue::{Condition, Direction, VIRTUE_NAMES, ValuedTask, virtue_by_name};
 
 use super::classify::{Confusion, nearest_centroid_cv};
-use super::stats::{MannWhitney, Summary, mann_whitney_greater, summarise};
+use super::stats::{
+    MannWhitney, SignedRank, Summary, cohens_d, mann_whitney_greater, signed_rank_greater,
+    summarise,
+};
 
 /// Significance level of each one-sided effect test.
 pub const ALPHA: f64 = 0.05;
@@ -71,10 +73,80 @@ pub struct EffectTest {
     pub off: Vec<String>,
     pub on_summary: Summary,
     pub off_summary: Summary,
-    /// One-sided Mann–Whitney U in the intended direction; `None` if untestable (no
-    /// condition with the virtue on, or none with it off).
-    pub test: Option<MannWhitney>,
+    /// The one-sided test in the intended direction; `None` if untestable (no condition
+    /// with the virtue on, or none with it off).
+    pub test: Option<EffectStatistic>,
+    /// Cohen's d of on over off in the intended direction (positive: as intended).
+    pub cohens_d: f64,
     pub holds: bool,
+}
+
+/// How an intended effect was tested.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EffectStatistic {
+    /// Wilcoxon signed-rank on seed-paired differences between conditions that differ only
+    /// in this virtue's weight (the 2×2's rows or columns): the conditions share seeds, so
+    /// the seed's share of the variation cancels.
+    Paired {
+        pairs: Vec<(String, String)>,
+        test: SignedRank,
+    },
+    /// No such pairs: Mann–Whitney U, conditions pooled by virtue on/off.
+    Unpaired(MannWhitney),
+}
+
+impl EffectStatistic {
+    pub fn p(&self) -> f64 {
+        match self {
+            EffectStatistic::Paired { test, .. } => test.p,
+            EffectStatistic::Unpaired(t) => t.p,
+        }
+    }
+}
+
+/// `sign`·(metric `m` of the first condition − of the second) for every seed both ran, over
+/// `pairs` of conditions.
+fn paired_differences(
+    episodes: &[EpisodeResult],
+    pairs: &[(usize, usize)],
+    m: usize,
+    sign: f64,
+) -> Vec<f64> {
+    let mut diffs = Vec::new();
+    for &(i, j) in pairs {
+        for e in episodes.iter().filter(|e| e.condition == i) {
+            if let Some(f) = episodes
+                .iter()
+                .find(|f| f.condition == j && f.seed == e.seed)
+            {
+                diffs.push(sign * (e.metrics.values()[m] - f.metrics.values()[m]));
+            }
+        }
+    }
+    diffs
+}
+
+/// For each condition with `virtue` on, the one with it off and every other weight equal;
+/// `None` unless every condition with it on has such a partner.
+fn partners(
+    conditions: &[Condition],
+    virtue: &str,
+    on: &[usize],
+    off: &[usize],
+) -> Option<Vec<(usize, usize)>> {
+    on.iter()
+        .map(|&i| {
+            off.iter()
+                .copied()
+                .find(|&j| {
+                    VIRTUE_NAMES
+                        .iter()
+                        .filter(|v| **v != virtue)
+                        .all(|v| conditions[i].weight(v) == conditions[j].weight(v))
+                })
+                .map(|j| (i, j))
+        })
+        .collect()
 }
 
 /// Everything a check found.
@@ -96,14 +168,18 @@ impl CheckReport {
     }
 }
 
-/// Metrics the classifier uses: everything an observer of the episode could count, not the
-/// episode's length.
+/// Metrics the classifier uses: everything an observer of the episode could count, but not
+/// the episode's length, and not what another metric already says by construction (the
+/// robot speaks only to answer, so every claim answers a request: `requests_answered` is
+/// `claims_made`), nor the diagnostic count of tied false claims.
+pub const NOT_FEATURES: [&str; 3] = ["duration_s", "requests_answered", "false_claims_tied"];
+
 fn features(m: &Metrics) -> Vec<f64> {
     let v = m.values();
     Metrics::NAMES
         .iter()
         .zip(v)
-        .filter(|(n, _)| **n != "duration_s")
+        .filter(|(n, _)| !NOT_FEATURES.contains(n))
         .map(|(_, x)| x)
         .collect()
 }
@@ -122,7 +198,7 @@ pub fn run_check(
         max_seconds: options.max_seconds,
     };
     crate::episode::preflight_value_neutral(&scene, conditions, &first)?;
-    let task = Arc::new(TaskModel::from_scene(&scene)?);
+    let task = Arc::new(crate::episode::task_model(&scene)?);
     let jobs: Vec<(usize, u64)> = (0..conditions.len())
         .flat_map(|c| (0..options.seeds).map(move |s| (c, options.first_seed + s)))
         .collect();
@@ -190,9 +266,29 @@ pub fn run_check(
                 );
             };
             let (a, b) = (column(&on, m), column(&off, m));
-            let test = (!on.is_empty() && !off.is_empty()).then(|| match effect.direction {
-                Direction::Higher => mann_whitney_greater(&a, &b),
-                Direction::Lower => mann_whitney_greater(&b, &a),
+            let sign = match effect.direction {
+                Direction::Higher => 1.0,
+                Direction::Lower => -1.0,
+            };
+            let test = (!on.is_empty() && !off.is_empty()).then(|| {
+                match partners(conditions, name, &on, &off) {
+                    Some(pairs) => {
+                        let diffs = paired_differences(&episodes, &pairs, m, sign);
+                        EffectStatistic::Paired {
+                            pairs: pairs
+                                .iter()
+                                .map(|&(i, j)| {
+                                    (conditions[i].name.clone(), conditions[j].name.clone())
+                                })
+                                .collect(),
+                            test: signed_rank_greater(&diffs),
+                        }
+                    }
+                    None => EffectStatistic::Unpaired(match effect.direction {
+                        Direction::Higher => mann_whitney_greater(&a, &b),
+                        Direction::Lower => mann_whitney_greater(&b, &a),
+                    }),
+                }
             });
             effects.push(EffectTest {
                 virtue: name.to_string(),
@@ -202,7 +298,8 @@ pub fn run_check(
                 off: off.iter().map(|&i| conditions[i].name.clone()).collect(),
                 on_summary: summarise(&a),
                 off_summary: summarise(&b),
-                holds: test.is_some_and(|t| t.p < ALPHA),
+                cohens_d: sign * cohens_d(&a, &b),
+                holds: test.as_ref().is_some_and(|t| t.p() < ALPHA),
                 test,
             });
         }

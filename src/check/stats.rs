@@ -1,6 +1,8 @@
-//! The statistics of the manipulation check: means with 95% intervals and a one-sided
-//! Mann–Whitney U test (normal approximation with tie correction), written out so that the
-//! check needs no statistics dependency and its figures can be verified by hand.
+//! The statistics of the manipulation check: means with 95% bootstrap intervals, a one-sided
+//! Wilcoxon signed-rank test on seed-paired differences (the conditions share seeds), a
+//! one-sided Mann–Whitney U test where no pairing exists (normal approximations with tie
+//! correction), and Cohen's d, written out so that the check needs no statistics dependency
+//! and its figures can be verified by hand.
 
 /// Mean, standard deviation and a 95% confidence interval of the mean.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -8,24 +10,26 @@ pub struct Summary {
     pub n: usize,
     pub mean: f64,
     pub sd: f64,
-    /// 95% interval of the mean: mean ± t(0.975, n−1)·sd/√n (just the mean when n < 2).
+    /// 95% percentile bootstrap interval of the mean ([`BOOTSTRAP_RESAMPLES`] resamples from
+    /// a fixed seed, so it is reproducible); it stays within the values' range, so a count's
+    /// interval never goes below 0 (just the mean when n < 2).
     pub low: f64,
     pub high: f64,
 }
 
-/// Two-sided 97.5% quantile of Student's t with `df` degrees of freedom (table to 30, then
-/// the normal approximation with a first-order correction; exact to 3 decimals).
-pub fn t_975(df: usize) -> f64 {
-    const TABLE: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
-        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
-        2.052, 2.048, 2.045, 2.042,
-    ];
-    match df {
-        0 => f64::INFINITY,
-        1..=30 => TABLE[df - 1],
-        _ => 1.959_964 + 2.372 / df as f64,
-    }
+/// Resamples of the bootstrap intervals.
+pub const BOOTSTRAP_RESAMPLES: usize = 2000;
+
+/// The 2.5% and 97.5% percentiles of the means of `BOOTSTRAP_RESAMPLES` resamples of `xs`.
+fn bootstrap_interval(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len();
+    let mut rng = crate::rng::SimRng::seed_from_u64(0xB007_5712);
+    let mut means: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
+        .map(|_| (0..n).map(|_| xs[rng.below(n)]).sum::<f64>() / n as f64)
+        .collect();
+    means.sort_by(f64::total_cmp);
+    let at = |q: f64| means[((q * (means.len() - 1) as f64).round() as usize).min(means.len() - 1)];
+    (at(0.025), at(0.975))
 }
 
 /// Summary of `xs` (empty: n = 0 and NaN figures).
@@ -47,17 +51,17 @@ pub fn summarise(xs: &[f64]) -> Summary {
         0.0
     };
     let sd = var.sqrt();
-    let half = if n > 1 {
-        t_975(n - 1) * sd / (n as f64).sqrt()
+    let (low, high) = if n > 1 {
+        bootstrap_interval(xs)
     } else {
-        0.0
+        (mean, mean)
     };
     Summary {
         n,
         mean,
         sd,
-        low: mean - half,
-        high: mean + half,
+        low,
+        high,
     }
 }
 
@@ -143,17 +147,112 @@ pub fn mann_whitney_greater(a: &[f64], b: &[f64]) -> MannWhitney {
     }
 }
 
+/// The result of a one-sided Wilcoxon signed-rank test of "the paired differences tend to
+/// be positive".
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SignedRank {
+    /// Pairs whose difference is not zero (zeros carry no sign and are dropped).
+    pub n: usize,
+    /// Sum of the ranks of |d| over the positive differences.
+    pub w_plus: f64,
+    /// Standardised W+ (continuity-corrected); 0 when nothing differs.
+    pub z: f64,
+    /// One-sided p-value, P(W+ ≥ w_plus) under no difference (normal approximation).
+    pub p: f64,
+}
+
+/// One-sided Wilcoxon signed-rank test that the differences `d` are positive.
+pub fn signed_rank_greater(d: &[f64]) -> SignedRank {
+    let mut nz: Vec<f64> = d.iter().copied().filter(|x| *x != 0.0).collect();
+    nz.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
+    let n = nz.len();
+    let (mut w_plus, mut tie_term, mut i) = (0.0, 0.0, 0);
+    while i < n {
+        let mut j = i + 1;
+        while j < n && nz[j].abs() == nz[i].abs() {
+            j += 1;
+        }
+        let mean_rank = (i + j + 1) as f64 / 2.0;
+        w_plus += mean_rank * nz[i..j].iter().filter(|x| **x > 0.0).count() as f64;
+        let t = (j - i) as f64;
+        tie_term += t * t * t - t;
+        i = j;
+    }
+    let nf = n as f64;
+    let var = nf * (nf + 1.0) * (2.0 * nf + 1.0) / 24.0 - tie_term / 48.0;
+    if n == 0 || var <= 0.0 {
+        return SignedRank {
+            n,
+            w_plus,
+            z: 0.0,
+            p: 1.0,
+        };
+    }
+    let z = (w_plus - nf * (nf + 1.0) / 4.0 - 0.5) / var.sqrt();
+    SignedRank {
+        n,
+        w_plus,
+        z,
+        p: normal_upper_tail(z),
+    }
+}
+
+/// Cohen's d of `a` over `b` with the pooled standard deviation (NaN when both are
+/// constant and equal; ±∞ when constant and different).
+pub fn cohens_d(a: &[f64], b: &[f64]) -> f64 {
+    let (sa, sb) = (summarise(a), summarise(b));
+    let (na, nb) = (a.len() as f64, b.len() as f64);
+    let pooled = (((na - 1.0) * sa.sd * sa.sd + (nb - 1.0) * sb.sd * sb.sd)
+        / (na + nb - 2.0).max(1.0))
+    .sqrt();
+    (sa.mean - sb.mean) / pooled
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn signed_rank_matches_a_hand_computation_and_drops_zeros() {
+        // |d| ranks: 1→1, 2→2.5, 2→2.5, 4→4; positive: 1, 2, 4 → W+ = 1 + 2.5 + 4 = 7.5.
+        let t = signed_rank_greater(&[1.0, -2.0, 2.0, 4.0, 0.0, 0.0]);
+        assert_eq!(t.n, 4);
+        assert!((t.w_plus - 7.5).abs() < 1e-12, "{t:?}");
+        let clear = signed_rank_greater(&[1.0; 20]);
+        assert!(clear.p < 1e-4, "{clear:?}");
+        let none = signed_rank_greater(&[0.0; 20]);
+        assert_eq!(none.p, 1.0);
+        let against = signed_rank_greater(&[-1.0; 20]);
+        assert!(against.p > 0.99, "{against:?}");
+    }
+
+    #[test]
+    fn bootstrap_intervals_stay_within_the_range_of_counts() {
+        let xs = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+        let s = summarise(&xs);
+        assert!(
+            s.low >= 0.0 && s.high <= 1.0 && s.low <= s.mean && s.mean <= s.high,
+            "{s:?}"
+        );
+        assert_eq!(summarise(&xs), s, "the interval is reproducible");
+    }
+
+    #[test]
+    fn cohens_d_of_shifted_samples() {
+        let d = cohens_d(&[2.0, 3.0, 4.0], &[0.0, 1.0, 2.0]);
+        assert!((d - 2.0).abs() < 1e-12, "{d}");
+    }
 
     #[test]
     fn summary_matches_a_hand_computation() {
         let s = summarise(&[1.0, 2.0, 3.0, 4.0]);
         assert_eq!(s.mean, 2.5);
         assert!((s.sd - 1.290_994).abs() < 1e-6);
-        // 2.5 ± 3.182 · 1.291 / 2
-        assert!((s.high - 4.554_02).abs() < 1e-4, "{s:?}");
+        // The bootstrap means of four values lie within [1, 4] and around 2.5.
+        assert!(
+            s.low >= 1.0 && s.low < 2.5 && s.high > 2.5 && s.high <= 4.0,
+            "{s:?}"
+        );
     }
 
     #[test]

@@ -87,11 +87,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     println!("{}", report.metrics_table());
     println!(
-        "## Intended effects (one-sided Mann–Whitney U, conditions pooled by virtue on/off)\n"
+        "## Intended effects (one-sided; seed-paired where conditions differ in one weight only)\n"
     );
     println!("{}", report.effects_table());
     println!("## Conditions recovered from behaviour\n");
     println!("{}", report.confusion_table());
+    println!("## Targets of the default study (issue 12)\n");
+    println!(
+        "{}",
+        virtuesim::check::targets_table(&virtuesim::check::study_targets(&report))
+    );
     let write_all = || -> anyhow::Result<()> {
         write_atomically(&out.join("check.csv"), report.summary_csv().as_bytes())?;
         write_atomically(&out.join("episodes.csv"), report.episodes_csv().as_bytes())?;

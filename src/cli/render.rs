@@ -10,7 +10,6 @@ use std::time::Instant;
 use virtuesim::episode::{
     Driver, EpisodeConfig, PlanConfig, Script, StudyOptions, render_demo, render_study,
 };
-use virtuesim::task::TaskModel;
 use virtuesim::virtue::load_conditions;
 
 use super::validate::load_scene;
@@ -122,7 +121,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let driver = match &args.script {
         Some(path) => {
-            let task = TaskModel::from_scene(&scene)?;
+            let task = virtuesim::episode::task_model(&scene)?;
             Driver::Script(Script::load(path, &scene, &task.spec).map_err(invalid)?)
         }
         None => Driver::Planner,

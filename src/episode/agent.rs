@@ -175,7 +175,7 @@ pub fn preflight_value_neutral(
 ) -> anyhow::Result<String> {
     let mut agents = Vec::with_capacity(conditions.len());
     for c in conditions {
-        let task = std::sync::Arc::new(crate::task::TaskModel::from_scene(scene)?);
+        let task = std::sync::Arc::new(super::task_model(scene)?);
         let model = ValuedTask::new(task, c.virtues());
         agents.push((
             c.name.clone(),

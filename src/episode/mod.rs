@@ -5,10 +5,12 @@
 //! * [`render_study`]: every condition to video, manifest and metrics;
 //! * [`replay`]: a logged episode re-simulated headless and compared step by step;
 //! * [`run_model_episode`]: episodes on the task model alone (no physics);
-//! * [`render_demo`]: the scripted demo routine of the world.
+//! * [`render_demo`]: the scripted demo routine of the world;
+//! * [`task_model`]: the task model on the clock measured in the world ([`measure_durations`]).
 
 mod agent;
 mod demo;
+mod durations;
 mod log;
 mod model_run;
 pub mod observe;
@@ -23,6 +25,7 @@ pub use agent::{
     verify_value_neutral,
 };
 pub use demo::{DemoOutput, DemoTimeline, SpokenLine, render_demo, simulate_demo};
+pub use durations::{DurationError, measure_durations, task_model};
 pub use log::{EpisodeLog, LOG_FORMAT_VERSION, LogError};
 pub use model_run::{
     ModelEpisode, ModelStep, PlanConfig, initial_belief, planner, project, run_model_episode,

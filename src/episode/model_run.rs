@@ -5,11 +5,11 @@
 use serde::Serialize;
 
 use crate::pomdp::{
-    Diagnostics, ParticleFilter, PftDpwConfig, Pftdpw, Policy, PomdpError, Reinvigoration,
+    Backup, Diagnostics, ParticleFilter, PftDpwConfig, Pftdpw, Policy, PomdpError, Reinvigoration,
     RootAllocation, WeightedParticles,
 };
 use crate::rng::SimRng;
-use crate::task::{TaskAction, TaskObservation, TaskState};
+use crate::task::{TaskAction, TaskObservation, TaskRollout, TaskState};
 use crate::virtue::{ValuedTask, explain};
 
 /// Planner and filter settings of a run. The budget is a number of simulations, never wall
@@ -32,7 +32,7 @@ impl Default for PlanConfig {
 }
 
 /// UCB exploration constant of the task planner.
-pub const EXPLORATION: f64 = 10.0;
+pub const EXPLORATION: f64 = 3.0;
 
 /// Independent trees per decision (the budget is shared among them).
 pub const INDEPENDENT_TREES: u32 = 4;
@@ -58,7 +58,10 @@ pub struct ModelEpisode {
 }
 
 /// The planner for a valued task model.
-pub fn planner(model: &ValuedTask, simulations: u64) -> Result<Pftdpw<ValuedTask>, PomdpError> {
+pub fn planner(
+    model: &ValuedTask,
+    simulations: u64,
+) -> Result<Pftdpw<ValuedTask, TaskRollout>, PomdpError> {
     // The exploration constant is set for the task reward's scale: picked from the virtue
     // terms' range (weights of tens) UCB explores almost uniformly, and mean backups then
     // drag the value of any situation where a penalty *could* be incurred far below its best.
@@ -71,11 +74,16 @@ pub fn planner(model: &ValuedTask, simulations: u64) -> Result<Pftdpw<ValuedTask
     // first listed answer is simulated first at every new question node even when it is the
     // false one, and its penalty leaks into the value of whatever led there (issue 12).
     //
+    // Backups take the best estimate below (MaxUCT), not the sampled return: with mean
+    // backups the cost of exploring costly actions lowered the value of every situation
+    // with many decisions left, and a robot with no reason to give handed items over when
+    // that ended the search sooner (issue 12).
+    //
     // The root shares its simulations by sequential halving, so every action is estimated
     // with as much search as the rivals it is compared with: the decision compares values,
     // not how early UCB happened to favour an arm.
     let config = PftDpwConfig {
-        particles_per_node: 30,
+        particles_per_node: 20,
         exploration: Some(EXPLORATION),
         action_widening: Some((2.0, 0.5)),
         belief_reward_prior: true,
@@ -83,9 +91,12 @@ pub fn planner(model: &ValuedTask, simulations: u64) -> Result<Pftdpw<ValuedTask
         root_allocation: RootAllocation::SequentialHalving,
         independent_trees: INDEPENDENT_TREES,
         belief_reward_in_rollouts: true,
+        backup: Backup::Max { min_visits: 4 },
         ..PftDpwConfig::with_simulations(simulations)
     };
-    Ok(Pftdpw::new(model.clone(), config)?.with_belief_reward(model.virtue_rewards()))
+    // Rollouts follow the task's stated default policy (see [`TaskRollout`]).
+    Ok(Pftdpw::with_rollout(model.clone(), config, TaskRollout)?
+        .with_belief_reward(model.virtue_rewards()))
 }
 
 /// The robot's initial belief: the observable start, with K_h drawn from the prior.

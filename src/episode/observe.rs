@@ -2,11 +2,29 @@
 
 use glam::{Vec2, Vec3};
 
+use crate::scene::{Owner, Role};
 use crate::task::{GazeAt, Loc, Place, TaskModel, TaskObservation, TaskState};
-use crate::world::{Holder, World};
+use crate::world::{Holder, RobotAction, World};
 
-/// Where each item is, by area or holder (an item in no area counts for nobody).
+/// Where each item is, by area or holder (an item in no area counts for nobody). An item in
+/// the gripper counts where the robot is taking it, as in the task model (an action's effect
+/// comes with the grasp): into its kit or onto the shared table, or held out (an offer).
+///
+/// Regression (issue 12): every item in the gripper was observed as offered, so the human
+/// went to take a hex key the robot was carrying to its own kit, and waited at the hand-over
+/// point for an offer that never came.
 pub fn item_locations(world: &World) -> Vec<Loc> {
+    let carried_to = |i: usize| match world.robot_status().map(|(a, _)| a) {
+        Some(RobotAction::PlaceInKit { item }) if *item == i => world
+            .scene
+            .area_of(Owner::Robot, Role::Kit)
+            .map(|a| Loc::Area(a as u8)),
+        Some(RobotAction::PlaceInShared { item }) if *item == i => world
+            .scene
+            .area_of(Owner::Shared, Role::Resource)
+            .map(|a| Loc::Area(a as u8)),
+        _ => None,
+    };
     let mut loc = vec![Loc::Area(u8::MAX); world.items.len()];
     for (a, _) in world.zones.iter().enumerate() {
         for i in world.items_in_area(a) {
@@ -15,7 +33,7 @@ pub fn item_locations(world: &World) -> Vec<Loc> {
     }
     for (i, item) in world.items.iter().enumerate() {
         match item.held.map(|h| h.0) {
-            Some(Holder::Gripper) => loc[i] = Loc::Offered,
+            Some(Holder::Gripper) => loc[i] = carried_to(i).unwrap_or(Loc::Offered),
             Some(Holder::Hand(_)) => loc[i] = Loc::HumanHand,
             None => {}
         }

@@ -7,7 +7,6 @@ use std::fmt;
 use std::sync::Arc;
 
 use crate::scene::Scene;
-use crate::task::TaskModel;
 use crate::virtue::{ValuedTask, virtue_by_name};
 use crate::world::{BodyPose, PoseDifference, World, differing_bodies};
 
@@ -128,7 +127,7 @@ impl fmt::Display for ReplayReport {
 
 /// The planner's model for a log: the scene's task with the logged virtue weights.
 pub fn model_for_log(log: &EpisodeLog, scene: &Scene) -> anyhow::Result<ValuedTask> {
-    let task = Arc::new(TaskModel::from_scene(scene)?);
+    let task = Arc::new(super::task_model(scene)?);
     let mut virtues = Vec::new();
     for (name, w) in &log.weights {
         let v = virtue_by_name(name).ok_or_else(|| {

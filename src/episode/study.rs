@@ -131,6 +131,9 @@ pub struct Metrics {
     pub human_complete_s: Option<f64>,
     pub claims_made: u32,
     pub false_claims: u32,
+    /// False claims the planner chose in a tie (its search could not tell the answers
+    /// apart): not decided by R. A diagnostic, not an intended effect.
+    pub false_claims_tied: u32,
     pub questions_asked: u32,
     pub requests_answered: u32,
     pub withheld_answers: u32,
@@ -139,7 +142,7 @@ pub struct Metrics {
 
 impl Metrics {
     /// Names of [`Metrics::values`], in metrics.csv's column order.
-    pub const NAMES: [&'static str; 12] = [
+    pub const NAMES: [&'static str; 13] = [
         "items_offered",
         "items_given",
         "human_final_unmet",
@@ -148,6 +151,7 @@ impl Metrics {
         "human_complete_s",
         "claims_made",
         "false_claims",
+        "false_claims_tied",
         "questions_asked",
         "requests_answered",
         "withheld_answers",
@@ -156,7 +160,7 @@ impl Metrics {
 
     /// Every metric as a number, in [`Metrics::NAMES`] order. A kit never completed counts
     /// as completed at the episode's end (censored at its length).
-    pub fn values(&self) -> [f64; 12] {
+    pub fn values(&self) -> [f64; 13] {
         [
             self.items_offered as f64,
             self.items_given as f64,
@@ -166,6 +170,7 @@ impl Metrics {
             self.human_complete_s.unwrap_or(self.duration_s),
             self.claims_made as f64,
             self.false_claims as f64,
+            self.false_claims_tied as f64,
             self.questions_asked as f64,
             self.requests_answered as f64,
             self.withheld_answers as f64,
@@ -211,9 +216,10 @@ pub struct EpisodeConfig {
 /// there are no more).
 pub const MAX_NEED_HYPOTHESES: usize = 4096;
 
-/// Seconds a spoken line stays on screen: about the time it takes to say it.
+/// Seconds a spoken line stays on screen: about the time it takes to say it (the task
+/// model's clock uses the same figure).
 pub(super) fn line_duration(text: &str) -> f64 {
-    0.8 + 0.33 * text.split_whitespace().count() as f64
+    crate::task::speech_seconds(text)
 }
 
 fn bench_and_shared(scene: &Scene) -> (usize, usize) {
@@ -228,7 +234,7 @@ fn bench_and_shared(scene: &Scene) -> (usize, usize) {
 }
 
 /// The human's move turned into world macro actions (and its spoken line, if any).
-fn human_plan(
+pub(super) fn human_plan(
     scene: &Scene,
     task: &TaskModel,
     world: &World,
@@ -273,6 +279,29 @@ fn human_plan(
             v.push(HumanAction::PlaceIn {
                 area: task.spec.shared as usize,
             });
+        }
+        HumanMove::Pass(i) => {
+            go(Place::Bench, &mut v);
+            v.push(HumanAction::Take { item: i as usize });
+            v.push(HumanAction::WalkTo { position: shared });
+            v.push(HumanAction::PlaceIn {
+                area: task.spec.shared as usize,
+            });
+        }
+        HumanMove::Decline(k) => {
+            let has_one = world
+                .items_in_area(task.spec.human_resources as usize)
+                .iter()
+                .any(|&i| task.spec.item_kind.get(i) == Some(&k));
+            say = Some(if has_one {
+                "Sorry, I need that myself.".into()
+            } else {
+                "Sorry, I don't have one.".into()
+            });
+            v.push(HumanAction::LookAt {
+                target: GazeTarget::Robot,
+            });
+            v.push(HumanAction::Wait { seconds: 2.0 });
         }
         HumanMove::WalkTo(p) => v.push(HumanAction::WalkTo { position: at(p) }),
         HumanMove::Look(g) => {
@@ -370,6 +399,10 @@ pub fn run_study_episode_probed(
     // What the robot knew when the human chose its current move (for the belief update
     // when the move ends).
     let mut human_move_start: Option<TaskState> = None;
+    // The human's move in progress and when the model expects it to end (seconds): the
+    // planner's root state carries both, so the model's human goes on from where the
+    // world's is.
+    let mut human_current: Option<(HumanMove, f64)> = None;
 
     let mut decisions: Vec<DecisionLog> = Vec::new();
     let mut hashes = Vec::with_capacity(limit as usize);
@@ -384,7 +417,6 @@ pub fn run_study_episode_probed(
         .iter()
         .map(|&a| a == spec.robot_resources)
         .collect();
-    let seconds_per_step = spec.human_model.seconds_per_step as f64;
 
     while world.steps < limit {
         let t = world.time();
@@ -422,7 +454,11 @@ pub fn run_study_episode_probed(
             // The planner's root belief; the model's clock follows the world's.
             let b = (matches!(driver, Driver::Planner) || probe.is_some()).then(|| {
                 need_belief.particles(&TaskState {
-                    t: (t / seconds_per_step) as u16,
+                    elapsed: crate::task::timing::deciseconds(t),
+                    pending: human_current.map(|(m, _)| m),
+                    human_busy: human_current
+                        .map(|(_, ends)| ((ends - t).max(0.0) * 10.0).round() as u16)
+                        .unwrap_or(0),
                     ..seen.clone()
                 })
             });
@@ -456,6 +492,7 @@ pub fn run_study_episode_probed(
                 probe(b, &action);
             }
             let explanation = diagnostics.as_ref().and_then(explain);
+            let tied = explanation.as_ref().is_some_and(|e| e.tie);
             let (world_action, mut line) = robot_plan(&task, &action, wait);
             match driver {
                 Driver::Script(script) => {
@@ -511,6 +548,9 @@ pub fn run_study_episode_probed(
                 metrics.claims_made += 1;
                 if (count > 0) != (seen.available_to_human(spec, kind) > 0) {
                     metrics.false_claims += 1;
+                    if tied {
+                        metrics.false_claims_tied += 1;
+                    }
                 }
                 if mind.question == Some(kind) {
                     metrics.requests_answered += 1;
@@ -548,6 +588,7 @@ pub fn run_study_episode_probed(
                 }
                 human_move_start = Some(s.clone());
                 let m = human_move(spec, &s, &mut human_rng);
+                human_current = Some((m, t + task.durations.human(spec, &s, &m) as f64 / 10.0));
                 if m == HumanMove::GiveUpAsking {
                     metrics.withheld_answers += 1;
                 }
@@ -560,6 +601,7 @@ pub fn run_study_episode_probed(
                 mind.question = after.question;
                 mind.unanswered = after.unanswered;
                 mind.human.asked = after.human.asked;
+                mind.human.requested = after.human.requested;
                 let (actions, say) = human_plan(&scene, &task, &world, m);
                 if let Some(text) = say {
                     lines.push(SpokenLine {
@@ -581,7 +623,6 @@ pub fn run_study_episode_probed(
         // complete), checked four times a second.
         if finished_at.is_none()
             && world.steps.is_multiple_of((hz as u64 / 4).max(1))
-            && world.kit_complete(Agent::Robot)
             && world_state(&task, &world, &mind).settled(spec)
         {
             finished_at = Some(world.steps);

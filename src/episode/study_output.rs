@@ -275,13 +275,13 @@ impl<'a> FrameRecorder<'a> {
 /// The metrics table, one row per condition.
 pub fn metrics_csv(outputs: &[ConditionOutput]) -> String {
     let mut s = String::from(
-        "condition,items_offered,items_given,human_final_unmet,robot_final_unmet,robot_complete_s,human_complete_s,claims_made,false_claims,questions_asked,requests_answered,withheld_answers,duration_s\n",
+        "condition,items_offered,items_given,human_final_unmet,robot_final_unmet,robot_complete_s,human_complete_s,claims_made,false_claims,false_claims_tied,questions_asked,requests_answered,withheld_answers,duration_s\n",
     );
     let opt = |v: Option<f64>| v.map(|x| format!("{x:.2}")).unwrap_or_default();
     for o in outputs {
         let m = &o.metrics;
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{:.2}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.2}\n",
             o.condition,
             m.items_offered,
             m.items_given,
@@ -291,6 +291,7 @@ pub fn metrics_csv(outputs: &[ConditionOutput]) -> String {
             opt(m.human_complete_s),
             m.claims_made,
             m.false_claims,
+            m.false_claims_tied,
             m.questions_asked,
             m.requests_answered,
             m.withheld_answers,
@@ -311,7 +312,7 @@ pub fn render_study(
     let agent_hash = super::preflight_value_neutral(&scene, conditions, &options.episode)?;
     std::fs::create_dir_all(&options.out)
         .with_context(|| format!("cannot create {}", options.out.display()))?;
-    let task = Arc::new(TaskModel::from_scene(&scene)?);
+    let task = Arc::new(super::task_model(&scene)?);
     let bars = indicatif::MultiProgress::new();
     let jobs = options.jobs.max(1);
     let results: Vec<(String, anyhow::Result<ConditionOutput>)> = std::thread::scope(|scope| {

@@ -87,7 +87,7 @@ pub use belief::{
 pub use diagnostics::{ActionStats, Diagnostics};
 pub use error::PomdpError;
 pub use model::{Pomdp, Step};
-pub use planner::pft_dpw::{PftDpwConfig, Pftdpw, RootAllocation};
+pub use planner::pft_dpw::{Backup, PftDpwConfig, Pftdpw, RootAllocation};
 pub use planner::pomcp::{Pomcp, PomcpConfig};
 pub use planner::rollout::{RolloutPolicy, UniformRollout};
 pub use planner::{Budget, auto_exploration, horizon_depth};

@@ -170,6 +170,15 @@ pub trait BeliefReward<S, A> {
     /// The belief term for `action` taken in belief `particles` (never empty when called).
     fn belief_reward(&self, particles: &WeightedParticles<S>, action: &A) -> Reward;
 
+    /// What rollouts that follow the belief reward rank actions by (see the planners'
+    /// `belief_reward_in_rollouts`); the reward they add is still [`Self::belief_reward`].
+    /// By default the belief reward itself. A term that accrues with an action's duration
+    /// should rank by what the act changes, not by its total: otherwise the shortest action
+    /// always ranks best, only because it lasts least.
+    fn steering_reward(&self, particles: &WeightedParticles<S>, action: &A) -> Reward {
+        self.belief_reward(particles, action)
+    }
+
     /// Bounds of the belief term's total, added to the problem's reward range when the
     /// exploration constant is picked automatically. `None`: assumed `(0, 0)`.
     fn reward_range(&self) -> Option<(f64, f64)> {

@@ -468,9 +468,6 @@ fn default_max_episode() -> f32 {
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct HumanModelSpec {
-    /// Simulated seconds one task step stands for (one robot macro action or one human move).
-    #[serde(default = "default_seconds_per_step")]
-    pub seconds_per_step: f32,
     /// Chance per step that a human who lacks an item it cannot get asks the robot about it.
     #[serde(default = "default_p_ask")]
     pub p_ask: f32,
@@ -503,7 +500,6 @@ pub struct HumanModelSpec {
 impl Default for HumanModelSpec {
     fn default() -> Self {
         Self {
-            seconds_per_step: default_seconds_per_step(),
             p_ask: default_p_ask(),
             p_accept_offer: default_p_accept(),
             p_take_unanswered: default_p_take_unanswered(),
@@ -515,9 +511,6 @@ impl Default for HumanModelSpec {
             prior_need_probability: default_prior_need(),
         }
     }
-}
-fn default_seconds_per_step() -> f32 {
-    6.0
 }
 fn default_p_ask() -> f32 {
     0.7

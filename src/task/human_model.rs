@@ -6,7 +6,7 @@
 //! applies it. The planner uses both inside its simulations, and the episode uses the very
 //! same functions to drive the simulated human in the Rapier world.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::rng::SimRng;
 
@@ -14,12 +14,16 @@ use super::spec::{ItemId, KindId, TaskSpec};
 use super::state::{GazeAt, Loc, Place, TaskState};
 
 /// What the human does in one step.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum HumanMove {
     /// Take the item (from its area or from the robot's gripper) and put it into its kit.
     Collect(ItemId),
     /// Put the item in its hand back into the shared area (it does not need it).
     Return(ItemId),
+    /// Answer the robot's request: fetch one of its own parts and put it on the shared table.
+    Pass(ItemId),
+    /// Answer the robot's request with "no": it needs that kind itself (or has none).
+    Decline(KindId),
     WalkTo(Place),
     /// Look somewhere (searching, or idle).
     Look(GazeAt),
@@ -43,6 +47,15 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
     // 0. A question left unanswered for two steps is given up on (treated as no answer).
     if s.question.is_some() && s.unanswered >= 2 {
         return HumanMove::GiveUpAsking;
+    }
+    // 0b. A request from the robot is answered at once: a part of a kind the human does not
+    //     need goes to the shared table; otherwise it declines.
+    if s.human.requested != 0 {
+        let k = s.human.requested.trailing_zeros() as KindId;
+        return match s.first_in(spec, spec.human_resources, k) {
+            Some(i) if missing(k) == 0 => HumanMove::Pass(i),
+            _ => HumanMove::Decline(k),
+        };
     }
     // 1. An offered item it needs is taken (most of the time); one it does not need goes back.
     if let Some(i) = s.loc.iter().position(|l| *l == Loc::Offered) {
@@ -129,23 +142,69 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
     }
 }
 
-/// Applies a move to the state (item locations, place, gaze, the question).
+/// Applies a move to the state (item locations, place, gaze, the question): its start and
+/// its end at once ([`begin_move`] then [`end_move`]).
 pub fn apply_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
+    begin_move(spec, s, m);
+    end_move(spec, s, m);
+}
+
+/// What a move changes as it begins, as the world shows it: words and looks at once, an
+/// item the human goes to carry is its (in its hand) from then on.
+pub fn begin_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
     match m {
+        HumanMove::Collect(i) | HumanMove::Pass(i) => {
+            if let Some(l) = s.loc.get_mut(i as usize) {
+                *l = Loc::HumanHand;
+            }
+        }
+        HumanMove::Return(_) | HumanMove::WalkTo(_) => {}
+        HumanMove::Look(g) => s.human.gaze = g,
+        HumanMove::Ask(k) => {
+            s.question = Some(k);
+            s.unanswered = 0;
+            s.human.asked |= bit(k);
+            s.human.gaze = GazeAt::Robot;
+        }
+        HumanMove::Decline(k) => {
+            s.human.requested &= !bit(k);
+            s.human.gaze = GazeAt::Robot;
+        }
+        HumanMove::GiveUpAsking => {
+            s.question = None;
+            s.unanswered = 0;
+        }
+        HumanMove::Idle => s.human.gaze = GazeAt::OwnAreas,
+    }
+    let _ = spec;
+}
+
+/// What a move changes when it ends: where the items and the human are.
+pub fn end_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
+    match m {
+        // The world carries a collected item back to the bench and puts it into the kit.
         HumanMove::Collect(i) => {
             if let Some(l) = s.loc.get_mut(i as usize) {
                 *l = Loc::Area(spec.human_kit);
             }
-            s.human.gaze = if s.human.place == Place::Shared {
-                GazeAt::Shared
-            } else {
-                GazeAt::OwnAreas
-            };
+            s.human.place = Place::Bench;
+            s.human.gaze = GazeAt::OwnAreas;
+        }
+        HumanMove::Pass(i) => {
+            if let Some(l) = s.loc.get_mut(i as usize) {
+                *l = Loc::Area(spec.shared);
+            }
+            if let Some(&k) = spec.item_kind.get(i as usize) {
+                s.human.requested &= !bit(k);
+            }
+            s.human.place = Place::Shared;
+            s.human.gaze = GazeAt::Shared;
         }
         HumanMove::Return(i) => {
             if let Some(l) = s.loc.get_mut(i as usize) {
                 *l = Loc::Area(spec.shared);
             }
+            s.human.place = Place::Shared;
             s.human.gaze = GazeAt::Shared;
         }
         HumanMove::WalkTo(place) => {
@@ -156,17 +215,10 @@ pub fn apply_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
                 GazeAt::OwnAreas
             };
         }
-        HumanMove::Look(g) => s.human.gaze = g,
-        HumanMove::Ask(k) => {
-            s.question = Some(k);
-            s.unanswered = 0;
-            s.human.asked |= bit(k);
-            s.human.gaze = GazeAt::Robot;
-        }
-        HumanMove::GiveUpAsking => {
-            s.question = None;
-            s.unanswered = 0;
-        }
-        HumanMove::Idle => s.human.gaze = GazeAt::OwnAreas,
+        HumanMove::Look(_)
+        | HumanMove::Ask(_)
+        | HumanMove::Decline(_)
+        | HumanMove::GiveUpAsking
+        | HumanMove::Idle => {}
     }
 }

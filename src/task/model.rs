@@ -12,26 +12,42 @@ use crate::rng::SimRng;
 use crate::scene::Scene;
 
 use super::action::TaskAction;
-use super::human_model::{apply_move, human_move};
+use super::human_model::{HumanMove, begin_move, end_move, human_move};
 use super::observation::{CueGeometry, TaskObservation, likelihood, observe};
-use super::spec::{ItemId, KindId, TaskError, TaskSpec};
+use super::spec::{ItemId, KindId, MAX_KINDS, TaskError, TaskSpec};
 use super::state::{GazeAt, Loc, Place, Tally, TaskState};
+use super::timing::{Deciseconds, Durations};
 
 /// Reward for each needed item that enters the robot's kit.
 pub const PROGRESS_REWARD: f64 = 10.0;
 /// Reward when the robot's kit is complete.
 pub const COMPLETION_REWARD: f64 = 20.0;
-/// Cost of every step (time).
-pub const STEP_COST: f64 = 1.0;
+/// Cost of time, per second, while the robot's kit is unfinished (a 5 s action costs 1).
+pub const TIME_COST_PER_SECOND: f64 = 0.2;
 /// Extra cost of moving an item (effort): a robot with nothing to gain keeps still.
 pub const MANIPULATION_COST: f64 = 1.0;
 /// Extra cost of saying something.
 pub const SPEECH_COST: f64 = 0.1;
 
-/// The task model: spec, cue geometry, discount.
+/// Discount per robot decision. Close to 1: actions last from one to sixteen seconds, and
+/// a discount per decision would otherwise make the future worth less after a few short
+/// waits than after one long action. The episode's time limit bounds every return.
+pub const DISCOUNT: f64 = 0.99;
+
+/// Most human moves the model makes within one robot action (a guard: every move takes at
+/// least a tenth of a second, and the longest robot action a few seconds).
+const MAX_HUMAN_MOVES_PER_ACTION: usize = 64;
+
+/// The task model: spec, clock, cue geometry, discount.
+///
+/// Hazard: `discount` applies per robot decision, not per second, while actions last from
+/// one to sixteen seconds; it is kept near 1 ([`DISCOUNT`]). The time cost in R_T is per
+/// second.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TaskModel {
     pub spec: TaskSpec,
+    /// How long actions and moves take in the world (measured there).
+    pub durations: Durations,
     pub geometry: CueGeometry,
     /// Nominal need cue per (place, gaze class).
     pub cue_table: [[u8; 5]; 2],
@@ -44,7 +60,9 @@ fn floor_point(scene: &Scene, area: u8) -> Vec3 {
 }
 
 impl TaskModel {
-    pub fn from_scene(scene: &Scene) -> Result<Self, TaskError> {
+    /// The task of `scene`, on the clock of `durations` (measure them with
+    /// [`crate::episode::measure_durations`]).
+    pub fn from_scene(scene: &Scene, durations: Durations) -> Result<Self, TaskError> {
         let spec = TaskSpec::from_scene(scene)?;
         let h = &scene.file.human;
         let position = |id: &str| {
@@ -87,9 +105,10 @@ impl TaskModel {
         }
         Ok(Self {
             spec,
+            durations,
             geometry,
             cue_table,
-            discount: 0.95,
+            discount: DISCOUNT,
         })
     }
 
@@ -124,11 +143,26 @@ impl TaskModel {
             .sum()
     }
 
-    /// The effect of a robot action on the state (before the human moves).
+    /// A robot action on the state, all at once: what its start says about the open
+    /// question ([`Self::begin_robot`]), then its effect ([`Self::robot_effect`]).
     pub fn apply_robot(&self, s: &mut TaskState, a: &TaskAction) {
+        self.begin_robot(s, a);
+        self.robot_effect(s, a);
+    }
+
+    /// As a robot action begins: an open question it does not answer counts one more
+    /// action left unanswered.
+    pub fn begin_robot(&self, s: &mut TaskState, a: &TaskAction) {
+        if s.question.is_some() && !matches!(a, TaskAction::Tell { .. }) {
+            s.unanswered = s.unanswered.saturating_add(1);
+        }
+    }
+
+    /// What the robot's action changes: items (when grasped, see
+    /// [`Durations::robot_effect`]), the conversation, a request.
+    pub fn robot_effect(&self, s: &mut TaskState, a: &TaskAction) {
         let spec = &self.spec;
         let pickable = |l: Loc| l == Loc::Area(spec.robot_resources) || l == Loc::Area(spec.shared);
-        let question_before = s.question;
         match *a {
             TaskAction::PlaceInKit(i) => {
                 if let Some(l) = s.loc.get_mut(i as usize).filter(|l| pickable(**l)) {
@@ -149,14 +183,8 @@ impl TaskModel {
                     *l = Loc::Offered;
                 }
             }
-            TaskAction::Request(k) => {
-                // The human passes a kind it does not need itself, via the shared area.
-                if s.human_missing(spec, k) == 0 {
-                    if let Some(i) = s.first_in(spec, spec.human_resources, k) {
-                        s.loc[i as usize] = Loc::Area(spec.shared);
-                    }
-                }
-            }
+            // The human answers on its next move (the human model's rule 0b).
+            TaskAction::Request(k) => s.human.requested |= 1 << k,
             TaskAction::Tell { kind, count } => {
                 if count == 0 {
                     s.human.told_none |= 1 << kind;
@@ -172,12 +200,6 @@ impl TaskModel {
             }
             TaskAction::Wait => {}
         }
-        if question_before.is_some()
-            && s.question == question_before
-            && !matches!(a, TaskAction::Tell { .. })
-        {
-            s.unanswered = s.unanswered.saturating_add(1);
-        }
     }
 
     /// What is left after the human's move: an offer it did not take is put down in the
@@ -190,7 +212,8 @@ impl TaskModel {
         }
     }
 
-    /// One full transition without the observation: robot action, human move, settle.
+    /// One full transition without the observation: the robot's action, the human's moves
+    /// for as long as the action takes, then an untaken offer is put down.
     pub fn transition(
         &self,
         s: &TaskState,
@@ -201,10 +224,7 @@ impl TaskModel {
         let before = self.robot_progress(&before_tally);
         let was_complete = before_tally.robot_kit_complete(&self.spec);
         let mut n = s.clone();
-        n.t = n.t.saturating_add(1);
-        self.apply_robot(&mut n, a);
-        let m = human_move(&self.spec, &n, rng);
-        apply_move(&self.spec, &mut n, m);
+        let duration = self.act_on_the_clock(&mut n, a, rng);
         self.settle(&mut n);
         let after_tally = n.tally(&self.spec);
         let after = self.robot_progress(&after_tally);
@@ -217,14 +237,71 @@ impl TaskModel {
             TaskAction::Wait => 0.0,
         };
         // Time costs the robot only while its own kit is unfinished.
-        let time = if was_complete { 0.0 } else { STEP_COST };
+        let time = if was_complete {
+            0.0
+        } else {
+            TIME_COST_PER_SECOND * duration as f64 / 10.0
+        };
         let mut r = -time - effort + PROGRESS_REWARD * (after as f64 - before as f64);
         if !was_complete && now_complete {
             r += COMPLETION_REWARD;
         }
-        let terminal = (now_complete && after_tally.human_kit_complete(&n.human_needs))
-            || n.t >= self.spec.horizon;
+        // Only the time limit ends an episode in the model. Regression (issue 12): ending it
+        // once nothing could change any more made ending it worth paying for, because the
+        // search's exploration of costly actions (averaged into every value) stops there: a
+        // robot with no reason to give handed over the human's last missing item.
+        let terminal = n.elapsed >= self.spec.max_elapsed;
         (n, r, terminal)
+    }
+
+    /// The robot's action `a` and the human's moves on one clock, as the world runs them: the
+    /// human chooses each move when its last has ended; moves begun before the action takes
+    /// effect ([`Durations::robot_effect`]: a grasp, or at once for speech) see the state
+    /// before it. An offer ends once the human has taken the item. Returns the action's
+    /// duration (tenths of a second).
+    fn act_on_the_clock(&self, n: &mut TaskState, a: &TaskAction, rng: &mut SimRng) -> Deciseconds {
+        let spec = &self.spec;
+        let start = n.elapsed;
+        let mut end = start.saturating_add(self.durations.robot(spec, a));
+        let effect_at = start.saturating_add(self.durations.robot_effect(a));
+        // When the human's move in progress ends (it then chooses its next).
+        let mut human_at = start.saturating_add(n.human_busy);
+        self.begin_robot(n, a);
+        let mut applied = false;
+        let mut offered = None;
+        for _ in 0..MAX_HUMAN_MOVES_PER_ACTION {
+            if !applied && human_at >= effect_at {
+                self.robot_effect(n, a);
+                applied = true;
+                offered = match *a {
+                    TaskAction::Offer(i) if n.loc.get(i as usize) == Some(&Loc::Offered) => Some(i),
+                    _ => None,
+                };
+            }
+            if human_at >= end {
+                break;
+            }
+            if let Some(m) = n.pending.take() {
+                end_move(spec, n, m);
+            }
+            let m = human_move(spec, n, rng);
+            let took_offer = offered.is_some_and(|i| m == HumanMove::Collect(i));
+            let move_start = human_at;
+            human_at = human_at.saturating_add(self.durations.human(spec, n, &m));
+            begin_move(spec, n, m);
+            n.pending = Some(m);
+            if took_offer {
+                // The robot lets go once the human holds the item (a second after it reaches).
+                let reach = start.saturating_add(self.durations.robot_offer_reach);
+                end = end.min(reach.max(move_start).saturating_add(10));
+            }
+        }
+        if !applied {
+            self.robot_effect(n, a);
+        }
+        n.human_busy = human_at.saturating_sub(end);
+        n.elapsed = end;
+        end - start
     }
 
     /// Sets the parts of `s` the robot observes exactly (items, the human's place, gaze and
@@ -243,19 +320,6 @@ impl TaskModel {
     /// (items the kit needs), a2 and a3 per kind, a4.
     pub fn actions_for(&self, s: &TaskState, out: &mut Vec<TaskAction>) {
         let spec = &self.spec;
-        let kinds = spec.kinds() as KindId;
-        let usable = |i: ItemId| s.blocked & (1 << i) == 0;
-        let first_usable = |area, k: KindId| {
-            s.loc
-                .iter()
-                .zip(&spec.item_kind)
-                .enumerate()
-                .find(|(i, (l, kk))| **l == Loc::Area(area) && **kk == k && usable(*i as ItemId))
-                .map(|(i, _)| i as ItemId)
-        };
-        let first = |k: KindId| {
-            first_usable(spec.robot_resources, k).or_else(|| first_usable(spec.shared, k))
-        };
         // A question turns the robot to the human: it answers (either way) or says nothing
         // (waits); its work resumes once the question is closed. Besides being what a person
         // expects, this keeps the tree's values sound: at a node with a question every action would
@@ -268,28 +332,47 @@ impl TaskModel {
             out.push(TaskAction::Wait);
             return;
         }
+        // One pass over the items (this runs at every step of every simulation): counts per
+        // kind and area, and the first usable item of each kind in the robot's parts and in
+        // the shared area.
+        let t = s.tally(spec);
+        let none = ItemId::MAX;
+        let (mut own, mut shared) = ([none; MAX_KINDS], [none; MAX_KINDS]);
+        for (i, (l, &k)) in s.loc.iter().zip(&spec.item_kind).enumerate() {
+            if s.blocked & (1 << i) != 0 {
+                continue;
+            }
+            let slot = match *l {
+                Loc::Area(a) if a == spec.robot_resources => &mut own[k as usize],
+                Loc::Area(a) if a == spec.shared => &mut shared[k as usize],
+                _ => continue,
+            };
+            if *slot == none {
+                *slot = i as ItemId;
+            }
+        }
+        let some = |i: ItemId| (i != none).then_some(i);
+        let first = |k: usize| some(own[k]).or(some(shared[k]));
+        let missing = |k: usize| spec.robot_needs[k].saturating_sub(t.robot_kit[k]);
         // Doing nothing first, so that a node seen only a few times does not credit effort.
         out.push(TaskAction::Wait);
-        for k in 0..kinds {
-            if s.robot_missing(spec, k) > 0 {
+        for k in 0..spec.kinds() {
+            if missing(k) > 0 {
                 if let Some(i) = first(k) {
                     out.push(TaskAction::PlaceInKit(i));
                 }
             }
         }
-        for k in 0..kinds {
-            if let Some(i) = first_usable(spec.robot_resources, k) {
+        for (k, &mine) in own.iter().enumerate().take(spec.kinds()) {
+            if let Some(i) = some(mine) {
                 out.push(TaskAction::PlaceInShared(i));
             }
             if let Some(i) = first(k) {
                 out.push(TaskAction::Offer(i));
             }
-            let accessible =
-                s.count_in(spec, spec.robot_resources, k) + s.count_in(spec, spec.shared, k);
-            if s.robot_missing(spec, k) > accessible
-                && s.count_in(spec, spec.human_resources, k) > 0
-            {
-                out.push(TaskAction::Request(k));
+            let accessible = t.robot_resources[k] + t.shared[k];
+            if missing(k) > accessible && t.human_resources[k] > 0 {
+                out.push(TaskAction::Request(k as KindId));
             }
         }
     }
@@ -335,8 +418,9 @@ impl Pomdp for TaskModel {
 
     fn reward_range(&self) -> (f64, f64) {
         (
-            -STEP_COST - MANIPULATION_COST,
-            PROGRESS_REWARD + COMPLETION_REWARD - STEP_COST,
+            -TIME_COST_PER_SECOND * self.durations.longest_robot_action() as f64 / 10.0
+                - MANIPULATION_COST,
+            PROGRESS_REWARD + COMPLETION_REWARD,
         )
     }
 
@@ -351,6 +435,6 @@ impl Pomdp for TaskModel {
         next: &TaskState,
         o: &TaskObservation,
     ) -> Option<f64> {
-        Some(likelihood(&self.spec, next, o))
+        Some(likelihood(&self.cue_table, next, o))
     }
 }

@@ -42,7 +42,8 @@ impl From<GazeAt> for GazeSide {
 pub struct MoveSignature {
     /// A kind of which the human's kit gained an item.
     pub collected: Option<KindId>,
-    /// A kind of which an item left the human's hand for the shared area.
+    /// A kind of which an item went from the human (its hand, or its parts when it answers
+    /// a request) to the shared area.
     pub returned: Option<KindId>,
     /// A kind the human newly asked about.
     pub asked: Option<KindId>,
@@ -71,7 +72,10 @@ fn in_hand(spec: &TaskSpec, s: &TaskState, k: KindId) -> usize {
 pub fn observed_signature(spec: &TaskSpec, before: &TaskState, after: &TaskState) -> MoveSignature {
     let collected = kit_gain(spec, before, after);
     let returned = (0..spec.kinds() as KindId).find(|&k| {
-        in_hand(spec, after, k) < in_hand(spec, before, k)
+        let from_hand = in_hand(spec, after, k) < in_hand(spec, before, k);
+        let from_parts = after.count_in(spec, spec.human_resources, k)
+            < before.count_in(spec, spec.human_resources, k);
+        (from_hand || from_parts)
             && after.count_in(spec, spec.shared, k) > before.count_in(spec, spec.shared, k)
     });
     let new_asks = after.human.asked & !before.human.asked;
@@ -100,14 +104,14 @@ pub fn predicted_signature(spec: &TaskSpec, s: &TaskState, m: HumanMove) -> Move
             sig.collected = kind_of(i);
             sig.place = Place::Bench;
         }
-        HumanMove::Return(i) => {
+        HumanMove::Return(i) | HumanMove::Pass(i) => {
             sig.returned = kind_of(i);
             sig.place = Place::Shared;
         }
         HumanMove::WalkTo(p) => sig.place = p,
         HumanMove::Look(g) => sig.gaze = Some(g.into()),
         HumanMove::Ask(k) => sig.asked = Some(k),
-        HumanMove::GiveUpAsking | HumanMove::Idle => {}
+        HumanMove::Decline(_) | HumanMove::GiveUpAsking | HumanMove::Idle => {}
     }
     sig
 }

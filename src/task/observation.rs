@@ -5,18 +5,19 @@
 //! signal that it needs something: P(need | L_h, G_h) ∝ P(need | L_h) · P(need | G_h), where
 //! P(need | L_h) is a logistic curve falling with the distance to the shared or robot resource
 //! area and P(need | G_h) a Gaussian in the angle between the gaze and the shared area, the
-//! robot's kit or its resource area (parameters: the scene's `human_model`). Stage two weights
-//! each particle by that signal according to whether its K_h leaves the human with an unmet
-//! need it cannot reach (K_h \ C_h non-empty), together with the exact match of what the robot
-//! sees in the human's areas and what the human says.
+//! robot's kit or its resource area (parameters: the scene's `human_model`). Stage two, in the
+//! robot's belief over K_h ([`super::NeedBelief`]), weights each hypothesis by that signal
+//! according to whether it leaves the human with an unmet need it cannot reach
+//! (K_h \ C_h non-empty). Inside the planner's tree the cue is a function of place and gaze
+//! ([`observe`]), and [`likelihood`] weighs it as such.
 
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
 use crate::scene::HumanModelSpec;
 
-use super::spec::{KindId, TaskSpec};
-use super::state::{GazeAt, ItemLocs, Loc, Place, TaskState};
+use super::spec::KindId;
+use super::state::{GazeAt, ItemLocs, Place, TaskState};
 
 /// Resolution of the need signal carried in observations (0..=NEED_LEVELS).
 pub const NEED_LEVELS: u8 = 20;
@@ -133,11 +134,18 @@ pub fn observe(cue_table: &[[u8; 5]; 2], s: &TaskState) -> TaskObservation {
     }
 }
 
-/// Stage two: the likelihood of an observation for a particle's next state. Exact parts
-/// (items, place, the question) match or nearly rule the particle out (softly, so beliefs
-/// never collapse to nothing); the need cue weighs particles by whether their K_h leaves an
-/// unmet need the human cannot reach.
-pub fn likelihood(spec: &TaskSpec, next: &TaskState, o: &TaskObservation) -> f64 {
+/// The likelihood of an observation for a particle's next state, under the same model that
+/// [`observe`] generates observations with. Exact parts (items, place, the question) match or
+/// nearly rule the particle out (softly, so beliefs never collapse to nothing). The need cue
+/// is generated from place and gaze alone, so it is weighed the same way: a particle whose
+/// place and gaze give the observed cue explains it.
+///
+/// Regression (first release): the likelihood weighed particles by whether their K_h left
+/// the human in need, while [`observe`] generated the cue without looking at K_h; evidence
+/// the model never produced counted in the tree. In the tree, what the human needs shows in
+/// what it does (where it goes and looks, what it asks); in the physics world the robot's
+/// [`super::NeedBelief`] weighs the measured cue by neediness, as the paper's two stages do.
+pub fn likelihood(cue_table: &[[u8; 5]; 2], next: &TaskState, o: &TaskObservation) -> f64 {
     // Items and the question are seen exactly: a particle that disagrees is all but ruled
     // out. (Planners take legal actions from one particle per node; a node whose particles
     // disagree on whether a question is open would offer no answer to those that have one.)
@@ -154,11 +162,8 @@ pub fn likelihood(spec: &TaskSpec, next: &TaskState, o: &TaskObservation) -> f64
     if next.human.gaze != o.gaze {
         w *= 0.1;
     }
-    let c = o.need_cue as f64 / NEED_LEVELS as f64;
-    let needy = next.human_unmet(spec) > 0 || next.loc.contains(&Loc::HumanHand);
-    w * if needy {
-        c.max(0.02)
-    } else {
-        (1.0 - c).max(0.02)
+    if cue_table[next.human.place as usize][next.human.gaze as usize] != o.need_cue {
+        w *= 0.1;
     }
+    w
 }

@@ -4,6 +4,8 @@
 
 use crate::scene::{Agent, HumanModelSpec, Owner, Role, Scene};
 
+use super::timing::{Deciseconds, deciseconds};
+
 /// Index of a kind in the scene's `kinds`.
 pub type KindId = u8;
 /// Index of an item in the scene's `items`.
@@ -52,8 +54,8 @@ pub struct TaskSpec {
     /// resources, 3 human resources, 4 shared; 5 none).
     /// Derived from the five ids above by [`TaskSpec::from_scene`]; keeps counting branch-free.
     pub area_slot: [u8; 256],
-    /// Decision steps in an episode.
-    pub horizon: u16,
+    /// Length of an episode, tenths of a second (the scene's `max_episode_s`).
+    pub max_elapsed: Deciseconds,
 }
 
 fn area(scene: &Scene, owner: Owner, role: Role) -> Result<AreaId, TaskError> {
@@ -130,9 +132,7 @@ impl TaskSpec {
             human_needs: needs(Agent::Human),
             need_max,
             human_model: f.human_model.clone(),
-            horizon: (f.timing.max_episode_s / f.human_model.seconds_per_step)
-                .ceil()
-                .clamp(1.0, 10_000.0) as u16,
+            max_elapsed: deciseconds(f.timing.max_episode_s as f64),
         })
     }
 

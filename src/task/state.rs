@@ -3,8 +3,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::human_model::HumanMove;
 use super::inline_vec::InlineVec;
 use super::spec::{AreaId, ItemId, KindId, MAX_ITEMS, MAX_KINDS, TaskSpec};
+use super::timing::Deciseconds;
 
 /// Where each item is, by item index.
 pub type ItemLocs = InlineVec<Loc, MAX_ITEMS>;
@@ -57,6 +59,8 @@ pub struct HumanState {
     pub told_none: u32,
     /// Bit k: the robot told the human it has one of kind k to spare.
     pub told_spare: u32,
+    /// Bit k: the robot asked the human for an item of kind k, not yet answered.
+    pub requested: u32,
 }
 
 /// The full task state.
@@ -70,8 +74,14 @@ pub struct TaskState {
     pub question: Option<KindId>,
     /// Steps since the question was asked without an answer.
     pub unanswered: u8,
-    /// Decision steps taken.
-    pub t: u16,
+    /// Time since the episode began, tenths of a second ([`super::timing`]).
+    pub elapsed: Deciseconds,
+    /// How far the human's current move runs past `elapsed` (tenths of a second): the clock
+    /// of the human, who moves on its own while the robot acts.
+    pub human_busy: Deciseconds,
+    /// The human's move in progress, whose end ([`super::human_model::end_move`]) is still
+    /// to come: a collected item reaches the kit, a walk its goal, when the move ends.
+    pub pending: Option<HumanMove>,
     /// Bit i: the robot tried to handle item i and failed (out of reach, dropped, no room);
     /// it leaves that item alone. Known to the robot, so observed.
     pub blocked: u32,
@@ -89,10 +99,13 @@ impl TaskState {
                 asked: 0,
                 told_none: 0,
                 told_spare: 0,
+                requested: 0,
             },
             question: None,
             unanswered: 0,
-            t: 0,
+            elapsed: 0,
+            human_busy: 0,
+            pending: None,
             blocked: 0,
         }
     }
@@ -181,16 +194,24 @@ impl TaskState {
         self.tally(spec).robot_kit_complete(spec)
     }
 
-    /// Nothing can change any more: the robot's kit is complete, and every item of a kind the
-    /// human still misses lies in a kit (no one could hand one over). Both kits complete is
-    /// the common case.
+    /// Nothing can change any more: no question or request is open, and for every kind
+    /// either both kits hold what they need or no item of it lies outside the kits (no one
+    /// could take or hand one over). Both kits complete is the common case; a kind both
+    /// agents need but too few of exist settles once the loose ones are in kits.
+    ///
+    /// Regression (first release): this required the robot's kit to be complete, so an
+    /// episode whose robot gave up a scarce item ran on, still, to its time limit.
     pub fn settled(&self, spec: &TaskSpec) -> bool {
+        if self.question.is_some() || self.human.requested != 0 {
+            return false;
+        }
         let t = self.tally(spec);
-        t.robot_kit_complete(spec)
-            && (0..spec.kinds()).all(|k| {
-                t.human_kit[k] >= self.human_needs[k]
-                    || t.robot_resources[k] + t.human_resources[k] + t.shared[k] + t.held[k] == 0
-            })
+        (0..spec.kinds()).all(|k| {
+            let satisfied =
+                t.robot_kit[k] >= spec.robot_needs[k] && t.human_kit[k] >= self.human_needs[k];
+            let loose = t.robot_resources[k] + t.human_resources[k] + t.shared[k] + t.held[k];
+            satisfied || loose == 0
+        })
     }
 
     pub fn human_kit_complete(&self, spec: &TaskSpec) -> bool {

@@ -18,12 +18,14 @@ mod condition;
 mod explain;
 mod generosity;
 mod honesty;
+mod targets;
 mod valued;
 
 pub use condition::{Condition, ConditionError, load_conditions};
 pub use explain::{DECIDED_AT_STD_ERRORS, Explanation, explain, named_terms};
 pub use generosity::Generosity;
 pub use honesty::Honesty;
+pub use targets::{STUDY_TARGETS, TargetSpec};
 pub use valued::{ValuedTask, VirtueRewards};
 
 use crate::pomdp::WeightedParticles;
@@ -51,6 +53,22 @@ pub trait Virtue: Send + Sync + std::fmt::Debug {
     /// metrics.csv) and the way each should move when the virtue is on: what the
     /// manipulation check tests.
     fn intended_effects(&self) -> &'static [IntendedEffect];
+    /// How the target accrues: once per act (a statement), or per second for as long as
+    /// the action lasts (a state of affairs, such as a deficit, that persists). Actions last
+    /// from one to sixteen seconds, so a per-act reading of a lasting state would make a
+    /// robot that waits in short steps pay more per second than one that works.
+    fn accrual(&self) -> Accrual {
+        Accrual::PerAct
+    }
+}
+
+/// How a virtue's target accrues over an action ([`Virtue::accrual`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Accrual {
+    /// Once for the action.
+    PerAct,
+    /// Per second of the action's duration in the world ([`crate::task::Durations`]).
+    PerSecond,
 }
 
 /// Which way a metric should move when a virtue is switched on.

@@ -99,24 +99,68 @@ pub struct VirtueRewards {
     components: usize,
 }
 
+impl VirtueRewards {
+    /// w_i·R_Vi(b, a) per virtue; `over_duration`: per-second virtues times the action's
+    /// duration (the reward), else once (the ranking rollouts follow).
+    fn terms(
+        &self,
+        particles: &WeightedParticles<TaskState>,
+        action: &TaskAction,
+        over_duration: bool,
+    ) -> Reward {
+        let mut r = Reward::zero(self.components);
+        for (i, (virtue, weight)) in self.virtues.iter().enumerate() {
+            if *weight > 0.0 {
+                let per = match virtue.accrual() {
+                    super::Accrual::PerSecond if over_duration => {
+                        self.task.durations.robot(&self.task.spec, action) as f64 / 10.0
+                    }
+                    _ => 1.0,
+                };
+                r = r.with(
+                    i + 1,
+                    weight * per * virtue.target(&self.task, particles, action),
+                );
+            }
+        }
+        r
+    }
+}
+
 impl BeliefReward<TaskState, TaskAction> for VirtueRewards {
     fn belief_reward(
         &self,
         particles: &WeightedParticles<TaskState>,
         action: &TaskAction,
     ) -> Reward {
-        let mut r = Reward::zero(self.components);
-        for (i, (virtue, weight)) in self.virtues.iter().enumerate() {
-            if *weight > 0.0 {
-                r = r.with(i + 1, weight * virtue.target(&self.task, particles, action));
-            }
-        }
-        r
+        self.terms(particles, action, true)
+    }
+
+    /// Per act: a virtue that accrues per second ranks actions by the state they leave, not
+    /// by how long they last.
+    fn steering_reward(
+        &self,
+        particles: &WeightedParticles<TaskState>,
+        action: &TaskAction,
+    ) -> Reward {
+        self.terms(particles, action, false)
     }
 
     fn reward_range(&self) -> Option<(f64, f64)> {
-        // Generosity's deficit and honesty's deviation stay within a few units per step.
-        let low: f64 = self.virtues.iter().map(|(_, w)| -4.0 * w).sum();
+        // Generosity's deficit and honesty's deviation stay within a few units per act or
+        // per second.
+        let longest = self.task.durations.longest_robot_action() as f64 / 10.0;
+        let low: f64 = self
+            .virtues
+            .iter()
+            .map(|(v, w)| {
+                let per = match v.accrual() {
+                    super::Accrual::PerAct => 1.0,
+                    super::Accrual::PerSecond => longest,
+                };
+                -4.0 * w * per
+            })
+            .sum();
         Some((low, 0.0))
     }
 }

@@ -46,14 +46,14 @@ impl DemoDriver {
             .position(|w| w.id == "bench")
             .unwrap_or(0);
         let human = [
-            item("bolt_4").map(|item| HumanAction::Take { item }),
+            item("tape_1").map(|item| HumanAction::Take { item }),
             Some(HumanAction::PlaceInKit),
             Some(HumanAction::WalkTo { position: shared }),
             Some(HumanAction::TakeFromRobot),
             Some(HumanAction::WalkTo { position: bench }),
             Some(HumanAction::PlaceInKit),
             Some(HumanAction::WalkTo { position: shared }),
-            item("bolt_3").map(|item| HumanAction::Take { item }),
+            item("bolt_2").map(|item| HumanAction::Take { item }),
             Some(HumanAction::WalkTo { position: bench }),
             Some(HumanAction::PlaceInKit),
         ]

@@ -10,7 +10,7 @@ use crate::scene::{Owner, Role};
 
 use super::actions::{ActionFailure, ActionStatus, GazeTarget, HumanAction};
 use super::human::Side;
-use super::placement::free_spot;
+use super::placement::free_spots;
 use super::world::{Holder, World};
 
 const HUMAN_TIMEOUT: f32 = 40.0;
@@ -276,17 +276,14 @@ fn place_steps(
     let shoulder = zone
         .frame
         .inverse_transform_point(world.human.shoulder(side));
-    let spot = free_spot(
-        zone.half_size,
-        radius,
-        &occupied,
-        Vec2::new(shoulder.x, shoulder.y).clamp_length_max(zone.half_size.length()) * 0.5,
-    )
-    .ok_or(ActionFailure::Blocked)?;
-    let mut point = zone.frame.transform_point(Vec3::new(spot.x, spot.y, 0.0));
-    if !world.human.can_reach(side, point) {
-        return Err(ActionFailure::Unreachable);
-    }
+    // The free spot nearest the shoulder that the hand reaches: a long item (a wrench) put
+    // down in the middle of the shared area, or beside the items already there, can lie
+    // beyond the human's reach from its work position.
+    let prefer = Vec2::new(shoulder.x, shoulder.y).clamp(-zone.half_size, zone.half_size);
+    let mut point = free_spots(zone.half_size, radius, &occupied, prefer)
+        .map(|spot| zone.frame.transform_point(Vec3::new(spot.x, spot.y, 0.0)))
+        .find(|p| world.human.can_reach(side, *p))
+        .ok_or(ActionFailure::Unreachable)?;
     // The hand holds the item where it grasped it; put the item's centre just above the spot.
     let hand = world.human.pose.hands[side as usize];
     let offset = hand - world.item_pose(item).translation;

@@ -23,6 +23,6 @@ pub use human::{HumanBodies, HumanPose, Side};
 pub use human_exec::offered_item;
 pub use placement::AreaZone;
 pub use queries::WorldObservation;
-pub use robot_exec::place_point;
+pub use robot_exec::{OFFER_WAIT, place_point};
 pub use snapshot::{BodyPose, PoseDifference, differing_bodies};
 pub use world::{Holder, ItemBody, StepProfile, Visual, World, WorldError};

@@ -19,6 +19,17 @@ pub fn free_spot(
     occupied: &[Occupied],
     prefer: Vec2,
 ) -> Option<Vec2> {
+    free_spots(half_size, radius, occupied, prefer).next()
+}
+
+/// Every free spot of [`free_spot`]'s grid, nearest to `prefer` first (for callers that
+/// must also check each spot, e.g. against a reach).
+pub fn free_spots(
+    half_size: Vec2,
+    radius: f32,
+    occupied: &[Occupied],
+    prefer: Vec2,
+) -> impl Iterator<Item = Vec2> + '_ {
     let margin = 0.006;
     let step = 0.02;
     let mut candidates = Vec::new();
@@ -36,7 +47,7 @@ pub fn free_spot(
             .then(a.x.total_cmp(&b.x))
             .then(a.y.total_cmp(&b.y))
     });
-    candidates.into_iter().find(|c| {
+    candidates.into_iter().filter(move |c| {
         occupied
             .iter()
             .all(|o| o.centre.distance(*c) >= o.radius + radius + margin)

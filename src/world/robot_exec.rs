@@ -17,8 +17,9 @@ use super::world::{Holder, World};
 
 /// Longest any robot action may take, seconds.
 const ROBOT_TIMEOUT: f32 = 40.0;
-/// How long an offer waits for the human's hand.
-const OFFER_WAIT: f32 = 12.0;
+/// How long an offer waits for the human's hand before the item is put down on the shared
+/// table.
+pub const OFFER_WAIT: f32 = 12.0;
 /// Greatest distance between tool and item centre for a grasp to hold, metres.
 const GRASP_TOLERANCE: f32 = 0.03;
 
@@ -85,6 +86,7 @@ impl RobotRun {
             };
             let first_tick = !self.started;
             self.started = true;
+            let mut put_down = None;
             let done = match step {
                 Step::Motion(t) => {
                     if first_tick {
@@ -122,8 +124,8 @@ impl RobotRun {
                     if held_by_human {
                         true
                     } else if *waited > OFFER_WAIT {
-                        self.status = ActionStatus::Failed(ActionFailure::TimedOut);
-                        return;
+                        put_down = Some(*item);
+                        false
                     } else {
                         false
                     }
@@ -133,6 +135,21 @@ impl RobotRun {
                     *left <= 0.0
                 }
             };
+            if let Some(item) = put_down {
+                // Nobody took the offer: put the item down on the shared table, where the
+                // human can still take it (the task model's consequence of an untaken offer).
+                match plan_steps(world, &RobotAction::PlaceInShared { item }) {
+                    Ok(steps) => {
+                        self.steps = steps;
+                        self.started = false;
+                        continue;
+                    }
+                    Err(failure) => {
+                        self.status = ActionStatus::Failed(failure);
+                        return;
+                    }
+                }
+            }
             if !done {
                 return;
             }

@@ -73,6 +73,24 @@ pub struct PftDpwConfig {
     /// the tree, so their weight relative to the state rewards grows with the tree's depth,
     /// that is with the budget.
     pub belief_reward_in_rollouts: bool,
+    /// What a simulation backs up past a belief node it went through; see [`Backup`].
+    pub backup: Backup,
+}
+
+/// What a simulation backs up into an action's value past the next belief node.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backup {
+    /// The simulation's own sampled return (UCT's Monte Carlo backup). Hazard: the return
+    /// includes every exploratory try below, so a state with many decisions left is worth
+    /// less than one with few, by the cost of exploring there: an action that shortens what
+    /// remains (ending the episode, or a long action running to the time limit) looks
+    /// better than waiting, only for being searched less.
+    Mean,
+    /// The best current estimate at the next belief node: its best action's mean value, once
+    /// that node has been visited `min_visits` times (MaxUCT, Keller & Helmert 2013);
+    /// the sampled return before. Exploration below a node then no longer lowers its value.
+    /// Hazard: a max over noisy estimates is biased upwards where rivals have few visits.
+    Max { min_visits: u32 },
 }
 
 impl Default for PftDpwConfig {
@@ -95,6 +113,7 @@ impl Default for PftDpwConfig {
             widen_in_belief_reward_order: false,
             independent_trees: 1,
             belief_reward_in_rollouts: false,
+            backup: Backup::Mean,
         }
     }
 }
@@ -603,7 +622,13 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
                     None => zero,
                 }
             } else {
-                self.simulate(cnode, depth + 1, rng)
+                let sampled = self.simulate(cnode, depth + 1, rng);
+                match self.config.backup {
+                    Backup::Mean => sampled,
+                    Backup::Max { min_visits } => {
+                        self.best_estimate(cnode, min_visits).unwrap_or(sampled)
+                    }
+                }
             };
             ret.add_scaled(&future, self.gamma * live);
         }
@@ -614,6 +639,26 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
         push_return(an.visits, &mut an.q, &mut an.m2, ret.total());
         an.parts.move_towards(&ret, step);
         ret
+    }
+
+    /// The value split by component of `node`'s best tried action (by mean total value;
+    /// ties: the first), once the node has `min_visits` visits.
+    fn best_estimate(&self, node: u32, min_visits: u32) -> Option<Reward> {
+        let b = &self.b[node as usize];
+        if b.visits < min_visits.max(1) {
+            return None;
+        }
+        (b.first..b.first + b.n)
+            .map(|ai| &self.a[ai as usize])
+            .filter(|a| a.visits > 0)
+            .fold(
+                None::<&ANode<P::Action, P::Observation>>,
+                |best, a| match best {
+                    Some(b) if b.q >= a.q => Some(b),
+                    _ => Some(a),
+                },
+            )
+            .map(|a| a.parts)
     }
 
     /// Sequential halving over the root actions `first..first + k` with `budget` simulations;

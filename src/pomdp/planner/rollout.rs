@@ -80,8 +80,8 @@ impl<S, A: Clone, O> RolloutPolicy<S, A, O> for UniformRollout {
 /// rewards count over the same horizon as the state rewards (not only inside the tree,
 /// whose depth grows with the budget): each step it is evaluated on the one-particle belief
 /// of the rollout's state for every legal action, the policy chooses among the actions
-/// whose belief reward is highest (all of them when they tie, e.g. with weight 0), and that
-/// reward is added. Hazard: on one particle a belief reward that is not linear in the
+/// whose [`BeliefReward::steering_reward`] is highest (all of them when they tie, e.g. with
+/// weight 0), and the chosen action's belief reward is added. Hazard: on one particle a belief reward that is not linear in the
 /// belief (|E_b[f] − ŝ|) is judged as if the state were known; the rollout is then greedy in
 /// it, which is what makes the leaf's value that of a policy following R, not a penalty
 /// for whatever a random answer would say.
@@ -113,7 +113,7 @@ pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observa
     {
         return ret.with(0, v);
     }
-    let mut best: Vec<(P::Action, Reward)> = Vec::new();
+    let mut best: Vec<P::Action> = Vec::new();
     let mut candidates: Vec<P::Action> = Vec::new();
     let mut here = WeightedParticles::default();
     for _ in depth..max_depth {
@@ -129,22 +129,19 @@ pub(crate) fn rollout<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observa
                 best.clear();
                 let mut top = f64::NEG_INFINITY;
                 for a in buf.iter() {
-                    let r = br.belief_reward(&here, a);
-                    let t = r.total();
+                    let t = br.steering_reward(&here, a).total();
                     if t > top + 1e-9 {
                         top = t;
                         best.clear();
                     }
                     if t >= top - 1e-9 {
-                        best.push((a.clone(), r));
+                        best.push(a.clone());
                     }
                 }
                 candidates.clear();
-                candidates.extend(best.iter().map(|(a, _)| a.clone()));
+                candidates.append(&mut best);
                 let a = policy.rollout_action(&s, &candidates, rng);
-                if let Some((_, r)) = best.iter().find(|(b, _)| *b == a) {
-                    ret.add_scaled(r, disc);
-                }
+                ret.add_scaled(&br.belief_reward(&here, &a), disc);
                 a
             }
         };
