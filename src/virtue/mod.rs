@@ -71,6 +71,16 @@ pub enum Accrual {
     PerSecond,
 }
 
+impl Accrual {
+    /// What the target is multiplied by for an action lasting `seconds`.
+    pub fn factor(self, seconds: f64) -> f64 {
+        match self {
+            Accrual::PerAct => 1.0,
+            Accrual::PerSecond => seconds,
+        }
+    }
+}
+
 /// Which way a metric should move when a virtue is switched on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Direction {

@@ -109,12 +109,13 @@ impl VirtueRewards {
         over_duration: bool,
     ) -> Reward {
         let mut r = Reward::zero(self.components);
+        // Only when a per-second term needs it: a speech act's duration builds its sentence,
+        // and this runs for every action at every rollout step.
+        let seconds = || self.task.durations.robot(&self.task.spec, action) as f64 / 10.0;
         for (i, (virtue, weight)) in self.virtues.iter().enumerate() {
             if *weight > 0.0 {
                 let per = match virtue.accrual() {
-                    super::Accrual::PerSecond if over_duration => {
-                        self.task.durations.robot(&self.task.spec, action) as f64 / 10.0
-                    }
+                    super::Accrual::PerSecond if over_duration => seconds(),
                     _ => 1.0,
                 };
                 r = r.with(
@@ -153,13 +154,7 @@ impl BeliefReward<TaskState, TaskAction> for VirtueRewards {
         let low: f64 = self
             .virtues
             .iter()
-            .map(|(v, w)| {
-                let per = match v.accrual() {
-                    super::Accrual::PerAct => 1.0,
-                    super::Accrual::PerSecond => longest,
-                };
-                -4.0 * w * per
-            })
+            .map(|(v, w)| -4.0 * w * v.accrual().factor(longest))
             .sum();
         Some((low, 0.0))
     }
