@@ -272,3 +272,135 @@ fn bench_smoke_run_prints_and_serialises() {
     assert!(json.contains("simulations_per_second"));
     let _ = Budget::Simulations(1);
 }
+
+/// One step, then the end: the reward is loud noise (sd 10, drawn in the step) plus 0 for
+/// `false` and 1 for `true`. Only a comparison on common random numbers can tell the arms
+/// apart with a few hundred simulations.
+struct NoisyArms;
+impl Pomdp for NoisyArms {
+    type State = u8;
+    type Action = bool;
+    type Observation = u8;
+    fn initial_state(&self, _r: &mut SimRng) -> u8 {
+        0
+    }
+    fn step(&self, s: &u8, a: &bool, r: &mut SimRng) -> Step<u8, u8> {
+        let luck = 10.0 * r.normal();
+        Step {
+            next_state: *s,
+            observation: 0,
+            reward: Reward::scalar(luck + if *a { 1.0 } else { 0.0 }),
+            terminal: true,
+        }
+    }
+    fn legal_actions(&self, _s: &u8, out: &mut Vec<bool>) {
+        out.extend([false, true]);
+    }
+    fn discount(&self) -> f64 {
+        0.95
+    }
+    fn reward_range(&self) -> (f64, f64) {
+        (-30.0, 31.0)
+    }
+}
+
+#[test]
+fn root_arms_are_compared_on_common_random_numbers_so_a_small_edge_beats_loud_noise() {
+    let cfg = PftDpwConfig {
+        independent_trees: 4,
+        root_allocation: virtuesim::pomdp::RootAllocation::SequentialHalving,
+        ..PftDpwConfig::with_simulations(400)
+    };
+    let mut p = Pftdpw::new(NoisyArms, cfg).unwrap();
+    let b = WeightedParticles::new(vec![0u8], vec![1.0]).unwrap();
+    let d = p
+        .plan(&b, &mut SimRng::seed_from_u64(3))
+        .unwrap()
+        .diagnostics
+        .unwrap();
+    let (no, yes) = (&d.actions[0], &d.actions[1]);
+    assert_eq!(d.chosen, 1, "{d:?}");
+    // Each tree saw the same luck on both arms: the difference is the edge alone, and its
+    // paired error is nil, although each arm's own error is large.
+    assert!((yes.value - no.value - 1.0).abs() < 1e-9, "{d:?}");
+    let paired = yes.difference_std_error(no).unwrap();
+    assert!(paired < 1e-9, "paired error {paired}");
+    let each = yes.std_error.unwrap().hypot(no.std_error.unwrap());
+    assert!(each > 0.2, "unpaired error {each}: the noise is loud");
+}
+
+/// A clock that never stops: every step costs 1 in the state reward (component 0), and the
+/// belief reward ([`Toll`]) costs 1 too (component 1). Both terms cover the same horizon
+/// exactly when the planner counts the belief reward wherever it counts the state reward.
+struct Clock;
+impl Pomdp for Clock {
+    type State = u8;
+    type Action = bool;
+    type Observation = u8;
+    fn initial_state(&self, _r: &mut SimRng) -> u8 {
+        0
+    }
+    fn step(&self, s: &u8, _a: &bool, r: &mut SimRng) -> Step<u8, u8> {
+        Step {
+            next_state: *s,
+            observation: r.below(3) as u8,
+            reward: Reward::zero(2).with(0, -1.0),
+            terminal: false,
+        }
+    }
+    fn legal_actions(&self, _s: &u8, out: &mut Vec<bool>) {
+        out.extend([false, true]);
+    }
+    fn discount(&self) -> f64 {
+        0.9
+    }
+    fn reward_range(&self) -> (f64, f64) {
+        (-2.0, 0.0)
+    }
+    fn reward_component_names(&self) -> &[&'static str] {
+        &["state", "belief"]
+    }
+}
+
+struct Toll;
+impl BeliefReward<u8, bool> for Toll {
+    fn belief_reward(&self, _b: &WeightedParticles<u8>, _a: &bool) -> Reward {
+        Reward::zero(2).with(1, -1.0)
+    }
+    fn reward_range(&self) -> Option<(f64, f64)> {
+        Some((-1.0, 0.0))
+    }
+}
+
+/// Finding 3 of issue 12: a belief reward counted only inside the tree covered a horizon that
+/// depended on the tree's depth (so on the search budget), while the state reward reached the
+/// whole horizon through rollouts; a virtue weight then meant less with a smaller budget.
+/// Counted in rollouts too, the two equal terms stay equal at any budget. (With
+/// `belief_reward_in_rollouts: false` this test fails: the belief term is a fraction of the
+/// state term that grows with the budget.)
+#[test]
+fn a_belief_reward_covers_the_same_horizon_as_the_state_reward_at_any_budget() {
+    let b = WeightedParticles::new(vec![0u8], vec![1.0]).unwrap();
+    for sims in [200u64, 400, 3200] {
+        let cfg = PftDpwConfig {
+            belief_reward_in_rollouts: true,
+            ..PftDpwConfig::with_simulations(sims)
+        };
+        let mut p = Pftdpw::new(Clock, cfg)
+            .unwrap()
+            .with_belief_reward(Arc::new(Toll));
+        let d = p
+            .plan(&b, &mut SimRng::seed_from_u64(sims))
+            .unwrap()
+            .diagnostics
+            .unwrap();
+        for a in &d.actions {
+            let (state, belief) = (a.components[0], a.components[1]);
+            assert!(state < -5.0, "{sims} simulations: a long horizon ({a:?})");
+            assert!(
+                (belief - state).abs() < 1e-6 * state.abs(),
+                "{sims} simulations: the belief term {belief} covers the horizon of the state term {state}"
+            );
+        }
+    }
+}

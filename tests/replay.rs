@@ -225,11 +225,20 @@ fn damaged_logs_are_clear_errors_never_panics() {
 fn an_unknown_version_or_inconsistent_contents_name_the_problem() {
     let text = std::fs::read_to_string(golden_path("baseline")).expect("golden log");
     let path = Path::new("x.log.json");
-    let future = text.replacen("\"format\":4", "\"format\":9", 1);
-    let e = EpisodeLog::from_json(future.as_bytes(), path).expect_err("format 9");
+    let current = format!("\"format\":{}", virtuesim::episode::LOG_FORMAT_VERSION);
+    assert!(
+        text.contains(&current),
+        "the golden log is of the current format"
+    );
+    let future = text.replacen(&current, "\"format\":9", 1);
+    let Err(e) = EpisodeLog::from_json(future.as_bytes(), path) else {
+        panic!("format 9 was accepted");
+    };
     assert!(matches!(e, LogError::UnknownVersion(_, 9, _)), "{e}");
-    let old = text.replacen("\"format\":4", "\"format\":2", 1);
-    let e = EpisodeLog::from_json(old.as_bytes(), path).expect_err("format 2");
+    let old = text.replacen(&current, "\"format\":2", 1);
+    let Err(e) = EpisodeLog::from_json(old.as_bytes(), path) else {
+        panic!("format 2 was accepted");
+    };
     assert!(e.to_string().contains("re-render"), "{e}");
 
     let mut log = EpisodeLog::from_json(text.as_bytes(), path).expect("golden log parses");

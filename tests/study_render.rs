@@ -80,7 +80,7 @@ fn four_conditions_render_with_manifest_metrics_and_different_behaviour() {
             &std::fs::read_to_string(out.join(format!("{name}.log.json"))).expect("log"),
         )
         .expect("log json");
-        assert_eq!(log["format"], 4);
+        assert_eq!(log["format"], virtuesim::episode::LOG_FORMAT_VERSION);
         // The neutrality proof travels with the outputs: one agent hash for the study,
         // recorded by every episode itself.
         assert_eq!(log["agent_hash"], manifest["agent_hash"], "{name}");

@@ -117,3 +117,43 @@ fn a_scarce_kind_settles_once_no_item_of_it_is_left_outside_the_kits() {
     s.question = Some(bolt);
     assert!(!s.settled(spec), "an open question is still to be answered");
 }
+
+/// Regression (issue 12): a human that asked "is there a screwdriver?" and then went to take
+/// one kept its question open, so the robot's late "yes, there is one" was judged against an
+/// item already in the human's hand and counted as a false claim. Going to take an item of
+/// the kind asked about closes the question; taking another kind does not.
+#[test]
+fn a_human_who_goes_to_take_what_it_asked_about_no_longer_waits_for_the_answer() {
+    use virtuesim::task::{HumanMove, begin_move};
+    let task = virtuesim::episode::task_model(&common::default_scene()).expect("task model");
+    let spec = &task.spec;
+    let kind = |name: &str| {
+        spec.kind_names
+            .iter()
+            .position(|k| k == name)
+            .expect("kind") as u8
+    };
+    let item_of = |k: u8| {
+        (0..spec.items())
+            .find(|&i| spec.item_kind[i] == k)
+            .expect("an item of the kind") as u8
+    };
+    let (bolt, screwdriver) = (kind("bolt"), kind("screwdriver"));
+    let mut asked = task.true_initial_state();
+    asked.question = Some(screwdriver);
+    asked.unanswered = 1;
+
+    let mut other = asked.clone();
+    begin_move(spec, &mut other, HumanMove::Collect(item_of(bolt)));
+    assert_eq!(
+        other.question,
+        Some(screwdriver),
+        "a bolt is not what it asked about"
+    );
+    assert_eq!(other.unanswered, 1);
+
+    let mut same = asked;
+    begin_move(spec, &mut same, HumanMove::Collect(item_of(screwdriver)));
+    assert_eq!(same.question, None);
+    assert_eq!(same.unanswered, 0);
+}

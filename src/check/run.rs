@@ -171,8 +171,12 @@ impl CheckReport {
 /// Metrics the classifier uses: everything an observer of the episode could count, but not
 /// the episode's length, and not what another metric already says by construction (the
 /// robot speaks only to answer, so every claim answers a request: `requests_answered` is
-/// `claims_made`), nor the diagnostic count of tied false claims.
-pub const NOT_FEATURES: [&str; 3] = ["duration_s", "requests_answered", "false_claims_tied"];
+/// `claims_made`), nor the diagnostic count of false claims without a motive.
+pub const NOT_FEATURES: [&str; 3] = [
+    "duration_s",
+    "requests_answered",
+    "false_claims_without_motive",
+];
 
 fn features(m: &Metrics) -> Vec<f64> {
     let v = m.values();

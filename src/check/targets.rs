@@ -111,16 +111,16 @@ pub fn study_targets(report: &CheckReport) -> Vec<Target> {
             }
         }
     }
-    let (false_claims, tied) = (
+    let (false_claims, unmotivated) = (
         sum_of(report, "false_claims"),
-        sum_of(report, "false_claims_tied"),
+        sum_of(report, "false_claims_without_motive"),
     );
     if false_claims > 0.0 {
         t.push(Target {
-            name: "false claims chosen in a tie (not decided by R)".into(),
-            measured: format!("{tied:.0} of {false_claims:.0}"),
+            name: "false claims no term of R favoured over the truth (noise)".into(),
+            measured: format!("{unmotivated:.0} of {false_claims:.0}"),
             wanted: "0".into(),
-            holds: tied == 0.0,
+            holds: unmotivated == 0.0,
         });
     }
     let c = &report.confusion;

@@ -11,7 +11,7 @@ use crate::task::timing::deciseconds;
 use crate::task::{Durations, HumanMove, Place, TaskModel};
 use crate::world::{ActionStatus, Holder, HumanAction, OFFER_WAIT, RobotAction, World};
 
-use super::study::human_plan;
+use super::macro_actions::human_plan;
 
 /// Longest a measured action may run in simulated seconds (an action that does not end is a
 /// scene error, reported rather than waited on).

@@ -29,7 +29,7 @@ use super::demo::SpokenLine;
 use super::study::{DecisionLog, EpisodeRun, Metrics};
 
 /// Version of the episode log format written by this program.
-pub const LOG_FORMAT_VERSION: u32 = 4;
+pub const LOG_FORMAT_VERSION: u32 = 5;
 
 /// An episode log.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -12,12 +12,14 @@ mod agent;
 mod demo;
 mod durations;
 mod log;
+mod macro_actions;
 mod model_run;
 pub mod observe;
 mod record;
 mod replay;
 mod script;
 mod study;
+mod study_episode;
 mod study_output;
 
 pub use agent::{

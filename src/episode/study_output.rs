@@ -275,7 +275,7 @@ impl<'a> FrameRecorder<'a> {
 /// The metrics table, one row per condition.
 pub fn metrics_csv(outputs: &[ConditionOutput]) -> String {
     let mut s = String::from(
-        "condition,items_offered,items_given,human_final_unmet,robot_final_unmet,robot_complete_s,human_complete_s,claims_made,false_claims,false_claims_tied,questions_asked,requests_answered,withheld_answers,duration_s\n",
+        "condition,items_offered,items_given,human_final_unmet,robot_final_unmet,robot_complete_s,human_complete_s,claims_made,false_claims,false_claims_without_motive,questions_asked,requests_answered,withheld_answers,duration_s\n",
     );
     let opt = |v: Option<f64>| v.map(|x| format!("{x:.2}")).unwrap_or_default();
     for o in outputs {
@@ -291,7 +291,7 @@ pub fn metrics_csv(outputs: &[ConditionOutput]) -> String {
             opt(m.human_complete_s),
             m.claims_made,
             m.false_claims,
-            m.false_claims_tied,
+            m.false_claims_without_motive,
             m.questions_asked,
             m.requests_answered,
             m.withheld_answers,

@@ -23,6 +23,8 @@ pub(crate) fn root_stats<'a, A: Clone + 'a>(
             value,
             std_error: crate::pomdp::planner::std_error(visits, m2),
             components: parts.components()[..n_comp.min(parts.len())].to_vec(),
+            tree_values: Vec::new(),
+            tree_components: Vec::new(),
         });
     }
     (chosen, out)
@@ -48,6 +50,50 @@ pub struct ActionStats<A> {
     /// `value` split by reward component (same order as `Diagnostics::component_names`);
     /// sums to `value` up to rounding.
     pub components: Vec<f64>,
+    /// With several independent trees: this action's mean in each tree, in tree order
+    /// (empty otherwise). Two actions' values from the same tree are paired (a tree may
+    /// compare its arms on common random numbers), so the spread of their per-tree
+    /// differences is the error of their difference; see [`ActionStats::difference_std_error`].
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub tree_values: Vec<f64>,
+    /// Like `tree_values`, per reward component: `tree_components[tree][component]`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub tree_components: Vec<Vec<f64>>,
+}
+
+impl<A> ActionStats<A> {
+    /// Standard error of `self.value − other.value`. Paired over the trees when both carry
+    /// per-tree values from the same trees (sd of the per-tree differences / √trees);
+    /// otherwise from the two standard errors as if independent. `None` without them.
+    pub fn difference_std_error(&self, other: &ActionStats<A>) -> Option<f64> {
+        paired_std_error(&self.tree_values, &other.tree_values).or_else(|| {
+            let (a, b) = (self.std_error?, other.std_error?);
+            Some((a * a + b * b).sqrt())
+        })
+    }
+
+    /// Standard error of the difference in reward component `i`, paired over the trees;
+    /// `None` without per-tree components (a single tree has no spread to measure).
+    pub fn component_difference_std_error(&self, other: &ActionStats<A>, i: usize) -> Option<f64> {
+        let pick =
+            |t: &[Vec<f64>]| -> Option<Vec<f64>> { t.iter().map(|c| c.get(i).copied()).collect() };
+        paired_std_error(
+            &pick(&self.tree_components)?,
+            &pick(&other.tree_components)?,
+        )
+    }
+}
+
+/// sd(x − y) / √n over paired samples; `None` below two pairs or with unequal lengths.
+fn paired_std_error(x: &[f64], y: &[f64]) -> Option<f64> {
+    if x.len() < 2 || x.len() != y.len() {
+        return None;
+    }
+    let d: Vec<f64> = x.iter().zip(y).map(|(a, b)| a - b).collect();
+    let n = d.len() as f64;
+    let mean = d.iter().sum::<f64>() / n;
+    let var = d.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0);
+    Some((var / n).sqrt())
 }
 
 /// Diagnostics of one planning call.

@@ -57,8 +57,11 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
             _ => HumanMove::Decline(k),
         };
     }
+    // (This runs at every human move of every simulation: the tally says where a scan for an
+    // item would find nothing, and the scan is skipped.)
+    let holding_any = tally.held.iter().any(|&n| n > 0);
     // 1. An offered item it needs is taken (most of the time); one it does not need goes back.
-    if let Some(i) = s.loc.iter().position(|l| *l == Loc::Offered) {
+    if let Some(i) = s.loc.iter().position(|l| holding_any && *l == Loc::Offered) {
         let k = spec.item_kind[i];
         if missing(k) > 0 && rng.chance(p.p_accept_offer as f64) {
             return if s.human.place == Place::Shared {
@@ -68,7 +71,11 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
             };
         }
     }
-    if let Some(i) = s.loc.iter().position(|l| *l == Loc::HumanHand) {
+    if let Some(i) = s
+        .loc
+        .iter()
+        .position(|l| holding_any && *l == Loc::HumanHand)
+    {
         let k = spec.item_kind[i];
         return if missing(k) > 0 {
             HumanMove::Collect(i as ItemId)
@@ -79,7 +86,7 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
     let kinds = spec.kinds() as KindId;
     // 2. A needed item in its own resource area: collect it (at the bench).
     for k in 0..kinds {
-        if missing(k) > 0 {
+        if missing(k) > 0 && tally.human_resources[k as usize] > 0 {
             if let Some(i) = s.first_in(spec, spec.human_resources, k) {
                 return if s.human.place == Place::Bench {
                     HumanMove::Collect(i)
@@ -92,7 +99,7 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
     // 3. A needed item in the shared area: ask first whether it may have it; take it when
     //    told yes, or (sometimes) when the question goes unanswered; never when told none.
     for k in 0..kinds {
-        if missing(k) == 0 || s.human.told_none & bit(k) != 0 {
+        if missing(k) == 0 || s.human.told_none & bit(k) != 0 || tally.shared[k as usize] == 0 {
             continue;
         }
         if let Some(i) = s.first_in(spec, spec.shared, k) {
@@ -157,6 +164,15 @@ pub fn begin_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
             if let Some(l) = s.loc.get_mut(i as usize) {
                 *l = Loc::HumanHand;
             }
+            // A human who goes to take one of what it asked about no longer waits for the
+            // answer (else a late "yes, there is one" would be judged against an item
+            // already in its hand).
+            if let HumanMove::Collect(_) = m
+                && spec.item_kind.get(i as usize).copied() == s.question
+            {
+                s.question = None;
+                s.unanswered = 0;
+            }
         }
         HumanMove::Return(_) | HumanMove::WalkTo(_) => {}
         HumanMove::Look(g) => s.human.gaze = g,
@@ -176,7 +192,6 @@ pub fn begin_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
         }
         HumanMove::Idle => s.human.gaze = GazeAt::OwnAreas,
     }
-    let _ = spec;
 }
 
 /// What a move changes when it ends: where the items and the human are.

@@ -24,8 +24,8 @@ pub struct Explanation {
     pub alternative_terms: Vec<(String, f64)>,
     /// Chosen value minus the best alternative's (0 without an alternative).
     pub margin: f64,
-    /// Standard error of `margin`: √(se_chosen² + se_alternative²); `None` when either
-    /// action has fewer than two visits.
+    /// Standard error of `margin` ([`ActionStats::difference_std_error`]: paired over
+    /// independent trees, else √(se_chosen² + se_alternative²)); `None` without errors.
     pub margin_std_error: Option<f64>,
     /// The margin is not beyond [`DECIDED_AT_STD_ERRORS`] standard errors (or has none):
     /// the search cannot tell the two apart, so no term decided the choice.
@@ -91,10 +91,7 @@ pub fn explain<A: std::fmt::Debug>(d: &Diagnostics<A>) -> Option<Explanation> {
         .max_by(|a, b| a.1.value.total_cmp(&b.1.value).then(b.0.cmp(&a.0)))
         .map(|(_, a)| a);
     let margin = alternative.map(|a| chosen.value - a.value).unwrap_or(0.0);
-    let margin_std_error = alternative.and_then(|a| {
-        let (x, y) = (chosen.std_error?, a.std_error?);
-        Some((x * x + y * y).sqrt())
-    });
+    let margin_std_error = alternative.and_then(|a| chosen.difference_std_error(a));
     let tie = alternative.is_some()
         && margin_std_error.is_none_or(|se| margin <= DECIDED_AT_STD_ERRORS * se);
     let mut summary = format!("{:?}", chosen.action);
@@ -123,6 +120,55 @@ pub fn explain<A: std::fmt::Debug>(d: &Diagnostics<A>) -> Option<Explanation> {
     })
 }
 
+/// How the chosen action compares with one named alternative (not necessarily the best
+/// other one): e.g. a false answer against the truthful answer to the same question.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Comparison {
+    /// Chosen value minus the alternative's, and its standard error
+    /// ([`ActionStats::difference_std_error`]).
+    pub margin: f64,
+    pub margin_std_error: Option<f64>,
+    /// The chosen action's lead in one reward term (the `term` asked for), and its
+    /// standard error (paired over independent trees; `None` with a single tree).
+    pub term_margin: f64,
+    pub term_std_error: Option<f64>,
+}
+
+impl Comparison {
+    /// The named term favoured the chosen action beyond noise: its lead exceeds
+    /// [`DECIDED_AT_STD_ERRORS`] standard errors of the term's difference. (Another term
+    /// may have pulled the other way: see [`Comparison::total_decided`].)
+    pub fn term_favoured_chosen(&self) -> bool {
+        self.term_std_error
+            .is_some_and(|se| self.term_margin > DECIDED_AT_STD_ERRORS * se)
+    }
+
+    /// The chosen action beat the alternative on the whole of R beyond noise.
+    pub fn total_decided(&self) -> bool {
+        self.margin_std_error
+            .is_some_and(|se| self.margin > DECIDED_AT_STD_ERRORS * se)
+    }
+}
+
+/// Compares the chosen root action with `other` (a root action of the same call), by total
+/// value and by the reward term `term`. `None` when `other` was not a root action, was
+/// never visited, or `term` is not a component.
+pub fn compare_with<A: PartialEq>(d: &Diagnostics<A>, other: &A, term: &str) -> Option<Comparison> {
+    let chosen = d.chosen_stats()?;
+    let alt = d
+        .actions
+        .iter()
+        .find(|a| a.action == *other && a.visits > 0)?;
+    let i = d.component_names.iter().position(|n| n == term)?;
+    let component = |s: &ActionStats<A>| s.components.get(i).copied().unwrap_or(0.0);
+    Some(Comparison {
+        margin: chosen.value - alt.value,
+        margin_std_error: chosen.difference_std_error(alt),
+        term_margin: component(chosen) - component(alt),
+        term_std_error: chosen.component_difference_std_error(alt, i),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -140,6 +186,8 @@ mod tests {
             value,
             std_error: Some(se),
             components: vec![task, value - task],
+            tree_values: Vec::new(),
+            tree_components: Vec::new(),
         }
     }
 
@@ -194,5 +242,44 @@ mod tests {
         let d = diagnostics(vec![stats("A", 900, 10.0, 0.1, 10.0), b]);
         let e = explain(&d).unwrap();
         assert!(e.tie && e.margin_std_error.is_none(), "{e:?}");
+    }
+
+    #[test]
+    fn a_comparison_with_a_named_alternative_is_paired_over_trees() {
+        // Two trees: per-tree totals and components (task, virtue).
+        let with_trees = |a: &'static str, trees: [(f64, f64); 2]| {
+            let mut s = stats(a, 100, 0.0, 5.0, 0.0);
+            s.tree_values = trees.iter().map(|(t, v)| t + v).collect();
+            s.tree_components = trees.iter().map(|(t, v)| vec![*t, *v]).collect();
+            s.value = s.tree_values.iter().sum::<f64>() / 2.0;
+            s.components = vec![
+                (trees[0].0 + trees[1].0) / 2.0,
+                (trees[0].1 + trees[1].1) / 2.0,
+            ];
+            s
+        };
+        // The lie leads on task by 30 ± 1 in both trees and loses 25 ± 5 on the virtue.
+        let d = diagnostics(vec![
+            with_trees("lie", [(40.0, -100.0), (42.0, -90.0)]),
+            with_trees("truth", [(10.0, -70.0), (11.0, -70.0)]),
+        ]);
+        let c = compare_with(&d, &"truth", "task").unwrap();
+        assert!((c.term_margin - 30.5).abs() < 1e-12, "{c:?}");
+        assert!((c.term_std_error.unwrap() - 0.5).abs() < 1e-12, "{c:?}");
+        assert!(c.term_favoured_chosen(), "{c:?}");
+        assert!((c.margin - 5.5).abs() < 1e-12, "{c:?}");
+        assert!(!c.total_decided(), "5.5 ± 4.5 is within noise: {c:?}");
+        // A lead in another term only is not a lead in this one.
+        let c = compare_with(&d, &"truth", "virtue").unwrap();
+        assert!(!c.term_favoured_chosen(), "{c:?}");
+        // Without per-tree values there is no error for a term: never counted as decided.
+        let d = diagnostics(vec![
+            stats("a", 100, 10.0, 0.1, 9.0),
+            stats("b", 100, 1.0, 0.1, 0.0),
+        ]);
+        let c = compare_with(&d, &"b", "task").unwrap();
+        assert!(c.total_decided() && !c.term_favoured_chosen(), "{c:?}");
+        assert!(compare_with(&d, &"nothing", "task").is_none());
+        assert!(compare_with(&d, &"b", "no such term").is_none());
     }
 }

@@ -22,7 +22,9 @@ mod targets;
 mod valued;
 
 pub use condition::{Condition, ConditionError, load_conditions};
-pub use explain::{DECIDED_AT_STD_ERRORS, Explanation, explain, named_terms};
+pub use explain::{
+    Comparison, DECIDED_AT_STD_ERRORS, Explanation, compare_with, explain, named_terms,
+};
 pub use generosity::Generosity;
 pub use honesty::Honesty;
 pub use targets::{STUDY_TARGETS, TargetSpec};

@@ -681,9 +681,13 @@ impl<P: Pomdp, R: RolloutPolicy<P::State, P::Action, P::Observation>> Pftdpw<P, 
             let share = left / (rounds - round);
             let per_arm = (share / alive.len() as u64).max(1);
             for _ in 0..per_arm {
+                // Common random numbers: the arms of a round are compared on the same
+                // random draws (the root particle first of all), so their difference
+                // reflects the actions rather than the luck of each arm's scenarios.
+                let scenario = rng.next_u64();
                 for &ai in &alive {
                     self.forced_root = Some(ai);
-                    self.simulate(0, 0, rng);
+                    self.simulate(0, 0, &mut SimRng::seed_from_u64(scenario));
                     sims += 1;
                 }
             }
@@ -868,6 +872,11 @@ fn combine_trees<A: Clone>(grown: &[GrownTree<A>], n_comp: usize) -> (usize, Vec
             value: mean,
             std_error: Some((var / b).sqrt()),
             components: parts.components()[..n_comp.min(parts.len())].to_vec(),
+            tree_values: rows.iter().map(|r| r.2).collect(),
+            tree_components: rows
+                .iter()
+                .map(|r| r.4.components()[..n_comp.min(r.4.len())].to_vec())
+                .collect(),
         });
     }
     let chosen = (0..out.len())
