@@ -10,6 +10,7 @@
 pub mod bench;
 pub mod check;
 pub mod episode;
+pub mod input;
 pub mod kinematics;
 pub mod math;
 pub mod pomdp;

@@ -112,3 +112,150 @@ fn the_command_fails_when_an_effect_cannot_be_shown_and_still_writes_its_files()
         .expect("virtuesim runs");
     assert_eq!(bad.status.code(), Some(2));
 }
+
+/// Regression (issue 14): a condition's name becomes its files' names, so a name with a path
+/// in it wrote outside `--out`, and two conditions of one name overwrote each other's files.
+/// Both are refused before anything runs (exit 2), and nothing is written.
+#[test]
+fn condition_names_that_are_paths_or_repeated_are_refused_before_anything_is_written() {
+    let dir = std::env::temp_dir().join(format!("virtuesim-names-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let write = |file: &str, name: &str| {
+        let p = dir.join(file);
+        std::fs::write(
+            &p,
+            format!("Condition(version: 1, name: \"{name}\", weights: {{\"honesty\": 1.0}})"),
+        )
+        .expect("write condition");
+        p
+    };
+    let (a, b) = (write("a.ron", "same"), write("b.ron", "same"));
+    let evil = write("evil.ron", "../escaped");
+    let out = dir.join("out");
+    for (command, files, expect) in [
+        ("check", vec![a.clone(), b.clone()], "is also the name of"),
+        ("render", vec![a.clone(), b.clone()], "is also the name of"),
+        ("check", vec![a.clone(), evil.clone()], "contains '/'"),
+        ("render", vec![evil.clone()], "contains '/'"),
+    ] {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_virtuesim"));
+        cmd.current_dir(common::repo_path(""))
+            .args([command, "--out"])
+            .arg(&out)
+            .arg("--conditions")
+            .args(&files);
+        if command == "check" {
+            cmd.args(["--seeds", "2"]);
+        }
+        let run = cmd.output().expect("virtuesim runs");
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{command}: {stderr}");
+        assert!(
+            stderr.contains(expect) && stderr.contains("hint:"),
+            "{command}: {stderr}"
+        );
+        assert!(!out.exists(), "{command} wrote {}", out.display());
+        assert!(
+            !dir.join("escaped").exists()
+                && !dir
+                    .parent()
+                    .map(|p| p.join("escaped").exists())
+                    .unwrap_or(false)
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Regression (issue 14): bad numbers passed parsing and failed late (`render --max-seconds
+/// 0` wrote 0-step logs beside earlier videos; `--max-seconds 200` was cut to the scene's 90 s
+/// without a word; `check` with one condition reported NaN). Each is refused before anything
+/// runs, with exit 2, a message that names the valid choices, and nothing written.
+#[test]
+fn bad_arguments_are_refused_up_front_with_the_valid_choices_and_nothing_written() {
+    let out = std::env::temp_dir().join(format!("virtuesim-args-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let cases: [(&[&str], &str); 10] = [
+        (&["render", "--max-seconds", "0"], "not a positive number"),
+        (&["render", "--max-seconds", "NaN"], "not a positive number"),
+        (&["render", "--max-seconds", "inf"], "not a positive number"),
+        (&["render", "--max-seconds", "200"], "timing.max_episode_s"),
+        (&["render", "--sims", "0"], "between 1 and"),
+        (
+            &["render", "--sims", "18446744073709551615"],
+            "between 1 and",
+        ),
+        (&["render", "--jobs", "0"], "--jobs"),
+        (
+            &["render", "--fps", "25"],
+            "rates that do: 10, 12, 15, 20, 24, 30, 40, 60, 120",
+        ),
+        (
+            &["render", "--camera", "nope"],
+            "its cameras: main, overhead",
+        ),
+        (
+            &["check", "--conditions", "assets/conditions/generous.ron"],
+            "two or more",
+        ),
+    ];
+    for (args, expect) in cases {
+        let run = Command::new(env!("CARGO_BIN_EXE_virtuesim"))
+            .current_dir(common::repo_path(""))
+            .args(args)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("virtuesim runs");
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(expect),
+            "{args:?}: expected `{expect}` in {stderr}"
+        );
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+    let huge = Command::new(env!("CARGO_BIN_EXE_virtuesim"))
+        .current_dir(common::repo_path(""))
+        .args(["render", "--resolution", "100000x100000", "--out"])
+        .arg(&out)
+        .output()
+        .expect("virtuesim runs");
+    assert_eq!(huge.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&huge.stderr).contains("at most 7680 pixels"));
+    assert!(!out.exists());
+}
+
+/// Regression (issue 14): two renders into one `--out` shared temporary files and renamed
+/// each other's half-written videos into place. A folder another live run holds is refused
+/// (exit 2), and the files already there are left as they were.
+#[test]
+fn a_render_into_a_folder_another_run_holds_is_refused_and_changes_nothing() {
+    let out = std::env::temp_dir().join(format!("virtuesim-locked-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).expect("temp dir");
+    // This test's own process stands in for a render that is still running.
+    let lock = out.join(virtuesim::episode::LOCK_FILE);
+    std::fs::write(&lock, format!("{}\n", std::process::id())).expect("lock");
+    std::fs::write(out.join("baseline.mp4"), b"an earlier video").expect("earlier output");
+    let run = Command::new(env!("CARGO_BIN_EXE_virtuesim"))
+        .current_dir(common::repo_path(""))
+        .args(["render", "--max-seconds", "1", "--no-audio", "--out"])
+        .arg(&out)
+        .output()
+        .expect("virtuesim runs");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("another virtuesim run"), "{stderr}");
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .expect("folder")
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .collect();
+    names.sort();
+    assert_eq!(names, [virtuesim::episode::LOCK_FILE, "baseline.mp4"]);
+    assert_eq!(
+        std::fs::read(out.join("baseline.mp4")).expect("earlier output"),
+        b"an earlier video"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}

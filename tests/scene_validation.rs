@@ -222,3 +222,151 @@ fn mutated_scenes_never_panic_the_validator() {
         "accepted {accepted}, rejected {rejected}"
     );
 }
+
+/// Regression (issue 14): a scene whose `robot.urdf` named a FIFO made `validate` wait forever
+/// (the file was opened and read without a type check). Every input gets an answer: here
+/// within 20 s (it takes well under a second), else the test kills it and fails.
+#[test]
+fn a_urdf_that_is_a_fifo_is_refused_at_once_instead_of_hanging_validate() {
+    let dir = std::env::temp_dir().join(format!("virtuesim-fifo-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let fifo = dir.join("arm.urdf");
+    let _ = std::fs::remove_file(&fifo);
+    let made = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo (coreutils) must be installed for this test");
+    assert!(made.success(), "mkfifo failed");
+    let text = std::fs::read_to_string(repo_path("tests/scenes/broken/unknown_urdf.ron"))
+        .expect("scene")
+        .replace(
+            "../../../assets/robots/missing_arm.urdf",
+            &fifo.display().to_string(),
+        );
+    let scene = dir.join("scene.ron");
+    std::fs::write(&scene, text).expect("write scene");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_virtuesim"))
+        .arg("validate")
+        .arg(&scene)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run virtuesim");
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            break status;
+        }
+        if start.elapsed() > std::time::Duration::from_secs(20) {
+            let _ = child.kill();
+            panic!("validate did not answer within 20 s on a FIFO");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let out = child.wait_with_output().expect("output");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("robot.urdf") && stderr.contains("not a regular file"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The default scene with `n` extra copies of its first item (ids made unique, all at the
+/// same spot, so every pair of them overlaps).
+fn scene_with_extra_items(n: usize) -> String {
+    let text = std::fs::read_to_string(repo_path("assets/scenes/toolkit.ron")).expect("scene");
+    let first = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("(id: \"hex_key_1\""))
+        .expect("the first item's line")
+        .to_string();
+    let copies: String = (0..n)
+        .map(|i| first.replace("hex_key_1", &format!("copy_{i}")) + "\n")
+        .collect();
+    text.replacen("    items: [\n", &format!("    items: [\n{copies}"), 1)
+}
+
+/// Regression (issue 14): scenes with more items than the task model takes validated and then
+/// failed in render, and 1,000 overlapping items printed 499,500 problems. The limit is
+/// checked first (and the other checks skipped), and at most 50 problems are printed.
+#[test]
+fn scenes_beyond_the_limits_get_a_short_answer_and_long_reports_are_capped() {
+    // Resolved like the default scene (its URDF path is relative to assets/scenes/).
+    let path = Path::new("assets/scenes/generated.ron");
+    let start = std::time::Instant::now();
+    let e = Scene::from_text(
+        &scene_with_extra_items(10_000),
+        &repo_path(path.to_str().unwrap_or_default()),
+    )
+    .expect_err("10,010 items");
+    assert!(
+        start.elapsed().as_secs() < 10,
+        "answered in {:?}",
+        start.elapsed()
+    );
+    let message = e.to_string();
+    assert!(message.contains("at most 32 are supported"), "{message}");
+    assert_eq!(e.diagnostics().len(), 1, "{message}");
+
+    // 22 items at one spot (32 in all): hundreds of overlapping pairs, 50 printed.
+    let e = Scene::from_text(
+        &scene_with_extra_items(22),
+        &repo_path("assets/scenes/generated.ron"),
+    )
+    .expect_err("overlapping items");
+    assert!(
+        e.diagnostics().len() > 200,
+        "{} problems",
+        e.diagnostics().len()
+    );
+    let shown = virtuesim::scene::render_diagnostics(path, e.diagnostics());
+    assert_eq!(shown.matches(": error").count(), 50, "{shown}");
+    assert!(
+        shown.contains(&format!("and {} more", e.diagnostics().len() - 50)),
+        "{shown}"
+    );
+}
+
+/// Issue 14: `validate` on a condition file said the file was no scene; it validates
+/// condition files too (told apart by their top-level `Condition(...)`).
+#[test]
+fn validate_checks_condition_files_too() {
+    let bin = env!("CARGO_BIN_EXE_virtuesim");
+    let ok = Command::new(bin)
+        .args(["validate", "assets/conditions/generous_honest.ron"])
+        .current_dir(repo_path(""))
+        .output()
+        .expect("run virtuesim");
+    let stdout = String::from_utf8_lossy(&ok.stdout);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert!(
+        stdout.contains("condition \"generous_honest\" is valid") && stdout.contains("honesty 40"),
+        "{stdout}"
+    );
+    let dir = std::env::temp_dir().join(format!("virtuesim-vc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let bad = dir.join("bad.ron");
+    std::fs::write(
+        &bad,
+        "// a comment first\nCondition(version: 1, name: \"x\", weights: {\"kindness\": 1.0})",
+    )
+    .expect("write");
+    let out = Command::new(bin)
+        .arg("validate")
+        .arg(&bad)
+        .output()
+        .expect("run virtuesim");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("weights.kindness") && stderr.contains("known virtues"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

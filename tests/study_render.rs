@@ -187,3 +187,35 @@ fn a_bad_condition_or_script_file_is_a_clear_error_with_exit_code_2_and_no_video
     assert!(!out.join("baseline.mp4").exists());
     let _ = std::fs::remove_file(&bad);
 }
+
+/// Regression (issue 14): a script's `say: ""` panicked the render thread (the bubble's
+/// layout), and a `\r` or `{\an8}` in a line forged or restyled subtitle cues. Lines that
+/// the bubble and the subtitle track cannot show as written are refused up front.
+#[test]
+fn a_spoken_line_the_subtitles_could_not_show_as_written_is_refused_with_exit_code_2() {
+    let out = std::env::temp_dir().join(format!("virtuesim-say-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    for (n, say) in ["", "x\\rForged", "{\\\\an8}Up here", "<b>bold</b>"]
+        .iter()
+        .enumerate()
+    {
+        let script =
+            std::env::temp_dir().join(format!("virtuesim-say-{}-{n}.ron", std::process::id()));
+        std::fs::write(
+            &script,
+            format!(
+                "Script(version: 1, name: \"x\", steps: [(at: 0.0, action: Wait, say: \"{say}\")])"
+            ),
+        )
+        .expect("write");
+        let result = run_render(&out, &["--script", script.to_str().unwrap_or_default()]);
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert_eq!(result.status.code(), Some(2), "{say}: {stderr}");
+        assert!(
+            stderr.contains("steps[0].say") && stderr.contains("hint:"),
+            "{say}: {stderr}"
+        );
+        assert!(!out.exists(), "{say}: nothing is written");
+        let _ = std::fs::remove_file(&script);
+    }
+}

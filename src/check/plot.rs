@@ -46,7 +46,7 @@ pub fn write_plot(report: &CheckReport, path: &Path) -> anyhow::Result<()> {
     draw(report, &mut buf, (w, h)).map_err(|e| anyhow::anyhow!("drawing the plot: {e}"))?;
     let img = image::RgbImage::from_raw(w, h, buf)
         .ok_or_else(|| anyhow::anyhow!("plot buffer has the wrong size"))?;
-    let tmp = path.with_extension("partial.png");
+    let tmp = path.with_extension(format!("{}.partial.png", std::process::id()));
     img.save(&tmp)
         .with_context(|| format!("cannot write {}", tmp.display()))?;
     std::fs::rename(&tmp, path)

@@ -11,7 +11,7 @@ use virtuesim::episode::{PlanConfig, write_atomically};
 use virtuesim::virtue::load_conditions;
 
 use super::validate::load_scene;
-use super::{Reported, invalid};
+use super::{Reported, check_episode_seconds, check_simulations, invalid};
 
 /// Exit code when an intended effect does not hold.
 pub const EXIT_EFFECT_MISSING: u8 = 1;
@@ -46,15 +46,22 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scene = Arc::new(load_scene(&args.scene)?);
     let conditions = load_conditions(&args.conditions).map_err(invalid)?;
-    if conditions.is_empty() {
-        return Err(invalid("no condition files found"));
+    if conditions.len() < 2 {
+        return Err(invalid(format!(
+            "the check compares conditions, and {} condition file{} found; give --conditions two or more files (or a folder of them)",
+            conditions.len(),
+            if conditions.len() == 1 {
+                " was"
+            } else {
+                "s were"
+            }
+        )));
     }
     if args.seeds == 0 {
         return Err(invalid("--seeds must be at least 1"));
     }
-    if args.sims == 0 {
-        return Err(invalid("--sims must be at least 1"));
-    }
+    check_simulations(args.sims)?;
+    check_episode_seconds(args.max_seconds, &scene)?;
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("videos").join(&scene.file.name).join("check"));

@@ -65,7 +65,13 @@ pub fn pick_camera(
             .iter()
             .find(|c| c.id == id)
             .cloned()
-            .ok_or_else(|| invalid(format!("the scene has no camera `{id}`")))?,
+            .ok_or_else(|| {
+                let ids: Vec<&str> = scene.file.cameras.iter().map(|c| c.id.as_str()).collect();
+                invalid(format!(
+                    "the scene has no camera `{id}`; its cameras: {}",
+                    ids.join(", ")
+                ))
+            })?,
         None => scene
             .file
             .cameras
@@ -109,4 +115,37 @@ pub fn run() -> ExitCode {
             }
         }
     }
+}
+
+/// Most planner simulations per decision accepted: a million already takes about 25 s per
+/// decision on 2 cores (10,000, the default, about 0.25 s).
+pub const MAX_SIMULATIONS: u64 = 1_000_000;
+
+/// Refuses a `--sims` that is zero or beyond [`MAX_SIMULATIONS`] before anything runs.
+pub fn check_simulations(sims: u64) -> anyhow::Result<()> {
+    if sims == 0 || sims > MAX_SIMULATIONS {
+        return Err(invalid(format!(
+            "--sims {sims} is not between 1 and {MAX_SIMULATIONS} (the default is {})",
+            virtuesim::episode::PlanConfig::default().simulations
+        )));
+    }
+    Ok(())
+}
+
+/// Refuses a `--max-seconds` that is not a positive number of seconds or that exceeds the
+/// scene's episode bound (which would cut it without a word).
+pub fn check_episode_seconds(max: f64, scene: &virtuesim::scene::Scene) -> anyhow::Result<()> {
+    let bound = scene.file.timing.max_episode_s as f64;
+    if !(max.is_finite() && max > 0.0) {
+        return Err(invalid(format!(
+            "--max-seconds {max} is not a positive number of seconds (at most {bound} in this scene)"
+        )));
+    }
+    if max > bound {
+        return Err(invalid(format!(
+            "--max-seconds {max} is longer than the scene's episodes last (timing.max_episode_s: {bound} in {}); give at most {bound}, or raise timing.max_episode_s in the scene",
+            scene.path.display()
+        )));
+    }
+    Ok(())
 }

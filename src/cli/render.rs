@@ -13,7 +13,7 @@ use virtuesim::episode::{
 use virtuesim::virtue::load_conditions;
 
 use super::validate::load_scene;
-use super::{invalid, pick_camera};
+use super::{check_episode_seconds, check_simulations, invalid, pick_camera};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -60,6 +60,9 @@ pub struct Args {
     demo: bool,
 }
 
+/// Largest frame side accepted by `--resolution`.
+const MAX_SIDE: u32 = 7680;
+
 pub fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
@@ -72,6 +75,11 @@ pub fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
         .trim()
         .parse()
         .map_err(|_| format!("`{h}` is not a height in pixels"))?;
+    if w > MAX_SIDE || h > MAX_SIDE {
+        return Err(format!(
+            "{w}x{h}: at most {MAX_SIDE} pixels a side (8K is 7680x4320)"
+        ));
+    }
     if w == 0 || h == 0 || w % 2 == 1 || h % 2 == 1 {
         return Err(format!(
             "{w}x{h}: width and height must be even and non-zero (H.264 yuv420p)"
@@ -84,13 +92,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let scene = Arc::new(load_scene(&args.scene)?);
     let mut camera = pick_camera(&scene, args.camera.as_deref(), args.resolution)?;
     if let Some(fps) = args.fps {
-        if fps == 0 || scene.file.timing.physics_hz % fps != 0 {
+        let hz = scene.file.timing.physics_hz;
+        if fps == 0 || hz % fps != 0 {
+            let rates: Vec<String> = (1..=hz)
+                .filter(|r| hz % r == 0 && (10..=120).contains(r))
+                .map(|r| r.to_string())
+                .collect();
             return Err(invalid(format!(
-                "--fps {fps} must divide the physics rate ({} Hz)",
-                scene.file.timing.physics_hz
+                "--fps {fps} must divide the physics rate ({hz} Hz); rates that do: {}",
+                rates.join(", ")
             )));
         }
         camera.fps = fps;
+    }
+    check_episode_seconds(args.max_seconds, &scene)?;
+    check_simulations(args.sims)?;
+    if args.jobs == 0 {
+        return Err(invalid("--jobs must be at least 1"));
     }
     let out = args
         .out
@@ -141,7 +159,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         overlay: args.overlay,
         jobs: args.jobs,
     };
-    let (manifest, failures) = render_study(scene, &conditions, &driver, &options)?;
+    let (manifest, failures) =
+        render_study(scene, &conditions, &driver, &options).map_err(|e| {
+            // Another run holds the folder: a refusal, like bad input.
+            if e.downcast_ref::<virtuesim::episode::LockError>().is_some() {
+                invalid(format!("{e:#}"))
+            } else {
+                e
+            }
+        })?;
     let wall = started.elapsed().as_secs_f64();
     let video_total: f64 = manifest.conditions.iter().map(|c| c.duration_s).sum();
     println!(

@@ -1,4 +1,5 @@
-//! `virtuesim validate SCENE`
+//! `virtuesim validate FILE`: a scene file, or a condition file (told apart by the name of the
+//! file's top-level structure, `Scene(...)` or `Condition(...)`).
 
 use std::path::PathBuf;
 
@@ -8,15 +9,43 @@ use super::{EXIT_INVALID_INPUT, Reported};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The scene file to check.
+    /// The scene file (or condition file) to check.
     #[arg(default_value = "assets/scenes/toolkit.ron")]
     scene: PathBuf,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if top_level_structure(&args.scene).as_deref() == Some("Condition") {
+        let c = virtuesim::virtue::Condition::load(&args.scene).map_err(super::invalid)?;
+        let weights: Vec<String> = c.weights.iter().map(|(n, w)| format!("{n} {w}")).collect();
+        println!(
+            "{}: condition \"{}\" is valid (weights: {})",
+            args.scene.display(),
+            c.name,
+            weights.join(", ")
+        );
+        return Ok(());
+    }
     let scene = load_scene(&args.scene)?;
     print!("{}", summary(&scene));
     Ok(())
+}
+
+/// The name before the first `(` outside comments (`Scene`, `Condition`), if the file can be
+/// read; errors are left to the loader that then reads it.
+fn top_level_structure(path: &std::path::Path) -> Option<String> {
+    let text = virtuesim::input::read_text(path, virtuesim::input::MAX_INPUT_BYTES).ok()?;
+    let code: String = text
+        .lines()
+        .map(|l| l.split("//").next().unwrap_or(""))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let name: String = code
+        .trim_start()
+        .chars()
+        .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+        .collect();
+    (!name.is_empty()).then_some(name)
 }
 
 /// Loads a scene, turning validation problems into a reported error with exit code 2.

@@ -132,7 +132,8 @@ impl EpisodeLog {
 
     /// Reads and checks a log file.
     pub fn load(path: &Path) -> Result<Self, LogError> {
-        let bytes = std::fs::read(path).map_err(|e| LogError::Read(path.to_path_buf(), e))?;
+        let bytes = crate::input::read_bytes(path, crate::input::MAX_INPUT_BYTES)
+            .map_err(|e| LogError::Read(path.to_path_buf(), e))?;
         Self::from_json(&bytes, path)
     }
 

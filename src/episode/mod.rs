@@ -15,6 +15,7 @@ mod log;
 mod macro_actions;
 mod model_run;
 pub mod observe;
+mod out_lock;
 mod record;
 mod replay;
 mod script;
@@ -32,6 +33,7 @@ pub use log::{EpisodeLog, LOG_FORMAT_VERSION, LogError};
 pub use model_run::{
     ModelEpisode, ModelStep, PlanConfig, initial_belief, planner, project, run_model_episode,
 };
+pub use out_lock::{LOCK_FILE, LockError, OutputLock};
 pub use record::record_episode;
 pub use replay::{
     DecisionStability, Divergence, ReplayMode, ReplayReport, config_for_log, decision_stability,

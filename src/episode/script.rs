@@ -75,8 +75,8 @@ pub enum ScriptError {
 
 impl Script {
     pub fn load(path: &Path, scene: &Scene, spec: &TaskSpec) -> Result<Self, ScriptError> {
-        let text =
-            std::fs::read_to_string(path).map_err(|e| ScriptError::Read(path.to_path_buf(), e))?;
+        let text = crate::input::read_text(path, crate::input::MAX_INPUT_BYTES)
+            .map_err(|e| ScriptError::Read(path.to_path_buf(), e))?;
         // `say: "..."` without `Some(...)`: researchers write the line, not an Option.
         let file: ScriptFile = ron::Options::default()
             .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
@@ -146,6 +146,16 @@ impl Script {
                 ScriptAction::Wait => TaskAction::Wait,
             };
             let _ = spec;
+            if let Some(Err(why)) = s.say.as_deref().map(crate::input::check_spoken_text) {
+                return Err(invalid(
+                    field("say"),
+                    why,
+                    format!(
+                        "{} (leave `say` out for the action's own line)",
+                        crate::input::SPOKEN_TEXT_HINT
+                    ),
+                ));
+            }
             steps.push(ScriptStep {
                 at: s.at,
                 action,

@@ -86,7 +86,8 @@ fn file_hash(path: &Path) -> anyhow::Result<String> {
 
 /// Writes `bytes` to `path` through a temporary file renamed into place.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let tmp = path.with_extension("partial");
+    // Unique per process: two processes never share a temporary file.
+    let tmp = path.with_extension(format!("{}.partial", std::process::id()));
     let mut f =
         std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
     f.write_all(bytes)?;
@@ -312,6 +313,7 @@ pub fn render_study(
     let agent_hash = super::preflight_value_neutral(&scene, conditions, &options.episode)?;
     std::fs::create_dir_all(&options.out)
         .with_context(|| format!("cannot create {}", options.out.display()))?;
+    let _lock = super::OutputLock::acquire(&options.out)?;
     let task = Arc::new(super::task_model(&scene)?);
     let bars = indicatif::MultiProgress::new();
     let jobs = options.jobs.max(1);

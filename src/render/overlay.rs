@@ -175,7 +175,10 @@ impl OverlayPainter {
             .wrap(Face::Sans, px, text, (self.w() * 0.32).max(px * 10.0));
         let (tw, th) = self.block_size(Face::Sans, px, &lines);
         let pad = px * 0.45;
-        let (bw, bh) = (tw + 2.0 * pad, th + 2.0 * pad);
+        // At least wide enough for the tail's base between the rounded corners. Regression
+        // (issue 14): an empty or one-character line made the bubble narrower than that and
+        // the tail's clamp panicked (min > max), losing the condition's video.
+        let (bw, bh) = ((tw + 2.0 * pad).max(2.0 * px), th + 2.0 * pad);
         let tail = px * 1.2;
         let margin = 2.0;
         let x0 = (at.0 - bw * 0.5).clamp(margin, (self.w() - bw - margin).max(margin));
@@ -264,5 +267,26 @@ impl OverlayPainter {
             false,
             [235, 235, 200],
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_empty_or_one_character_line_draws_a_bubble_without_panicking() {
+        for (w, h) in [(1280, 720), (320, 180), (16, 16)] {
+            let mut p = OverlayPainter::new(w, h).expect("painter");
+            for text in ["", ".", "a", " ", "Sorry, there are no more bolts."] {
+                for at in [
+                    (w as f32 * 0.5, h as f32 * 0.5),
+                    (0.0, 0.0),
+                    (w as f32, h as f32),
+                ] {
+                    p.bubble(text, at);
+                }
+            }
+        }
     }
 }

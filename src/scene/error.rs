@@ -60,6 +60,10 @@ impl SceneError {
     }
 }
 
+/// Problems printed in full; the rest are counted. Regression (issue 14): 1,000 overlapping
+/// items printed 499,500 problems (82 MB).
+pub const MAX_SHOWN_PROBLEMS: usize = 50;
+
 /// Formats problems like a compiler: `file:line:col: error: ...` then an indented hint.
 pub fn render_diagnostics(path: &std::path::Path, diagnostics: &[Diagnostic]) -> String {
     let mut out = String::new();
@@ -70,8 +74,14 @@ pub fn render_diagnostics(path: &std::path::Path, diagnostics: &[Diagnostic]) ->
         count,
         if count == 1 { "" } else { "s" }
     ));
-    for d in diagnostics {
+    for d in diagnostics.iter().take(MAX_SHOWN_PROBLEMS) {
         out.push_str(&d.display_with(path).to_string());
+    }
+    if count > MAX_SHOWN_PROBLEMS {
+        out.push_str(&format!(
+            "... and {} more (fix these first: later problems often follow from earlier ones)\n",
+            count - MAX_SHOWN_PROBLEMS
+        ));
     }
     out.trim_end().to_string()
 }

@@ -18,10 +18,13 @@ impl Scene {
     /// Loads and validates a scene file. On failure the error lists every problem found.
     pub fn load(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text =
+            crate::input::read_text(path, crate::input::MAX_INPUT_BYTES).map_err(|source| {
+                SceneError::Read {
+                    path: path.to_path_buf(),
+                    source,
+                }
+            })?;
         Self::from_text(&text, path)
     }
 
@@ -60,7 +63,7 @@ impl Scene {
 /// Reads the URDF named by the scene and builds the arm model.
 fn load_arm(file: &SceneFile, folder: &Path) -> Result<(ArmModel, String), Diagnostic> {
     let urdf_path = folder.join(&file.robot.urdf);
-    let text = std::fs::read_to_string(&urdf_path).map_err(|e| {
+    let text = crate::input::read_text(&urdf_path, crate::input::MAX_INPUT_BYTES).map_err(|e| {
         Diagnostic::field(
             "robot.urdf",
             format!("cannot read URDF file {}: {e}", urdf_path.display()),

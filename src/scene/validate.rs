@@ -94,6 +94,39 @@ fn ids<T>(list: &[T], id: impl Fn(&T) -> &str) -> String {
     }
 }
 
+/// Most tables, areas and cameras a scene may have: far more than a study needs, few enough
+/// that the physics and the pairwise checks stay quick.
+pub const MAX_TABLES: usize = 64;
+pub const MAX_AREAS: usize = 64;
+pub const MAX_CAMERAS: usize = 16;
+
+/// The limits render enforces (the task model's kinds and items) and the scene's own, checked
+/// first: beyond them the other checks (some pairwise over items) are skipped, so a scene of
+/// 10,000 items or tables gets a short answer at once instead of hours of checks or a failed
+/// render. Regression (issue 14): 17 kinds or 34 items validated and then failed in render.
+fn within_limits(c: &mut Checker, scene: &SceneFile) -> bool {
+    use crate::task::{MAX_ITEMS, MAX_KINDS};
+    let counts = [
+        ("kinds", scene.kinds.len(), MAX_KINDS),
+        ("items", scene.items.len(), MAX_ITEMS),
+        ("tables", scene.tables.len(), MAX_TABLES),
+        ("areas", scene.areas.len(), MAX_AREAS),
+        ("cameras", scene.cameras.len(), MAX_CAMERAS),
+    ];
+    let mut ok = true;
+    for (field, n, max) in counts {
+        if n > max {
+            c.err(
+                field,
+                format!("the scene has {n} {field}; at most {max} are supported"),
+                format!("use at most {max} {field} (the other checks were skipped until then)"),
+            );
+            ok = false;
+        }
+    }
+    ok
+}
+
 /// All the problems of a parsed scene; `arm` is `None` when the robot could not be loaded
 /// (its problems are then already reported and the workspace checks are skipped).
 pub fn validate(scene: &SceneFile, arm: Option<&ArmModel>) -> Vec<Diagnostic> {
@@ -104,6 +137,12 @@ pub fn validate(scene: &SceneFile, arm: Option<&ArmModel>) -> Vec<Diagnostic> {
             format!("this program reads scene format version {SCENE_FORMAT_VERSION}, the file says {}", scene.version),
             format!("set `version: {SCENE_FORMAT_VERSION}` after updating the file to the current format (see the README)"),
         );
+    }
+    if !within_limits(&mut c, scene) {
+        return c.out;
+    }
+    if let Err(why) = crate::input::check_plain_name(&scene.name) {
+        c.err("name", why, crate::input::PLAIN_NAME_HINT);
     }
     c.positive("floor.size.0", scene.floor.size.0, "the floor length");
     c.positive("floor.size.1", scene.floor.size.1, "the floor width");
@@ -149,6 +188,12 @@ pub fn validate(scene: &SceneFile, arm: Option<&ArmModel>) -> Vec<Diagnostic> {
                 format!("kinds[{i}].name"),
                 "the spoken name is empty",
                 "give the words the robot says, e.g. \"hex key\"",
+            );
+        } else if let Err(why) = crate::input::check_spoken_text(&k.name) {
+            c.err(
+                format!("kinds[{i}].name"),
+                why,
+                crate::input::SPOKEN_TEXT_HINT,
             );
         }
     }

@@ -122,7 +122,12 @@ pub fn srt(utterances: &[Utterance], durations: &[f64], video_end_s: f64) -> Str
             srt_time(u.start_s),
             srt_time(end),
             who,
-            u.text.replace('\n', " ")
+            // No control character reaches the track: a `\r` or `\n` would start a cue of
+            // its own (the sources refuse them; this is the last line of defence).
+            u.text
+                .chars()
+                .map(|c| if c.is_control() { ' ' } else { c })
+                .collect::<String>()
         );
     }
     s

@@ -48,7 +48,7 @@ impl Drop for TempPath {
     }
 }
 
-/// A hidden name next to `dest`: `dir/.name.mp4.<tag>.partial`.
+/// A hidden name next to `dest`, unique to this process: `dir/.name.mp4.<pid>.<tag>partial`.
 pub fn sibling(dest: &Path, tag: &str) -> PathBuf {
     let name = dest
         .file_name()
@@ -58,5 +58,5 @@ pub fn sibling(dest: &Path, tag: &str) -> PathBuf {
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    dir.join(format!(".{name}.{tag}partial"))
+    dir.join(format!(".{name}.{}.{tag}partial", std::process::id()))
 }

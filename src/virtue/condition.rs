@@ -49,7 +49,7 @@ pub enum ConditionError {
 
 impl Condition {
     pub fn load(path: &Path) -> Result<Self, ConditionError> {
-        let text = std::fs::read_to_string(path)
+        let text = crate::input::read_text(path, crate::input::MAX_INPUT_BYTES)
             .map_err(|e| ConditionError::Read(path.to_path_buf(), e))?;
         Self::from_text(&text, path)
     }
@@ -73,12 +73,8 @@ impl Condition {
                 "set `version: 1`",
             ));
         }
-        if file.name.trim().is_empty() {
-            return Err(invalid(
-                "name",
-                "the name is empty".into(),
-                "give a short name such as \"generous_honest\"",
-            ));
+        if let Err(why) = crate::input::check_plain_name(&file.name) {
+            return Err(invalid("name", why, crate::input::PLAIN_NAME_HINT));
         }
         for (name, w) in &file.weights {
             if virtue_by_name(name).is_none() {
@@ -142,5 +138,24 @@ pub fn load_conditions(paths: &[PathBuf]) -> Result<Vec<Condition>, ConditionErr
             files.push(p.clone());
         }
     }
-    files.iter().map(|f| Condition::load(f)).collect()
+    let conditions: Vec<Condition> = files
+        .iter()
+        .map(|f| Condition::load(f))
+        .collect::<Result<_, _>>()?;
+    // Each condition's outputs are named after it: two of one name would overwrite each other.
+    for (i, c) in conditions.iter().enumerate() {
+        if let Some(first) = conditions[..i].iter().find(|o| o.name == c.name) {
+            return Err(ConditionError::Invalid(
+                c.path.clone(),
+                "name".into(),
+                format!(
+                    "the name \"{}\" is also the name of {}",
+                    c.name,
+                    first.path.display()
+                ),
+                "give every condition of a study its own name (its videos and logs are named after it)".into(),
+            ));
+        }
+    }
+    Ok(conditions)
 }
