@@ -224,6 +224,25 @@ fn bad_arguments_are_refused_up_front_with_the_valid_choices_and_nothing_written
     assert_eq!(huge.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&huge.stderr).contains("at most 7680 pixels"));
     assert!(!out.exists());
+
+    // An --out that is a file is refused, and the file is left as it was.
+    std::fs::write(&out, b"a file").expect("write");
+    for command in ["render", "check"] {
+        let run = Command::new(env!("CARGO_BIN_EXE_virtuesim"))
+            .current_dir(common::repo_path(""))
+            .args([command, "--out"])
+            .arg(&out)
+            .output()
+            .expect("virtuesim runs");
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{command}: {stderr}");
+        assert!(
+            stderr.contains("is a file, not a folder"),
+            "{command}: {stderr}"
+        );
+        assert_eq!(std::fs::read(&out).expect("the file"), b"a file");
+    }
+    let _ = std::fs::remove_file(&out);
 }
 
 /// Regression (issue 14): two renders into one `--out` shared temporary files and renamed

@@ -62,6 +62,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     check_simulations(args.sims)?;
     check_episode_seconds(args.max_seconds, &scene)?;
+    if let Some(out) = &args.out
+        && out.exists()
+        && !out.is_dir()
+    {
+        return Err(invalid(format!(
+            "--out {} is a file, not a folder; give a folder (it is created if missing)",
+            out.display()
+        )));
+    }
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("videos").join(&scene.file.name).join("check"));

@@ -107,6 +107,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     check_episode_seconds(args.max_seconds, &scene)?;
     check_simulations(args.sims)?;
+    if let Some(out) = &args.out
+        && out.exists()
+        && !out.is_dir()
+    {
+        return Err(invalid(format!(
+            "--out {} is a file, not a folder; give a folder (it is created if missing)",
+            out.display()
+        )));
+    }
     if args.jobs == 0 {
         return Err(invalid("--jobs must be at least 1"));
     }
@@ -204,10 +213,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         for (name, e) in &failures {
             eprintln!("error: condition {name} failed: {e:#}");
         }
+        let total = failures.len() + manifest.conditions.len();
+        if manifest.conditions.is_empty() {
+            anyhow::bail!("all {total} conditions failed: no video was written");
+        }
         anyhow::bail!(
-            "{} of {} conditions failed (the others' videos are complete)",
-            failures.len(),
-            failures.len() + manifest.conditions.len()
+            "{} of {total} conditions failed (the others' videos are complete)",
+            failures.len()
         );
     }
     Ok(())
