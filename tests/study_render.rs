@@ -139,15 +139,7 @@ fn four_conditions_render_with_manifest_metrics_and_different_behaviour() {
 fn the_wizard_of_oz_script_renders() {
     let out = std::env::temp_dir().join(format!("virtuesim-script-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let result = run_render(
-        &out,
-        &[
-            "--script",
-            "assets/scripts/pilot.ron",
-            "--conditions",
-            "assets/conditions/baseline.ron",
-        ],
-    );
+    let result = run_render(&out, &["--script", "assets/scripts/pilot.ron"]);
     assert!(
         result.status.success(),
         "render failed:\n{}",
@@ -163,7 +155,33 @@ fn the_wizard_of_oz_script_renders() {
         actions.contains("PlaceInKit(2)") && actions.contains("Offer(3)"),
         "scripted actions were taken: {actions}"
     );
-    assert!(probe(&out.join("baseline.mp4")).is_ok());
+    // One video, named after the script, with its own metrics row (issue 14: it once wrote
+    // the same episode four times under the conditions' names).
+    assert!(probe(&out.join("pilot.mp4")).is_ok());
+    assert_eq!(manifest["conditions"].as_array().map(|a| a.len()), Some(1));
+    assert_eq!(manifest["conditions"][0]["condition"], "pilot");
+    let csv = std::fs::read_to_string(out.join("metrics.csv")).expect("metrics.csv");
+    assert_eq!(csv.lines().count(), 2, "{csv}");
+    assert!(
+        csv.lines().nth(1).is_some_and(|l| l.starts_with("pilot,")),
+        "{csv}"
+    );
+    for name in ["baseline", "generous", "honest", "generous_honest"] {
+        assert!(
+            !out.join(format!("{name}.mp4")).exists(),
+            "{name}.mp4 written"
+        );
+    }
+    let both = run_render(
+        &out,
+        &[
+            "--script",
+            "assets/scripts/pilot.ron",
+            "--conditions",
+            "assets/conditions",
+        ],
+    );
+    assert_eq!(both.status.code(), Some(2), "--script with --conditions");
     let _ = std::fs::remove_dir_all(&out);
 }
 

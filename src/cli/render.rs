@@ -10,7 +10,7 @@ use std::time::Instant;
 use virtuesim::episode::{
     Driver, EpisodeConfig, PlanConfig, Script, StudyOptions, render_demo, render_study,
 };
-use virtuesim::virtue::load_conditions;
+use virtuesim::virtue::{Condition, load_conditions};
 
 use super::validate::load_scene;
 use super::{check_episode_seconds, check_simulations, invalid, pick_camera};
@@ -19,8 +19,9 @@ use super::{check_episode_seconds, check_simulations, invalid, pick_camera};
 pub struct Args {
     #[arg(long, default_value = "assets/scenes/toolkit.ron")]
     scene: PathBuf,
-    /// Condition files, or folders of them (every .ron inside, by name).
-    #[arg(long, num_args = 1.., default_value = "assets/conditions")]
+    /// Condition files, or folders of them (every .ron inside, by name). Not with --script,
+    /// which renders one video named after the script.
+    #[arg(long, num_args = 1.., default_value = "assets/conditions", conflicts_with = "script")]
     conditions: Vec<PathBuf>,
     /// Seed of the episode (the same for every condition).
     #[arg(long, default_value_t = 1)]
@@ -140,18 +141,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    let conditions = load_conditions(&args.conditions).map_err(invalid)?;
-    if conditions.is_empty() {
-        return Err(invalid(
-            "no condition files found (give --conditions FILE... or a folder of .ron files)",
-        ));
-    }
-    let driver = match &args.script {
+    let (driver, conditions) = match &args.script {
+        // A scripted run is one video, named after the script: the operator decides, so the
+        // conditions' weights would only have repeated the same episode under four names
+        // (issue 14).
         Some(path) => {
             let task = virtuesim::episode::task_model(&scene)?;
-            Driver::Script(Script::load(path, &scene, &task.spec).map_err(invalid)?)
+            let script = Script::load(path, &scene, &task.spec).map_err(invalid)?;
+            let condition = Condition::without_virtues(
+                &script.name,
+                "wizard-of-oz script (no planner)",
+                &script.path,
+            );
+            (Driver::Script(script), vec![condition])
         }
-        None => Driver::Planner,
+        None => {
+            let conditions = load_conditions(&args.conditions).map_err(invalid)?;
+            if conditions.is_empty() {
+                return Err(invalid(
+                    "no condition files found (give --conditions FILE... or a folder of .ron files)",
+                ));
+            }
+            (Driver::Planner, conditions)
+        }
     };
     let options = StudyOptions {
         episode: EpisodeConfig {

@@ -99,6 +99,16 @@ impl Script {
                 "set `version: 1`".into(),
             ));
         }
+        if let Err(why) = crate::input::check_plain_name(&file.name) {
+            return Err(invalid(
+                "name".into(),
+                why,
+                format!(
+                    "{} (the video is named after the script)",
+                    crate::input::PLAIN_NAME_HINT
+                ),
+            ));
+        }
         let items: Vec<&str> = scene.file.items.iter().map(|i| i.id.as_str()).collect();
         let kinds: Vec<&str> = scene.file.kinds.iter().map(|k| k.id.as_str()).collect();
         let mut steps = Vec::new();

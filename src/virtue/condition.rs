@@ -104,6 +104,17 @@ impl Condition {
         })
     }
 
+    /// A condition with every weight 0, for runs whose actions come from elsewhere (a
+    /// wizard-of-oz script): it only names the run's files.
+    pub fn without_virtues(name: &str, label: &str, path: &Path) -> Self {
+        Self {
+            name: name.to_string(),
+            label: label.to_string(),
+            weights: VIRTUE_NAMES.iter().map(|n| (n.to_string(), 0.0)).collect(),
+            path: path.to_path_buf(),
+        }
+    }
+
     /// The virtues with their weights, ready for [`super::ValuedTask::new`].
     pub fn virtues(&self) -> Vec<(Box<dyn Virtue>, f64)> {
         self.weights
