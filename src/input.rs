@@ -128,7 +128,7 @@ pub const SPOKEN_TEXT_HINT: &str = "write plain words and punctuation, at most 2
 
 /// The hint that goes with [`check_plain_name`]'s errors.
 pub const PLAIN_NAME_HINT: &str =
-    "use letters, digits, '_', '-' and '.' only (it becomes a file name), e.g. \"generous_honest\"";
+    "use letters, digits, '_', '-' and '.' only (it becomes a file name), e.g. \"condition_2\"";
 
 #[cfg(test)]
 mod tests {
@@ -142,13 +142,7 @@ mod tests {
             assert!(check_plain_name(bad).is_err(), "{bad:?} was accepted");
         }
         assert!(check_plain_name(&"x".repeat(65)).is_err());
-        for good in [
-            "generous_honest",
-            "toolkit",
-            "pilot-2",
-            "v1.2",
-            &"x".repeat(64),
-        ] {
+        for good in ["condition_2", "toolkit", "pilot-2", "v1.2", &"x".repeat(64)] {
             assert_eq!(check_plain_name(good), Ok(()), "{good:?}");
         }
     }

@@ -11,7 +11,7 @@ use virtuesim::episode::{PlanConfig, write_atomically};
 use virtuesim::virtue::load_conditions;
 
 use super::validate::load_scene;
-use super::{Reported, check_episode_seconds, check_simulations, invalid};
+use super::{Reported, check_episode_seconds, check_out_folder, check_simulations, invalid};
 
 /// Exit code when an intended effect does not hold.
 pub const EXIT_EFFECT_MISSING: u8 = 1;
@@ -62,15 +62,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     check_simulations(args.sims)?;
     check_episode_seconds(args.max_seconds, &scene)?;
-    if let Some(out) = &args.out
-        && out.exists()
-        && !out.is_dir()
-    {
-        return Err(invalid(format!(
-            "--out {} is a file, not a folder; give a folder (it is created if missing)",
-            out.display()
-        )));
-    }
+    check_out_folder(args.out.as_deref())?;
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("videos").join(&scene.file.name).join("check"));

@@ -149,3 +149,14 @@ pub fn check_episode_seconds(max: f64, scene: &virtuesim::scene::Scene) -> anyho
     }
     Ok(())
 }
+
+/// Refuses an `--out` that exists and is not a folder, before anything runs.
+pub fn check_out_folder(out: Option<&std::path::Path>) -> anyhow::Result<()> {
+    match out {
+        Some(out) if out.exists() && !out.is_dir() => Err(invalid(format!(
+            "--out {} is a file, not a folder; give a folder (it is created if missing)",
+            out.display()
+        ))),
+        _ => Ok(()),
+    }
+}

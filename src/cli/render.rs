@@ -13,7 +13,7 @@ use virtuesim::episode::{
 use virtuesim::virtue::{Condition, load_conditions};
 
 use super::validate::load_scene;
-use super::{check_episode_seconds, check_simulations, invalid, pick_camera};
+use super::{check_episode_seconds, check_out_folder, check_simulations, invalid, pick_camera};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -108,15 +108,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     check_episode_seconds(args.max_seconds, &scene)?;
     check_simulations(args.sims)?;
-    if let Some(out) = &args.out
-        && out.exists()
-        && !out.is_dir()
-    {
-        return Err(invalid(format!(
-            "--out {} is a file, not a folder; give a folder (it is created if missing)",
-            out.display()
-        )));
-    }
+    check_out_folder(args.out.as_deref())?;
     if args.jobs == 0 {
         return Err(invalid("--jobs must be at least 1"));
     }

@@ -15,8 +15,15 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if top_level_structure(&args.scene).as_deref() == Some("Condition") {
-        let c = virtuesim::virtue::Condition::load(&args.scene).map_err(super::invalid)?;
+    // Read once; a file that cannot be read is reported by the scene loader, as before.
+    let Ok(text) = virtuesim::input::read_text(&args.scene, virtuesim::input::MAX_INPUT_BYTES)
+    else {
+        load_scene(&args.scene)?;
+        return Ok(());
+    };
+    if top_level_structure(&text).as_deref() == Some("Condition") {
+        let c =
+            virtuesim::virtue::Condition::from_text(&text, &args.scene).map_err(super::invalid)?;
         let weights: Vec<String> = c.weights.iter().map(|(n, w)| format!("{n} {w}")).collect();
         println!(
             "{}: condition \"{}\" is valid (weights: {})",
@@ -26,15 +33,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    let scene = load_scene(&args.scene)?;
+    let scene = Scene::from_text(&text, &args.scene).map_err(reported)?;
     print!("{}", summary(&scene));
     Ok(())
 }
 
-/// The name before the first `(` outside comments (`Scene`, `Condition`), if the file can be
-/// read; errors are left to the loader that then reads it.
-fn top_level_structure(path: &std::path::Path) -> Option<String> {
-    let text = virtuesim::input::read_text(path, virtuesim::input::MAX_INPUT_BYTES).ok()?;
+/// The name before the first `(` outside comments (`Scene`, `Condition`).
+fn top_level_structure(text: &str) -> Option<String> {
     let code: String = text
         .lines()
         .map(|l| l.split("//").next().unwrap_or(""))
@@ -50,14 +55,17 @@ fn top_level_structure(path: &std::path::Path) -> Option<String> {
 
 /// Loads a scene, turning validation problems into a reported error with exit code 2.
 pub fn load_scene(path: &std::path::Path) -> anyhow::Result<Scene> {
-    Scene::load(path).map_err(|e| {
-        let code = match e {
-            SceneError::Invalid { .. } | SceneError::Read { .. } => EXIT_INVALID_INPUT,
-        };
-        Reported {
-            message: e.to_string(),
-            code,
-        }
-        .into()
-    })
+    Scene::load(path).map_err(reported)
+}
+
+/// A scene error as a reported error with exit code 2.
+fn reported(e: SceneError) -> anyhow::Error {
+    let code = match e {
+        SceneError::Invalid { .. } | SceneError::Read { .. } => EXIT_INVALID_INPUT,
+    };
+    Reported {
+        message: e.to_string(),
+        code,
+    }
+    .into()
 }
