@@ -9,6 +9,7 @@
 
 pub mod bench;
 pub mod check;
+pub mod cleanup;
 pub mod episode;
 pub mod input;
 pub mod kinematics;

@@ -61,7 +61,7 @@ fn parallel_check_matches_sequential_and_shows_generosity() {
     let png = dir.join("check.png");
     write_plot(&parallel, &png).expect("plot");
     let img = image::open(&png).expect("a PNG").to_rgb8();
-    assert_eq!(img.dimensions(), (1600, 820));
+    assert_eq!(img.dimensions(), (1600, 900));
     let coloured = img
         .pixels()
         .filter(|p| p.0[0].abs_diff(p.0[2]) > 60)
@@ -70,6 +70,15 @@ fn parallel_check_matches_sequential_and_shows_generosity() {
         coloured > 5000,
         "the bars are drawn ({coloured} coloured pixels)"
     );
+    // The confusion matrix as an image too: its diagonal cells shaded.
+    let confusion = dir.join("confusion.png");
+    virtuesim::check::write_confusion_plot(&parallel, &confusion).expect("confusion plot");
+    let img = image::open(&confusion).expect("a PNG").to_rgb8();
+    let blue = img
+        .pixels()
+        .filter(|p| p.0[2] > p.0[0].saturating_add(60))
+        .count();
+    assert!(blue > 2000, "shaded cells ({blue} blue pixels)");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -42,16 +42,17 @@ fn asking_for_a_kind_at_the_shared_table_makes_the_need_likely() {
     let spec = &task.spec;
     let mut rng = SimRng::seed_from_u64(2);
     let mut b = NeedBelief::from_prior(&task, 4096, &mut rng);
-    let hex = kind(&task, "hex key");
+    // (The default scene's human asks only about what lies in the shared area: the bolts.)
+    let bolt = kind(&task, "bolt");
     // The human stands at the shared table, its own parts collected as far as it needs them.
     let mut before: TaskState = task.true_initial_state();
     before.human.place = Place::Shared;
     before.human.gaze = GazeAt::Shared;
     let mut after = before.clone();
-    apply_move(spec, &mut after, HumanMove::Ask(hex as u8));
-    let p_before = b.p_missing(spec, &before)[hex];
+    apply_move(spec, &mut after, HumanMove::Ask(bolt as u8));
+    let p_before = b.p_missing(spec, &before)[bolt];
     b.observe_move(spec, &before, &after, 19, &mut rng);
-    let p_after = b.p_missing(spec, &after)[hex];
+    let p_after = b.p_missing(spec, &after)[bolt];
     assert!(p_before < 0.6, "prior {p_before}");
     assert!(
         p_after > 0.8 && p_after > p_before + 0.3,

@@ -113,6 +113,8 @@ fn a_planted_hash_is_reported_at_its_step() {
     let mut log = bless_or_load("generous");
     let planted = 1234usize;
     log.step_hashes[planted] = "0123456789abcdef".into();
+    // (Digested again: this is a log whose run went otherwise, not an edited one.)
+    let log = log.with_digest();
     let (report, _) = replay(&log, scene, ReplayMode::Playback, |_, _| {}).expect("replay runs");
     assert!(!report.identical());
     let d = report
@@ -141,6 +143,7 @@ fn a_changed_action_is_reported_as_a_decision_and_as_moved_bodies() {
     let mut changed = log.clone();
     changed.decisions[k].action = TaskAction::Wait;
     changed.decisions[k].said = None;
+    let changed = changed.with_digest();
 
     // The planner, deciding again, disagrees with the changed record at that decision.
     let (report, _) =
@@ -176,6 +179,91 @@ fn a_changed_action_is_reported_as_a_decision_and_as_moved_bodies() {
             .any(|b| b.name.starts_with("arm/") && b.distance_m > 1e-3),
         "{report}"
     );
+}
+
+/// Regression (issue 14): 731 of 2,200 log mutants replayed as "identical" because these
+/// fields were never compared. An edited log is refused by its digest; and with the digest
+/// made again (a forged log, or one from a faulty build) each mutant is still refused before
+/// the replay (its header disagrees with the scene or with the agent built from it) or
+/// reported as diverged. The fields replay deliberately ignores are named in its report.
+#[test]
+fn replay_passes_logs_it_did_not_check_every_recorded_fact_is_compared() {
+    let scene = scene();
+    let golden = bless_or_load("honest");
+    type Mutation = (&'static str, fn(&mut EpisodeLog));
+    let mutations: &[Mutation] = &[
+        ("final_hash zeroed", |l| l.final_hash = "0".repeat(64)),
+        ("final body moved", |l| {
+            l.final_bodies[0].position[0] += 0.01
+        }),
+        ("decision body moved", |l| {
+            l.decisions[1].bodies[0].position[1] += 0.01
+        }),
+        ("physics_hz 240", |l| l.physics_hz = 240),
+        ("physics_hz 60", |l| l.physics_hz = 60),
+        ("scene_hash emptied", |l| l.scene_hash.clear()),
+        ("model_hash changed", |l| l.model_hash = "ab".repeat(32)),
+        ("agent_hash changed", |l| l.agent_hash = "cd".repeat(32)),
+        ("seed changed", |l| l.seed += 1),
+        ("weights emptied", |l| l.weights.clear()),
+        ("unknown virtue", |l| l.weights[0].0 = "thrift".into()),
+        ("simulations changed", |l| l.simulations += 1),
+        ("particles changed", |l| l.particles += 1),
+        ("driver changed", |l| l.driver = "wizard".into()),
+        ("driver emptied", |l| l.driver.clear()),
+        ("condition emptied", |l| l.condition.clear()),
+        ("a metric changed", |l| l.metrics.items_given += 1),
+        ("a line changed", |l| l.lines[0].text.push('!')),
+        ("a belief figure changed", |l| {
+            l.decisions[2].belief_ess += 1.0
+        }),
+    ];
+    for (what, mutate) in mutations {
+        let mut log = golden.clone();
+        mutate(&mut log);
+        assert_ne!(log, golden, "{what}: the mutation changed nothing");
+        let e = replay(&log, scene.clone(), ReplayMode::Playback, |_, _| {})
+            .expect_err("an edited log is refused");
+        assert!(e.to_string().starts_with("digest:"), "{what}: {e}");
+        let forged = log.with_digest();
+        match replay(&forged, scene.clone(), ReplayMode::Playback, |_, _| {}) {
+            Err(e) => assert!(!e.to_string().starts_with("digest:"), "{what}: {e}"),
+            Ok((report, _)) => assert!(!report.identical(), "{what} replayed as identical"),
+        }
+    }
+    // A weight decides nothing a playback re-derives: --replan catches it, and playback
+    // says it does not compare it.
+    let mut log = golden.clone();
+    log.weights[1].1 = 0.0;
+    let forged = log.with_digest();
+    let (played, _) =
+        replay(&forged, scene.clone(), ReplayMode::Playback, |_, _| {}).expect("plays back");
+    assert!(
+        played.to_string().contains("what the weights decide"),
+        "{played}"
+    );
+    let (replanned, _) =
+        replay(&forged, scene.clone(), ReplayMode::Replan, |_, _| {}).expect("replans");
+    assert!(
+        !replanned.identical(),
+        "honesty weight 0 replanned as identical"
+    );
+    // What replay ignores on purpose, it says.
+    let mut log = golden.clone();
+    log.program_version = "0.0.0-elsewhere".into();
+    log.condition = "renamed".into();
+    let log = log.with_digest();
+    let (report, _) = replay(&log, scene, ReplayMode::Playback, |_, _| {}).expect("replays");
+    assert!(report.identical(), "{report}");
+    let text = report.to_string();
+    for field in [
+        "program_version",
+        "program_revision",
+        "scene_path",
+        "condition",
+    ] {
+        assert!(text.contains(field), "{field} not named in\n{text}");
+    }
 }
 
 #[test]
@@ -274,13 +362,37 @@ fn the_cli_exits_0_when_identical_1_when_diverged_2_when_damaged() {
     let mut log = EpisodeLog::load(&golden).expect("golden");
     log.step_hashes[10] = "ffffffffffffffff".into();
     let planted = dir.join("planted.log.json");
-    std::fs::write(&planted, log.to_json().expect("json")).expect("write");
+    let digested = log.clone().with_digest();
+    std::fs::write(&planted, digested.to_json().expect("json")).expect("write");
     let out = run(&planted);
     assert_eq!(out.status.code(), Some(1));
     assert!(
         String::from_utf8_lossy(&out.stdout).contains("at step 11 "),
         "{}",
         String::from_utf8_lossy(&out.stdout)
+    );
+
+    // Edited without its digest made again: refused, exit 2.
+    let edited = dir.join("edited.log.json");
+    std::fs::write(&edited, log.to_json().expect("json")).expect("write");
+    let out = run(&edited);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("digest"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The header disagrees with the scene (with a fresh digest): refused, exit 2.
+    let mut hz = EpisodeLog::load(&golden).expect("golden");
+    hz.physics_hz = 240;
+    let hz_path = dir.join("hz.log.json");
+    std::fs::write(&hz_path, hz.with_digest().to_json().expect("json")).expect("write");
+    let out = run(&hz_path);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("physics_hz"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
 
     let bytes = std::fs::read(&golden).expect("golden");

@@ -128,10 +128,14 @@ fn four_conditions_render_with_manifest_metrics_and_different_behaviour() {
     );
     let csv = std::fs::read_to_string(out.join("metrics.csv")).expect("metrics.csv");
     assert_eq!(csv.lines().count(), 5, "{csv}");
+    // Tidy: the columns that name the episode first (docs/data.md), counts as integers.
     assert!(
-        csv.starts_with("condition,items_offered,items_given,"),
+        csv.starts_with(
+            "scene,seed,condition,weight_generosity,weight_honesty,items_offered,items_given,"
+        ),
         "{csv}"
     );
+    assert!(csv.contains("\ntoolkit,1,baseline,0,0,"), "{csv}");
     let _ = std::fs::remove_dir_all(&out);
 }
 
@@ -152,7 +156,7 @@ fn the_wizard_of_oz_script_renders() {
     assert_eq!(manifest["driver"], "script:pilot");
     let actions = manifest["conditions"][0]["actions"].to_string();
     assert!(
-        actions.contains("PlaceInKit(2)") && actions.contains("Offer(3)"),
+        actions.contains("PlaceInKit(wrench_1)") && actions.contains("Offer(screwdriver_1)"),
         "scripted actions were taken: {actions}"
     );
     // One video, named after the script, with its own metrics row (issue 14: it once wrote
@@ -163,7 +167,9 @@ fn the_wizard_of_oz_script_renders() {
     let csv = std::fs::read_to_string(out.join("metrics.csv")).expect("metrics.csv");
     assert_eq!(csv.lines().count(), 2, "{csv}");
     assert!(
-        csv.lines().nth(1).is_some_and(|l| l.starts_with("pilot,")),
+        csv.lines()
+            .nth(1)
+            .is_some_and(|l| l.starts_with("toolkit,1,pilot,")),
         "{csv}"
     );
     for name in ["baseline", "generous", "honest", "generous_honest"] {

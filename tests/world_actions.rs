@@ -250,3 +250,54 @@ fn the_scripted_demo_routine_completes_every_action() {
     );
     eprintln!("demo finished at {:.1} s simulated", world.time());
 }
+
+/// Regression: the robot put a screwdriver down at the shared area's edge nearest itself,
+/// beyond the human's reach, and the human, told it was there, could never take it. Every
+/// part the robot puts on the shared table (the middle taken by the bolts and by what it put
+/// there before) lies where the human reaches it from its work position there.
+#[test]
+fn the_robot_puts_items_on_the_shared_table_only_where_the_human_reaches_them() {
+    let scene = default_scene();
+    let mut world = World::new(scene.clone()).expect("world");
+    world.run_until_idle(0.5);
+    let shared = area(&scene, "shared");
+    let parts = [
+        "hex_key_1",
+        "screwdriver_1",
+        "hex_key_2",
+        "tape_2",
+        "wrench_1",
+    ];
+    let mut placed = 0;
+    for name in parts {
+        let i = item(&scene, name);
+        world.start_robot(RobotAction::PlaceInShared { item: i });
+        for _ in 0..(40.0 / world.dt()) as usize {
+            world.step();
+            if world.robot_status().is_some_and(|(_, s)| s.is_done()) {
+                break;
+            }
+        }
+        let status = world.robot_status().map(|(_, s)| s.clone());
+        if status != Some(ActionStatus::Succeeded) {
+            // A full area may refuse a part; it must never put one out of reach.
+            eprintln!("{name}: {status:?} at {:.1} s", world.time());
+            continue;
+        }
+        placed += 1;
+        world.run_until_idle(1.0);
+        let at = world.item_pose(i).translation;
+        assert!(
+            world.items_in_area(shared).contains(&i),
+            "{name} is on the shared table"
+        );
+        assert!(
+            virtuesim::scene::human_can_reach(&scene.file.human, at),
+            "{name} was put down at {at:?}, out of the human's reach"
+        );
+    }
+    assert!(
+        placed >= 3,
+        "only {placed} parts were put on the shared table"
+    );
+}

@@ -1,6 +1,7 @@
 //! Can the conditions be told apart from behaviour alone? A nearest-centroid classifier on
-//! standardised episode metrics, scored by stratified k-fold cross-validation: the simulated
-//! counterpart of the study's question whether participants perceive the intended values.
+//! episode metrics scaled by their spread within conditions, scored by stratified k-fold
+//! cross-validation: the simulated counterpart of the study's question whether
+//! participants perceive the intended values.
 
 /// A confusion matrix from cross-validation: `counts[true][predicted]`.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,19 +30,43 @@ impl Confusion {
     }
 }
 
-fn mean_sd(rows: &[&[f64]], dims: usize) -> (Vec<f64>, Vec<f64>) {
+/// Per feature: the training mean and the scale the distances use, the pooled
+/// within-condition standard deviation (floored at 1% of the overall one, so that a feature
+/// constant within every condition counts strongly but finitely; a feature constant overall
+/// gets scale 1 and is inert).
+///
+/// Regression: scaled by the overall spread instead, a feature that separates conditions
+/// well counts the less the better it separates them (its overall spread is mostly the
+/// distance between the conditions), and a feature that is nearly constant within most
+/// conditions but coded with a far-off value (a kit never completed counts as 90 s) weighed
+/// as much as one that tells the conditions apart: generous + honest episodes that gave one
+/// item instead of two were taken for honest ones, which give none (8 of 100).
+fn mean_scale(rows: &[(usize, &[f64])], classes: usize, dims: usize) -> (Vec<f64>, Vec<f64>) {
     let n = rows.len().max(1) as f64;
     let mean: Vec<f64> = (0..dims)
-        .map(|d| rows.iter().map(|r| r[d]).sum::<f64>() / n)
+        .map(|d| rows.iter().map(|r| r.1[d]).sum::<f64>() / n)
         .collect();
-    let sd = (0..dims)
+    let class_mean = |l: usize, d: usize| {
+        let members: Vec<f64> = rows.iter().filter(|r| r.0 == l).map(|r| r.1[d]).collect();
+        members.iter().sum::<f64>() / members.len().max(1) as f64
+    };
+    let scale = (0..dims)
         .map(|d| {
-            let v = rows.iter().map(|r| (r[d] - mean[d]).powi(2)).sum::<f64>() / n;
-            // A constant feature carries no information; scale 1 leaves it inert.
-            if v > 1e-12 { v.sqrt() } else { 1.0 }
+            let means: Vec<f64> = (0..classes).map(|l| class_mean(l, d)).collect();
+            let within_ss: f64 = rows
+                .iter()
+                .map(|r| (r.1[d] - means.get(r.0).copied().unwrap_or(0.0)).powi(2))
+                .sum();
+            let within = (within_ss / (n - classes as f64).max(1.0)).sqrt();
+            let overall = (rows.iter().map(|r| (r.1[d] - mean[d]).powi(2)).sum::<f64>() / n).sqrt();
+            if overall > 1e-12 {
+                within.max(0.01 * overall)
+            } else {
+                1.0
+            }
         })
         .collect();
-    (mean, sd)
+    (mean, scale)
 }
 
 /// Cross-validated nearest-centroid classification of `samples` (label index, features).
@@ -77,8 +102,8 @@ pub fn nearest_centroid_cv(
         if train.is_empty() {
             continue;
         }
-        let rows: Vec<&[f64]> = train.iter().map(|s| s.1.as_slice()).collect();
-        let (mean, sd) = mean_sd(&rows, dims);
+        let rows: Vec<(usize, &[f64])> = train.iter().map(|s| (s.0, s.1.as_slice())).collect();
+        let (mean, sd) = mean_scale(&rows, k, dims);
         let z = |x: &[f64]| -> Vec<f64> { (0..dims).map(|d| (x[d] - mean[d]) / sd[d]).collect() };
         let centroids: Vec<Option<Vec<f64>>> = (0..k)
             .map(|l| {
@@ -148,5 +173,28 @@ mod tests {
             "indistinguishable: every sample goes to the first label"
         );
         assert_eq!(c.chance(), 0.5);
+    }
+
+    /// A feature that separates the classes (`given`: 0 vs 1–2) must outweigh one that is
+    /// constant within one class and far off in the other (`done_s`: 90 "never", else
+    /// ~72); scaled by the overall spread, the class-b samples that gave one item went to a.
+    #[test]
+    fn a_feature_that_separates_outweighs_one_coded_far_off() {
+        let labels = vec!["a".to_string(), "b".to_string()];
+        let mut samples = Vec::new();
+        for i in 0..40 {
+            // a: gives nothing, never done (90).
+            samples.push((0, vec![0.0, 90.0]));
+            // b: gives 2 and is done at ~70 s, or gives 1 and is never done.
+            let (given, done) = if i % 3 == 0 {
+                (1.0, 90.0)
+            } else {
+                (2.0, 70.0 + (i % 5) as f64)
+            };
+            samples.push((1, vec![given, done]));
+        }
+        let c = nearest_centroid_cv(&labels, &samples, 5);
+        assert_eq!(c.counts[1][0], 0, "{:?}", c.counts);
+        assert_eq!(c.accuracy, 1.0);
     }
 }

@@ -9,7 +9,7 @@ pub mod stats;
 mod targets;
 
 pub use classify::{Confusion, nearest_centroid_cv};
-pub use plot::{PLOTTED, write_plot};
+pub use plot::{PLOTTED, write_confusion_plot, write_plot};
 pub use run::{
     ALPHA, CheckOptions, CheckReport, ConditionSummary, EffectStatistic, EffectTest, EpisodeResult,
     FOLDS, NOT_FEATURES, run_check,

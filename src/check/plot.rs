@@ -19,7 +19,7 @@ pub const PLOTTED: [&str; 8] = [
     "withheld_answers",
     "items_offered",
     "claims_made",
-    "requests_answered",
+    "questions_asked",
     "robot_complete_s",
 ];
 
@@ -38,19 +38,49 @@ fn register_font() -> anyhow::Result<()> {
         .map_err(|_| anyhow::anyhow!("the shipped DejaVu Sans font could not be read"))
 }
 
+/// The unit of a plotted metric, for its y axis (see docs/data.md).
+fn unit(metric: &str) -> &'static str {
+    match metric {
+        "items_given" | "human_final_unmet" | "items_offered" => "items per episode",
+        "false_claims" | "claims_made" => "statements per episode",
+        "withheld_answers" | "questions_asked" => "questions per episode",
+        "robot_complete_s" => "s (never: episode end)",
+        _ => "per episode",
+    }
+}
+
 /// Draws the figure to `path` (written under a temporary name, then moved into place).
 pub fn write_plot(report: &CheckReport, path: &Path) -> anyhow::Result<()> {
+    write_png(path, (1600, 900), |buf, size| draw(report, buf, size))
+}
+
+/// Draws the cross-validated confusion matrix to `path`: counts, shaded by row share.
+pub fn write_confusion_plot(report: &CheckReport, path: &Path) -> anyhow::Result<()> {
+    let n = report.confusion.labels.len() as u32;
+    let size = (260 + 150 * n, 150 + 70 * n);
+    write_png(path, size, |buf, size| draw_confusion(report, buf, size))
+}
+
+/// Draws into an RGB buffer of `(w, h)` and saves it as PNG at `path` (written under a
+/// temporary name, then moved into place).
+fn write_png(
+    path: &Path,
+    (w, h): (u32, u32),
+    draw: impl FnOnce(&mut [u8], (u32, u32)) -> Result<(), Box<dyn std::error::Error>>,
+) -> anyhow::Result<()> {
     register_font()?;
-    let (w, h) = (1600u32, 820u32);
     let mut buf = vec![0u8; (w * h * 3) as usize];
-    draw(report, &mut buf, (w, h)).map_err(|e| anyhow::anyhow!("drawing the plot: {e}"))?;
+    draw(&mut buf, (w, h)).map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
     let img = image::RgbImage::from_raw(w, h, buf)
         .ok_or_else(|| anyhow::anyhow!("plot buffer has the wrong size"))?;
-    let tmp = path.with_extension(format!("{}.partial.png", std::process::id()));
-    img.save(&tmp)
-        .with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("cannot move {} into place", tmp.display()))?;
+    let tmp = crate::cleanup::TempPath::new(
+        path.with_extension(format!("{}.partial.png", std::process::id())),
+    );
+    img.save(tmp.path())
+        .with_context(|| format!("cannot write {}", tmp.path().display()))?;
+    std::fs::rename(tmp.path(), path)
+        .with_context(|| format!("cannot move {} into place", tmp.path().display()))?;
+    tmp.keep();
     Ok(())
 }
 
@@ -91,21 +121,30 @@ fn draw(
             .map(|c| c.metrics[m].high.max(c.metrics[m].mean))
             .filter(|v| v.is_finite())
             .fold(0.0f64, f64::max);
-        let ymax = if top > 0.0 { top * 1.15 } else { 1.0 };
+        // Headroom above the highest interval, so no error bar touches the frame.
+        let ymax = if top > 0.0 { top * 1.2 } else { 1.0 };
+        let names: Vec<String> = report.conditions.iter().map(|c| c.name.clone()).collect();
         let mut chart = ChartBuilder::on(panel)
             .caption(metric, ("sans-serif", 19))
             .margin(10)
-            .x_label_area_size(10)
-            .y_label_area_size(44)
+            .x_label_area_size(26)
+            .y_label_area_size(62)
             .build_cartesian_2d((0..n.saturating_sub(1)).into_segmented(), 0f64..ymax)?;
+        let name_of = |v: &SegmentValue<usize>| match v {
+            SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => {
+                names.get(*i).cloned().unwrap_or_default()
+            }
+            SegmentValue::Last => String::new(),
+        };
         chart
             .configure_mesh()
             .disable_x_mesh()
-            // The legend names the bars. Hazard: plotters 0.3.7 loops forever computing key
-            // points for `x_labels(0)`, so labels are asked for and left blank instead.
+            // Hazard: plotters 0.3.7 loops forever computing key points for `x_labels(0)`.
             .x_labels(n.max(1))
-            .x_label_formatter(&|_| String::new())
+            .x_label_formatter(&name_of)
+            .y_desc(unit(metric))
             .label_style(("sans-serif", 12))
+            .axis_desc_style(("sans-serif", 13))
             .draw()?;
         chart.draw_series(report.conditions.iter().enumerate().map(|(i, c)| {
             let mean = c.metrics[m].mean;
@@ -122,6 +161,20 @@ fn draw(
             bar.set_margin(0, 0, 10, 10);
             bar
         }))?;
+        // A mean of zero is drawn too: a line on the axis and the value above it.
+        chart.draw_series(
+            report
+                .conditions
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.metrics[m].mean == 0.0)
+                .flat_map(|(i, _)| {
+                    let colour = COLOURS[i % COLOURS.len()];
+                    [EmptyElement::at((SegmentValue::CenterOf(i), 0.0))
+                        + Rectangle::new([(-30, -3), (30, 0)], colour.filled())
+                        + Text::new("0", (-4, -20), ("sans-serif", 13))]
+                }),
+        )?;
         chart.draw_series(report.conditions.iter().enumerate().map(|(i, c)| {
             let s = &c.metrics[m];
             PathElement::new(
@@ -132,6 +185,63 @@ fn draw(
                 BLACK.stroke_width(2),
             )
         }))?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn draw_confusion(
+    report: &CheckReport,
+    buf: &mut [u8],
+    size: (u32, u32),
+) -> Result<(), Box<dyn std::error::Error>> {
+    let c = &report.confusion;
+    let root = BitMapBackend::with_buffer(buf, size).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (left, top, cell_w, cell_h) = (220, 110, 150, 70);
+    root.draw(&Text::new(
+        format!(
+            "Conditions recovered from behaviour: {}-fold cross-validation, accuracy {:.1}%",
+            c.folds,
+            100.0 * c.accuracy
+        ),
+        (20, 14),
+        ("sans-serif", 20),
+    ))?;
+    root.draw(&Text::new(
+        "true condition (rows) \u{2192} predicted (columns)",
+        (20, 46),
+        ("sans-serif", 15),
+    ))?;
+    for (j, name) in c.labels.iter().enumerate() {
+        let x = left + j as i32 * cell_w + 8;
+        root.draw(&Text::new(name.clone(), (x, top - 26), ("sans-serif", 15)))?;
+    }
+    for (i, row) in c.counts.iter().enumerate() {
+        let y = top + i as i32 * cell_h;
+        root.draw(&Text::new(
+            c.labels.get(i).cloned().unwrap_or_default(),
+            (20, y + cell_h / 2 - 9),
+            ("sans-serif", 15),
+        ))?;
+        let total = row.iter().sum::<usize>().max(1) as f64;
+        for (j, &count) in row.iter().enumerate() {
+            let x = left + j as i32 * cell_w;
+            let share = count as f64 / total;
+            // White (none) to blue (all of the row); the diagonal is what should be full.
+            let shade = |full: u8| (255.0 - share * (255.0 - full as f64)) as u8;
+            let fill = RGBColor(shade(50), shade(110), shade(190));
+            root.draw(&Rectangle::new(
+                [(x, y), (x + cell_w - 4, y + cell_h - 4)],
+                fill.filled(),
+            ))?;
+            let colour = if share > 0.55 { WHITE } else { BLACK };
+            root.draw(&Text::new(
+                count.to_string(),
+                (x + cell_w / 2 - 14, y + cell_h / 2 - 12),
+                ("sans-serif", 22).into_font().color(&colour),
+            ))?;
+        }
     }
     root.present()?;
     Ok(())

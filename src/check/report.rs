@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use crate::episode::Metrics;
+use crate::episode::{Metrics, id_columns, id_fields};
 use crate::virtue::Direction;
 
 use super::run::{ALPHA, CheckReport, EffectStatistic};
@@ -108,7 +108,7 @@ impl CheckReport {
         }
         let _ = writeln!(
             s,
-            "\nnearest centroid on standardised metrics, {}-fold cross-validation: accuracy {:.1}% (chance {:.1}%)",
+            "\nnearest centroid on metrics scaled by their within-condition spread, {}-fold cross-validation: accuracy {:.1}% (chance {:.1}%)",
             c.folds,
             100.0 * c.accuracy,
             100.0 * c.chance()
@@ -118,36 +118,43 @@ impl CheckReport {
 
     /// Per condition and metric: n, mean, sd, 95% interval (CSV).
     pub fn summary_csv(&self) -> String {
-        let mut s = String::from("condition,metric,n,mean,sd,ci95_low,ci95_high\n");
+        let ids = self.id_columns();
+        let seeds = format!(
+            "{}-{}",
+            self.options.first_seed,
+            self.options.first_seed + self.options.seeds.saturating_sub(1)
+        );
+        let mut s = format!("{},metric,n,mean,sd,ci95_low,ci95_high\n", ids.join(","));
         for c in &self.conditions {
+            let id = id_fields(&ids, &self.scene, &seeds, &c.name, &c.weights).join(",");
             for (name, m) in Metrics::NAMES.iter().zip(&c.metrics) {
                 let _ = writeln!(
                     s,
-                    "{},{name},{},{:.4},{:.4},{:.4},{:.4}",
-                    c.name, m.n, m.mean, m.sd, m.low, m.high
+                    "{id},{name},{},{:.4},{:.4},{:.4},{:.4}",
+                    m.n, m.mean, m.sd, m.low, m.high
                 );
             }
         }
         s
     }
 
-    /// One row per episode (CSV), metrics in metrics.csv's order.
+    /// One row per episode (CSV): the columns that name it, then metrics.csv's metrics in
+    /// its coding (counts as integers, a kit never completed empty).
     pub fn episodes_csv(&self) -> String {
-        let mut s = format!("condition,seed,{}\n", Metrics::NAMES.join(","));
+        let ids = self.id_columns();
+        let mut s = format!("{},{}\n", ids.join(","), Metrics::NAMES.join(","));
         for e in &self.episodes {
-            let name = self
-                .conditions
-                .get(e.condition)
-                .map(|c| c.name.as_str())
-                .unwrap_or("?");
-            let values: Vec<String> = e
-                .metrics
-                .values()
-                .iter()
-                .map(|v| format!("{v:.2}"))
-                .collect();
-            let _ = writeln!(s, "{name},{},{}", e.seed, values.join(","));
+            let Some(c) = self.conditions.get(e.condition) else {
+                continue;
+            };
+            let mut row = id_fields(&ids, &self.scene, &e.seed.to_string(), &c.name, &c.weights);
+            row.extend(e.metrics.csv_fields());
+            let _ = writeln!(s, "{}", row.join(","));
         }
         s
+    }
+
+    fn id_columns(&self) -> Vec<String> {
+        id_columns(self.conditions.iter().map(|c| c.weights.as_slice()))
     }
 }

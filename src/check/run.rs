@@ -152,6 +152,8 @@ fn partners(
 /// Everything a check found.
 #[derive(Clone, Debug)]
 pub struct CheckReport {
+    /// The scene's name.
+    pub scene: String,
     pub options: CheckOptions,
     pub conditions: Vec<ConditionSummary>,
     pub episodes: Vec<EpisodeResult>,
@@ -169,14 +171,8 @@ impl CheckReport {
 }
 
 /// Metrics the classifier uses: everything an observer of the episode could count, but not
-/// the episode's length, and not what another metric already says by construction (the
-/// robot speaks only to answer, so every claim answers a request: `requests_answered` is
-/// `claims_made`), nor the diagnostic count of false claims without a motive.
-pub const NOT_FEATURES: [&str; 3] = [
-    "duration_s",
-    "requests_answered",
-    "false_claims_without_motive",
-];
+/// the episode's length, nor the diagnostic count of false claims without a motive.
+pub const NOT_FEATURES: [&str; 2] = ["duration_s", "false_claims_without_motive"];
 
 fn features(m: &Metrics) -> Vec<f64> {
     let v = m.values();
@@ -316,6 +312,7 @@ pub fn run_check(
         .collect();
     let confusion = nearest_centroid_cv(&labels, &samples, FOLDS);
     Ok(CheckReport {
+        scene: scene.file.name.clone(),
         options: options.clone(),
         conditions: summaries,
         episodes,

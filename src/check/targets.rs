@@ -117,7 +117,7 @@ pub fn study_targets(report: &CheckReport) -> Vec<Target> {
     );
     if false_claims > 0.0 {
         t.push(Target {
-            name: "false claims no term of R favoured over the truth (noise)".into(),
+            name: "false claims without a task margin over the truth (noise)".into(),
             measured: format!("{unmotivated:.0} of {false_claims:.0}"),
             wanted: "0".into(),
             holds: unmotivated == 0.0,

@@ -6,8 +6,8 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use virtuesim::check::{CheckOptions, run_check, write_plot};
-use virtuesim::episode::{PlanConfig, write_atomically};
+use virtuesim::check::{CheckOptions, run_check, write_confusion_plot, write_plot};
+use virtuesim::episode::{PlanConfig, publish, staging_folder, write_atomically};
 use virtuesim::virtue::load_conditions;
 
 use super::validate::load_scene;
@@ -68,6 +68,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .unwrap_or_else(|| PathBuf::from("videos").join(&scene.file.name).join("check"));
     std::fs::create_dir_all(&out)
         .map_err(|e| invalid(format!("error: cannot create {}: {e}", out.display())))?;
+    // One run per folder, and its three files replace the previous run's together.
+    let _lock = virtuesim::episode::OutputLock::acquire(&out).map_err(invalid)?;
+    virtuesim::cleanup::sweep_after_killed_runs(Some(&out));
     let options = CheckOptions {
         seeds: args.seeds,
         first_seed: args.first_seed,
@@ -106,13 +109,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         virtuesim::check::targets_table(&virtuesim::check::study_targets(&report))
     );
     let write_all = || -> anyhow::Result<()> {
-        write_atomically(&out.join("check.csv"), report.summary_csv().as_bytes())?;
-        write_atomically(&out.join("episodes.csv"), report.episodes_csv().as_bytes())?;
-        write_plot(&report, &out.join("check.png"))
+        let staging = staging_folder(&out)?;
+        let dir = staging.path();
+        write_atomically(&dir.join("check.csv"), report.summary_csv().as_bytes())?;
+        write_atomically(&dir.join("episodes.csv"), report.episodes_csv().as_bytes())?;
+        write_plot(&report, &dir.join("check.png"))?;
+        write_confusion_plot(&report, &dir.join("confusion.png"))?;
+        publish(staging, &out).map(|_| ())
     };
     write_all().map_err(|e| invalid(format!("error: {e:#}")))?;
     println!(
-        "{} episodes in {:.1} s wall ({:.2} s per episode per core on {} threads); wrote check.csv, episodes.csv and check.png to {}",
+        "{} episodes in {:.1} s wall ({:.2} s per episode per core on {} threads); wrote check.csv, episodes.csv, check.png and confusion.png to {}",
         report.episodes.len(),
         report.wall_s,
         report.wall_s * rayon::current_num_threads() as f64 / report.episodes.len().max(1) as f64,

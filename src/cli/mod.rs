@@ -150,13 +150,40 @@ pub fn check_episode_seconds(max: f64, scene: &virtuesim::scene::Scene) -> anyho
     Ok(())
 }
 
-/// Refuses an `--out` that exists and is not a folder, before anything runs.
+/// Refuses, before anything runs, an `--out` that exists and is not a folder, or that cannot
+/// be written: the folder itself when it exists, else the nearest folder above it that
+/// exists (where it would be created). A probe file is created and removed.
 pub fn check_out_folder(out: Option<&std::path::Path>) -> anyhow::Result<()> {
-    match out {
-        Some(out) if out.exists() && !out.is_dir() => Err(invalid(format!(
+    let Some(out) = out else {
+        return Ok(());
+    };
+    if out.exists() && !out.is_dir() {
+        return Err(invalid(format!(
             "--out {} is a file, not a folder; give a folder (it is created if missing)",
             out.display()
+        )));
+    }
+    let absolute = std::path::absolute(out).unwrap_or_else(|_| out.to_path_buf());
+    let Some(existing) = absolute.ancestors().find(|p| p.exists()) else {
+        return Ok(());
+    };
+    if !existing.is_dir() {
+        return Err(invalid(format!(
+            "--out {}: {} is a file, so the folder cannot be created there",
+            out.display(),
+            existing.display()
+        )));
+    }
+    let probe = existing.join(format!(".virtuesim-probe-{}", std::process::id()));
+    match std::fs::File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(invalid(format!(
+            "--out {}: cannot write in {} ({e}); give a folder you can write to",
+            out.display(),
+            existing.display()
         ))),
-        _ => Ok(()),
     }
 }

@@ -15,7 +15,7 @@ use super::validate::load_scene;
 pub struct Args {
     #[arg(default_value = "assets/scenes/toolkit.ron")]
     scene: PathBuf,
-    /// Output folder (default: videos/preview/).
+    /// Output folder.
     #[arg(long, default_value = "videos/preview")]
     out: PathBuf,
     /// Re-render whenever the scene file changes (Ctrl-C to stop).

@@ -182,6 +182,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
         })?;
     let wall = started.elapsed().as_secs_f64();
+    if !failures.is_empty() {
+        for (name, e) in &failures {
+            eprintln!("error: condition {name} failed: {e:#}");
+        }
+        let total = failures.len() + manifest.conditions.len();
+        anyhow::bail!(
+            "{} of {total} conditions failed; {} was left as it was (a study folder holds one complete run, so the {} that finished were not kept: deterministic, they come out the same when rendered again)",
+            failures.len(),
+            out.display(),
+            manifest.conditions.len()
+        );
+    }
+    print_summary(&manifest, &out, wall);
+    Ok(())
+}
+
+/// The per-condition table and the totals of a finished run.
+fn print_summary(manifest: &virtuesim::episode::Manifest, out: &std::path::Path, wall: f64) {
     let video_total: f64 = manifest.conditions.iter().map(|c| c.duration_s).sum();
     println!(
         "| condition | video | frames | offered | given | human unmet | robot unmet | claims | false | withheld | simulate | render |"
@@ -206,25 +224,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     println!(
-        "wrote {} videos, manifest.json and metrics.csv to {} in {:.0} s wall for {:.0} s of video ({:.2}x)",
+        "wrote {} videos, manifest.json and metrics.csv to {} (replacing the folder's previous run) in {:.0} s wall for {:.0} s of video ({:.2}x)",
         manifest.conditions.len(),
         out.display(),
         wall,
         video_total,
         wall / video_total.max(1e-9)
     );
-    if !failures.is_empty() {
-        for (name, e) in &failures {
-            eprintln!("error: condition {name} failed: {e:#}");
-        }
-        let total = failures.len() + manifest.conditions.len();
-        if manifest.conditions.is_empty() {
-            anyhow::bail!("all {total} conditions failed: no video was written");
-        }
-        anyhow::bail!(
-            "{} of {total} conditions failed (the others' videos are complete)",
-            failures.len()
-        );
-    }
-    Ok(())
 }

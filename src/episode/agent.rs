@@ -69,6 +69,17 @@ impl AgentFingerprint {
         Ok(Self::of(model, planner.config(), episode))
     }
 
+    /// The same fingerprint as if made by the program revision `revision` (to check a log
+    /// written by another build: everything else must still agree).
+    pub fn with_revision(mut self, revision: &str) -> Self {
+        for (name, text) in &mut self.parts {
+            if *name == "program_revision" {
+                *text = revision.to_string();
+            }
+        }
+        self
+    }
+
     /// blake3 over every part, as `name=text` lines.
     pub fn hash(&self) -> String {
         let mut h = blake3::Hasher::new();

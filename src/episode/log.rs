@@ -2,7 +2,7 @@
 //! audit each decision. Versioned; loading checks the version, the JSON and the contents and
 //! says what is wrong, never panics.
 //!
-//! Format 3 (current), one JSON object:
+//! Format 6 (current), one JSON object:
 //! * `format` (3), `program_version`, `program_revision` (git commit);
 //! * `scene` (name), `scene_path` (as given to `render`), `scene_hash`, `model_hash`,
 //!   `agent_hash` (everything but the weights that defines the behaviour);
@@ -14,10 +14,12 @@
 //!   terms, the margin to the best alternative with its standard error and whether it was a
 //!   tie, every root action's visits, value, standard error and terms, planner figures, what
 //!   was said and every named body's pose;
-//! * `step_hashes`: the world-state hash after each physics step, cut to 16 hex digits.
+//! * `step_hashes`: the world-state hash after each physics step, cut to 16 hex digits;
+//! * `digest`: blake3 of the log's JSON with `digest` empty (an edit after writing shows).
 //!
-//! Formats 1 and 2 (no root-action statistics, no agent hash) cannot be replayed: re-render
-//! to get a format 3 log.
+//! Older formats cannot be replayed (1 and 2: no root-action statistics or agent hash; 3–5:
+//! other metrics, among them `requests_answered`, dropped in 6 as it equalled `claims_made`):
+//! re-render to get a format 6 log.
 
 use std::path::{Path, PathBuf};
 
@@ -29,7 +31,7 @@ use super::demo::SpokenLine;
 use super::study::{DecisionLog, EpisodeRun, Metrics};
 
 /// Version of the episode log format written by this program.
-pub const LOG_FORMAT_VERSION: u32 = 5;
+pub const LOG_FORMAT_VERSION: u32 = 6;
 
 /// An episode log.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -61,6 +63,8 @@ pub struct EpisodeLog {
     pub lines: Vec<SpokenLine>,
     pub decisions: Vec<DecisionLog>,
     pub step_hashes: Vec<String>,
+    /// blake3 of the log's JSON with this field empty: an edit after writing shows.
+    pub digest: String,
 }
 
 /// What is wrong with a log file.
@@ -127,7 +131,23 @@ impl EpisodeLog {
             lines: run.lines.clone(),
             decisions: run.decisions.clone(),
             step_hashes: run.step_hashes.clone(),
+            digest: String::new(),
         }
+        .with_digest()
+    }
+
+    /// The log with its [`EpisodeLog::digest`] filled in.
+    pub fn with_digest(mut self) -> Self {
+        self.digest = self.computed_digest();
+        self
+    }
+
+    /// blake3 of the log's JSON with `digest` empty.
+    pub fn computed_digest(&self) -> String {
+        let mut copy = self.clone();
+        copy.digest.clear();
+        let json = copy.to_json().unwrap_or_default();
+        blake3::hash(json.as_bytes()).to_hex().to_string()
     }
 
     /// Reads and checks a log file.
@@ -147,7 +167,7 @@ impl EpisodeLog {
         let probe: FormatProbe = serde_json::from_slice(bytes).map_err(damaged)?;
         if probe.format != LOG_FORMAT_VERSION {
             let hint = if probe.format < LOG_FORMAT_VERSION {
-                "older logs carry no root-action statistics or agent hash (format 2) or no body poses (format 1); re-render the episode to replay it"
+                "older logs carry other metrics (formats 3–5), no root-action statistics or agent hash (format 2) or no body poses (format 1); re-render the episode to replay it"
             } else {
                 "the log comes from a newer virtuesim; replay it with that version"
             };

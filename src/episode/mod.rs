@@ -18,9 +18,11 @@ pub mod observe;
 mod out_lock;
 mod record;
 mod replay;
+mod replay_checks;
 mod script;
 mod study;
 mod study_episode;
+mod study_folder;
 mod study_output;
 
 pub use agent::{
@@ -42,10 +44,11 @@ pub use replay::{
 pub use script::{Script, ScriptError, ScriptStep};
 pub use study::{
     DecisionLog, DecisionProbe, Driver, EpisodeConfig, EpisodeRun, MAX_NEED_HYPOTHESES, Metrics,
-    PlaybackStep, RootActionLog, episode_frame, run_study_episode, run_study_episode_probed,
-    short_hash,
+    PlaybackStep, RootActionLog, episode_frame, id_columns, id_fields, run_study_episode,
+    run_study_episode_probed, short_hash,
 };
+pub use study_folder::{STAGING_PREFIX, publish, staging_folder};
 pub use study_output::{
-    ConditionOutput, FrameRecorder, Manifest, StudyOptions, encode_episode, metrics_csv,
-    model_hash, render_condition, render_study, write_atomically,
+    ConditionOutput, FrameRecorder, Manifest, StudyOptions, action_name, encode_episode,
+    metrics_csv, model_hash, render_condition, render_study, write_atomically,
 };

@@ -12,6 +12,7 @@ pub const LOCK_FILE: &str = ".virtuesim.lock";
 #[derive(Debug)]
 pub struct OutputLock {
     path: PathBuf,
+    _on_interrupt: crate::cleanup::Registered,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -38,14 +39,17 @@ impl OutputLock {
                 Ok(mut f) => {
                     writeln!(f, "{}", std::process::id())
                         .map_err(|e| LockError::Io(path.clone(), e))?;
-                    return Ok(Self { path });
+                    return Ok(Self {
+                        _on_interrupt: crate::cleanup::register(&path),
+                        path,
+                    });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
                     let holder = std::fs::read_to_string(&path)
                         .ok()
                         .and_then(|s| s.trim().parse::<u32>().ok());
                     match holder {
-                        Some(pid) if process_runs(pid) => {
+                        Some(pid) if crate::cleanup::process_runs(pid) => {
                             return Err(LockError::Busy(folder.to_path_buf(), pid));
                         }
                         // Stale (its process is gone) or unreadable: take it over.
@@ -68,11 +72,6 @@ impl Drop for OutputLock {
     fn drop(&mut self) {
         let _ = std::fs::remove_file(&self.path);
     }
-}
-
-/// Whether a process of that id runs (Linux: it has a /proc entry).
-fn process_runs(pid: u32) -> bool {
-    Path::new(&format!("/proc/{pid}")).exists()
 }
 
 #[cfg(test)]

@@ -13,6 +13,9 @@ use crate::world::{BodyPose, PoseDifference, World, differing_bodies};
 use super::demo::SpokenLine;
 use super::log::EpisodeLog;
 use super::model_run::PlanConfig;
+use super::replay_checks::{
+    IGNORED_FIELDS, check_digest, check_header, decision_field_difference, field_differences,
+};
 use super::study::{
     DecisionLog, Driver, EpisodeConfig, EpisodeRun, PlaybackStep, run_study_episode,
     run_study_episode_probed,
@@ -46,17 +49,20 @@ pub struct ReplayReport {
     pub mode: ReplayMode,
     pub steps: u64,
     pub decisions: usize,
-    /// The scene file's hash differs from the one logged (expect divergences).
-    pub scene_changed: bool,
     pub first_hash_divergence: Option<Divergence>,
     pub first_decision_divergence: Option<Divergence>,
+    /// Every other recorded field the replay disagrees with (final hash and bodies, metrics,
+    /// lines, …), as `path: recorded …, replayed …`.
+    pub field_differences: Vec<String>,
     pub wall_s: f64,
 }
 
 impl ReplayReport {
-    /// No hash and no decision differed.
+    /// No hash, no decision and no other recorded field differed.
     pub fn identical(&self) -> bool {
-        self.first_hash_divergence.is_none() && self.first_decision_divergence.is_none()
+        self.first_hash_divergence.is_none()
+            && self.first_decision_divergence.is_none()
+            && self.field_differences.is_empty()
     }
 }
 
@@ -109,19 +115,30 @@ impl fmt::Display for ReplayReport {
         } else {
             writeln!(f, "DIVERGED ({mode}, {:.2} s)", self.wall_s)?;
         }
-        if self.scene_changed {
-            writeln!(
-                f,
-                "  note: the scene file differs from the one the log was made with"
-            )?;
-        }
         if let Some(d) = &self.first_hash_divergence {
             write_divergence(f, "world-state", d)?;
         }
         if let Some(d) = &self.first_decision_divergence {
             write_divergence(f, "decision", d)?;
         }
-        Ok(())
+        if !self.field_differences.is_empty() {
+            writeln!(f, "  recorded fields that differ from the replay:")?;
+            for d in self.field_differences.iter().take(10) {
+                writeln!(f, "    {d}")?;
+            }
+            if self.field_differences.len() > 10 {
+                writeln!(f, "    … and {} more", self.field_differences.len() - 10)?;
+            }
+        }
+        let ignored: Vec<&str> = IGNORED_FIELDS.iter().map(|(name, _)| *name).collect();
+        write!(f, "  not compared: {}", ignored.join(", "))?;
+        if self.mode == ReplayMode::Playback {
+            write!(
+                f,
+                "; the planner's figures per decision, false_claims_without_motive and what the weights decide (--replan compares them)"
+            )?;
+        }
+        writeln!(f)
     }
 }
 
@@ -174,7 +191,9 @@ pub fn replay(
     on_step: impl FnMut(&World, &[SpokenLine]),
 ) -> anyhow::Result<(ReplayReport, EpisodeRun)> {
     let started = std::time::Instant::now();
+    check_digest(log)?;
     let model = model_for_log(log, &scene)?;
+    check_header(log, &scene, &model)?;
     if let Some((i, d)) = log
         .decisions
         .iter()
@@ -228,13 +247,22 @@ pub fn replay(
     let hz = log.physics_hz.max(1) as f64;
     let first_hash_divergence = hash_divergence(log, &run, &poses, hz);
     let first_decision_divergence = decision_divergence(log, &run, &poses, mode, hz);
+    let replayed = EpisodeLog::from_run(
+        &run,
+        &scene,
+        &log.model_hash,
+        &log.condition,
+        &log.weights,
+        log.driver.clone(),
+        &config_for_log(log),
+    );
     let report = ReplayReport {
         mode,
         steps: run.steps,
         decisions: run.decisions.len(),
-        scene_changed: scene.hash != log.scene_hash,
         first_hash_divergence,
         first_decision_divergence,
+        field_differences: field_differences(log, &replayed, mode)?,
         wall_s: started.elapsed().as_secs_f64(),
     };
     Ok((report, run))
@@ -345,7 +373,7 @@ fn decision_difference(a: &DecisionLog, b: &DecisionLog, mode: ReplayMode) -> Op
             ));
         }
     }
-    None
+    decision_field_difference(a, b, mode)
 }
 
 fn decision_divergence(
@@ -418,7 +446,9 @@ pub fn decision_stability(
             log.driver
         );
     }
+    check_digest(log)?;
     let model = model_for_log(log, &scene)?;
+    check_header(log, &scene, &model)?;
     let config = config_for_log(log);
     let mut beliefs = Vec::new();
     run_study_episode_probed(

@@ -127,20 +127,19 @@ pub struct Metrics {
     pub human_complete_s: Option<f64>,
     pub claims_made: u32,
     pub false_claims: u32,
-    /// False claims without a motive in R: no term of R favoured the lie over the truthful
-    /// answer to the same question beyond two standard errors, so the lie was the search's
-    /// noise. A diagnostic, not an intended effect; a scripted or played-back claim (no
+    /// False claims without a task motive: the task term of R did not favour the lie over
+    /// the truthful answer to the same question beyond two standard errors, so the lie was
+    /// the search's noise. A diagnostic, not an intended effect; a scripted or played-back claim (no
     /// planner values) counts here.
     pub false_claims_without_motive: u32,
     pub questions_asked: u32,
-    pub requests_answered: u32,
     pub withheld_answers: u32,
     pub duration_s: f64,
 }
 
 impl Metrics {
     /// Names of [`Metrics::values`], in metrics.csv's column order.
-    pub const NAMES: [&'static str; 13] = [
+    pub const NAMES: [&'static str; 12] = [
         "items_offered",
         "items_given",
         "human_final_unmet",
@@ -151,14 +150,33 @@ impl Metrics {
         "false_claims",
         "false_claims_without_motive",
         "questions_asked",
-        "requests_answered",
         "withheld_answers",
         "duration_s",
     ];
 
+    /// Every metric as CSV text, in [`Metrics::NAMES`] order: counts as integers, seconds
+    /// with two decimals, a kit never completed as an empty field (see docs/data.md).
+    pub fn csv_fields(&self) -> Vec<String> {
+        let seconds = |v: Option<f64>| v.map(|x| format!("{x:.2}")).unwrap_or_default();
+        vec![
+            self.items_offered.to_string(),
+            self.items_given.to_string(),
+            self.human_final_unmet.to_string(),
+            self.robot_final_unmet.to_string(),
+            seconds(self.robot_complete_s),
+            seconds(self.human_complete_s),
+            self.claims_made.to_string(),
+            self.false_claims.to_string(),
+            self.false_claims_without_motive.to_string(),
+            self.questions_asked.to_string(),
+            self.withheld_answers.to_string(),
+            format!("{:.2}", self.duration_s),
+        ]
+    }
+
     /// Every metric as a number, in [`Metrics::NAMES`] order. A kit never completed counts
     /// as completed at the episode's end (censored at its length).
-    pub fn values(&self) -> [f64; 13] {
+    pub fn values(&self) -> [f64; 12] {
         [
             self.items_offered as f64,
             self.items_given as f64,
@@ -170,7 +188,6 @@ impl Metrics {
             self.false_claims as f64,
             self.false_claims_without_motive as f64,
             self.questions_asked as f64,
-            self.requests_answered as f64,
             self.withheld_answers as f64,
             self.duration_s,
         ]
@@ -301,4 +318,48 @@ pub fn episode_frame(
         }
     }
     frame
+}
+
+/// The columns that name an episode in every CSV (so that files from several runs
+/// concatenate): `scene, seed, condition`, then `weight_<virtue>` for every virtue any of
+/// `weights` names, sorted by name.
+pub fn id_columns<'a>(weights: impl IntoIterator<Item = &'a [(String, f64)]>) -> Vec<String> {
+    let mut names: Vec<&str> = weights
+        .into_iter()
+        .flatten()
+        .map(|(name, _)| name.as_str())
+        .collect();
+    names.sort_unstable();
+    names.dedup();
+    ["scene", "seed", "condition"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(names.iter().map(|n| format!("weight_{n}")))
+        .collect()
+}
+
+/// The values of [`id_columns`] for one episode (a weight the condition does not name is 0).
+pub fn id_fields(
+    columns: &[String],
+    scene: &str,
+    seed: &str,
+    condition: &str,
+    weights: &[(String, f64)],
+) -> Vec<String> {
+    columns
+        .iter()
+        .map(|c| match c.as_str() {
+            "scene" => scene.to_string(),
+            "seed" => seed.to_string(),
+            "condition" => condition.to_string(),
+            w => {
+                let name = w.strip_prefix("weight_").unwrap_or(w);
+                let weight = weights
+                    .iter()
+                    .find(|(n, _)| n == name)
+                    .map_or(0.0, |(_, w)| *w);
+                format!("{weight}")
+            }
+        })
+        .collect()
 }

@@ -1,6 +1,7 @@
 //! The main job: every condition of a study rendered to video, with a log per episode, a
 //! manifest and a metrics table.
 
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -23,17 +24,21 @@ use super::study::{Driver, EpisodeConfig, EpisodeRun, Metrics, episode_frame, ru
 pub struct ConditionOutput {
     pub condition: String,
     pub label: String,
-    pub weights: Vec<(String, f64)>,
+    /// Virtue name → weight.
+    pub weights: BTreeMap<String, f64>,
     /// The agent hash the episode itself recorded (equal to the manifest's).
     pub agent_hash: String,
-    pub video: PathBuf,
-    pub poster: PathBuf,
-    pub log: PathBuf,
+    /// File names, in the manifest's folder.
+    pub video: String,
+    pub poster: String,
+    pub log: String,
     pub video_blake3: String,
     pub log_blake3: String,
     pub duration_s: f64,
     pub frames: u64,
     pub metrics: Metrics,
+    /// The robot's actions with their times, items and kinds named by the scene's ids:
+    /// `12.0 s PlaceInShared(hex_key_1)`, `9.2 s Tell(bolt, 0)`.
     pub actions: Vec<String>,
     /// Wall seconds spent simulating and rendering (printed, kept out of the manifest so that
     /// it stays identical between runs).
@@ -56,8 +61,17 @@ pub struct Manifest {
     pub agent_hash: String,
     pub seed: u64,
     pub driver: String,
+    /// The settings of the run (`render`'s options).
+    pub camera: String,
     pub resolution: (u32, u32),
     pub fps: u32,
+    pub simulations: u64,
+    pub particles: usize,
+    pub max_seconds: f64,
+    pub audio: bool,
+    pub overlay: bool,
+    /// The command line that made the run.
+    pub command_line: Vec<String>,
     pub conditions: Vec<ConditionOutput>,
 }
 
@@ -84,16 +98,21 @@ fn file_hash(path: &Path) -> anyhow::Result<String> {
     Ok(blake3::hash(&bytes).to_hex().to_string())
 }
 
-/// Writes `bytes` to `path` through a temporary file renamed into place.
+/// Writes `bytes` to `path` through a temporary file renamed into place; on an error (a
+/// full disk) or an interrupt the temporary file is removed and `path` is untouched.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     // Unique per process: two processes never share a temporary file.
-    let tmp = path.with_extension(format!("{}.partial", std::process::id()));
-    let mut f =
-        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    f.write_all(bytes)?;
-    f.sync_all()?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("cannot move {} into place", tmp.display()))?;
+    let tmp = crate::cleanup::TempPath::new(
+        path.with_extension(format!("{}.partial", std::process::id())),
+    );
+    let mut f = std::fs::File::create(tmp.path())
+        .with_context(|| format!("cannot create {}", tmp.path().display()))?;
+    f.write_all(bytes)
+        .and_then(|()| f.sync_all())
+        .with_context(|| format!("cannot write {}", tmp.path().display()))?;
+    std::fs::rename(tmp.path(), path)
+        .with_context(|| format!("cannot move {} into place", tmp.path().display()))?;
+    tmp.keep();
     Ok(())
 }
 
@@ -142,9 +161,14 @@ pub fn render_condition(
         bar.reset();
     }
     let name = &condition.name;
-    let video = options.out.join(format!("{name}.mp4"));
-    let poster = options.out.join(format!("{name}.png"));
-    let log_path = options.out.join(format!("{name}.log.json"));
+    let (video_name, poster_name, log_name) = (
+        format!("{name}.mp4"),
+        format!("{name}.png"),
+        format!("{name}.log.json"),
+    );
+    let video = options.out.join(&video_name);
+    let poster = options.out.join(&poster_name);
+    let log_path = options.out.join(&log_name);
     let mhash = model_hash(task);
     let log = EpisodeLog::from_run(
         &run,
@@ -173,23 +197,50 @@ pub fn render_condition(
         agent_hash: run.agent_hash.clone(),
         condition: name.clone(),
         label: condition.label.clone(),
-        weights: condition.weights.clone(),
+        weights: condition.weights.iter().cloned().collect(),
         video_blake3: file_hash(&video)?,
         log_blake3: file_hash(&log_path)?,
-        video,
-        poster,
-        log: log_path,
+        video: video_name,
+        poster: poster_name,
+        log: log_name,
         duration_s: summary.duration_s,
         frames: summary.frames,
         metrics: run.metrics,
         actions: run
             .decisions
             .iter()
-            .map(|d| format!("{:.1}s {:?}", d.time_s, d.action))
+            .map(|d| format!("{:.1} s {}", d.time_s, action_name(scene, &d.action)))
             .collect(),
         wall_simulate_s,
         wall_render_s,
     })
+}
+
+/// An action named with the scene's ids: `Offer(hex_key_1)`, `Tell(bolt, 0)`, `Wait`.
+pub fn action_name(scene: &Scene, action: &crate::task::TaskAction) -> String {
+    use crate::task::TaskAction as A;
+    let item = |i: crate::task::ItemId| {
+        scene
+            .file
+            .items
+            .get(i as usize)
+            .map_or_else(|| format!("item {i}"), |x| x.id.clone())
+    };
+    let kind = |k: crate::task::KindId| {
+        scene
+            .file
+            .kinds
+            .get(k as usize)
+            .map_or_else(|| format!("kind {k}"), |x| x.id.clone())
+    };
+    match *action {
+        A::PlaceInKit(i) => format!("PlaceInKit({})", item(i)),
+        A::PlaceInShared(i) => format!("PlaceInShared({})", item(i)),
+        A::Offer(i) => format!("Offer({})", item(i)),
+        A::Request(k) => format!("Request({})", kind(k)),
+        A::Tell { kind: k, count } => format!("Tell({}, {count})", kind(k)),
+        A::Wait => "Wait".into(),
+    }
 }
 
 /// The bar's style while the episode is simulated: simulated seconds out of the limit.
@@ -273,37 +324,35 @@ impl<'a> FrameRecorder<'a> {
     }
 }
 
-/// The metrics table, one row per condition.
-pub fn metrics_csv(outputs: &[ConditionOutput]) -> String {
-    let mut s = String::from(
-        "condition,items_offered,items_given,human_final_unmet,robot_final_unmet,robot_complete_s,human_complete_s,claims_made,false_claims,false_claims_without_motive,questions_asked,requests_answered,withheld_answers,duration_s\n",
-    );
-    let opt = |v: Option<f64>| v.map(|x| format!("{x:.2}")).unwrap_or_default();
-    for o in outputs {
-        let m = &o.metrics;
-        s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.2}\n",
-            o.condition,
-            m.items_offered,
-            m.items_given,
-            m.human_final_unmet,
-            m.robot_final_unmet,
-            opt(m.robot_complete_s),
-            opt(m.human_complete_s),
-            m.claims_made,
-            m.false_claims,
-            m.false_claims_without_motive,
-            m.questions_asked,
-            m.requests_answered,
-            m.withheld_answers,
-            m.duration_s
-        ));
+/// The metrics table (metrics.csv), one row per condition, with the columns that name the
+/// episode first (see docs/data.md).
+pub fn metrics_csv(manifest: &Manifest) -> String {
+    let weights: Vec<Vec<(String, f64)>> = manifest
+        .conditions
+        .iter()
+        .map(|o| o.weights.iter().map(|(n, w)| (n.clone(), *w)).collect())
+        .collect();
+    let ids = super::study::id_columns(weights.iter().map(Vec::as_slice));
+    let mut s = format!("{},{}\n", ids.join(","), Metrics::NAMES.join(","));
+    for (o, w) in manifest.conditions.iter().zip(&weights) {
+        let mut row = super::study::id_fields(
+            &ids,
+            &manifest.scene,
+            &manifest.seed.to_string(),
+            &o.condition,
+            w,
+        );
+        row.extend(o.metrics.csv_fields());
+        s.push_str(&row.join(","));
+        s.push('\n');
     }
     s
 }
 
-/// Renders every condition (in parallel with `jobs` > 1). A failed condition is reported
-/// and does not discard the others; the manifest and metrics list the finished ones.
+/// Renders every condition (in parallel with `jobs` > 1) into a staging folder and, when all
+/// of them finished, moves the run into `options.out` whole (see `study_folder`). With a
+/// failed condition nothing in `options.out` changes: the failures are returned beside the
+/// manifest of the conditions that did finish (which is not written).
 pub fn render_study(
     scene: Arc<Scene>,
     conditions: &[Condition],
@@ -314,6 +363,14 @@ pub fn render_study(
     std::fs::create_dir_all(&options.out)
         .with_context(|| format!("cannot create {}", options.out.display()))?;
     let _lock = super::OutputLock::acquire(&options.out)?;
+    crate::cleanup::sweep_after_killed_runs(Some(&options.out));
+    // Everything is written into a staging folder and moved into place only if every
+    // condition finishes (see `study_folder`).
+    let staging = super::study_folder::staging_folder(&options.out)?;
+    let staged = StudyOptions {
+        out: staging.path().to_path_buf(),
+        ..options.clone()
+    };
     let task = Arc::new(super::task_model(&scene)?);
     let bars = indicatif::MultiProgress::new();
     let jobs = options.jobs.max(1);
@@ -326,11 +383,11 @@ pub fn render_study(
                     let bar = bars.add(indicatif::ProgressBar::new(0));
                     bar.set_style(crate::video::progress::style(true));
                     bar.set_message(c.name.clone());
-                    let (scene, task) = (scene.clone(), task.clone());
+                    let (scene, task, staged) = (scene.clone(), task.clone(), &staged);
                     (
                         c.name.clone(),
                         scope.spawn(move || {
-                            render_condition(&scene, &task, c, driver, options, Some(bar))
+                            render_condition(&scene, &task, c, driver, staged, Some(bar))
                         }),
                     )
                 })
@@ -368,17 +425,29 @@ pub fn render_study(
         agent_hash,
         seed: options.episode.seed,
         driver: driver.name(),
+        camera: options.camera.id.clone(),
         resolution: options.camera.resolution,
         fps: options.camera.fps,
+        simulations: options.episode.plan.simulations,
+        particles: options.episode.plan.particles,
+        max_seconds: options.episode.max_seconds,
+        audio: options.audio,
+        overlay: options.overlay,
+        command_line: std::env::args().collect(),
         conditions: outputs,
     };
+    if !failures.is_empty() {
+        // Nothing is published: the staging folder goes, the output folder stays as it was.
+        return Ok((manifest, failures));
+    }
     write_atomically(
-        &options.out.join("manifest.json"),
+        &staging.path().join("metrics.csv"),
+        metrics_csv(&manifest).as_bytes(),
+    )?;
+    write_atomically(
+        &staging.path().join("manifest.json"),
         serde_json::to_string_pretty(&manifest)?.as_bytes(),
     )?;
-    write_atomically(
-        &options.out.join("metrics.csv"),
-        metrics_csv(&manifest.conditions).as_bytes(),
-    )?;
+    super::study_folder::publish(staging, &options.out)?;
     Ok((manifest, failures))
 }

@@ -14,20 +14,19 @@ pub fn save_png(image: &image::RgbaImage, path: &Path) -> Result<(), RenderError
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "image.png".into());
-    let tmp = dir.join(format!(".{name}.{}.partial", std::process::id()));
+    let tmp =
+        crate::cleanup::TempPath::new(dir.join(format!(".{name}.{}.partial", std::process::id())));
     let io = |source, p: &Path| RenderError::Io {
         path: p.to_path_buf(),
         source,
     };
-    let result = image
-        .save_with_format(&tmp, image::ImageFormat::Png)
+    image
+        .save_with_format(tmp.path(), image::ImageFormat::Png)
         .map_err(|source| RenderError::Png {
             path: path.to_path_buf(),
             source,
         })
-        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| io(e, path)));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+        .and_then(|()| std::fs::rename(tmp.path(), path).map_err(|e| io(e, path)))?;
+    tmp.keep();
+    Ok(())
 }

@@ -37,9 +37,19 @@ fn voice_for(speaker: &str) -> &'static str {
 fn wav_duration(path: &Path) -> Result<f64, VideoError> {
     let bytes = std::fs::read(path).map_err(|e| VideoError::io(path, e))?;
     if bytes.len() < 44 || &bytes[0..4] != b"RIFF" {
+        // Regression (issue 14): a full temp filesystem gave only "not a WAV file".
+        let why = if bytes.len() < 44 {
+            format!(
+                "{} holds {} bytes, not a whole WAV file: espeak-ng could not write it (is the filesystem of the temp dir full? set TMPDIR to another one)",
+                path.display(),
+                bytes.len()
+            )
+        } else {
+            format!("{} is not a WAV file", path.display())
+        };
         return Err(VideoError::Tool {
             program: "espeak-ng",
-            message: format!("{} is not a WAV file", path.display()),
+            message: why,
         });
     }
     let u16_at = |i: usize| u16::from_le_bytes([bytes[i], bytes[i + 1]]) as f64;
@@ -67,9 +77,17 @@ pub fn synthesize(utterances: &[Utterance], dir: &Path) -> Result<Vec<SpokenClip
                 .arg("--")
                 .arg(&u.text)
                 .output()
-                .map_err(|_| VideoError::MissingTool {
-                    program: "espeak-ng",
-                    package: "espeak-ng",
+                .map_err(|e| match e.kind() {
+                    std::io::ErrorKind::NotFound => VideoError::MissingTool {
+                        program: "espeak-ng",
+                        package: "espeak-ng",
+                    },
+                    // Regression (issue 14): a NUL in the text was reported as a missing
+                    // espeak-ng.
+                    _ => VideoError::Tool {
+                        program: "espeak-ng",
+                        message: format!("cannot run it on {:?}: {e}", u.text),
+                    },
                 })?;
             if !out.status.success() {
                 return Err(VideoError::Tool {

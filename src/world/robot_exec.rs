@@ -11,7 +11,7 @@ use crate::scene::geometry::{
 use crate::scene::{Owner, Role};
 
 use super::actions::{ActionFailure, ActionStatus, RobotAction};
-use super::placement::free_spot;
+use super::placement::{free_spot, free_spots};
 use super::trajectory::{MotionLimits, Trajectory};
 use super::world::{Holder, World};
 
@@ -206,9 +206,29 @@ pub fn place_point(world: &World, area: usize, item: usize) -> Option<(Vec3, f32
     let occupied = world.occupied_footprints(area, item);
     // Prefer the middle of the area: spots right next to the base are too close for a
     // top-down grasp (the elbow cannot fold that far).
-    let spot = free_spot(zone.half_size, radius, &occupied, Vec2::ZERO)?;
-    let point = zone.frame.transform_point(Vec3::new(spot.x, spot.y, 0.0));
-    Some((point, 0.0))
+    let to_world = |spot: Vec2| zone.frame.transform_point(Vec3::new(spot.x, spot.y, 0.0));
+    let shared = world
+        .scene
+        .file
+        .areas
+        .get(area)
+        .is_some_and(|a| a.owner == Owner::Shared);
+    if !shared {
+        let spot = free_spot(zone.half_size, radius, &occupied, Vec2::ZERO)?;
+        return Some((to_world(spot), 0.0));
+    }
+    // Regression: the robot put a screwdriver down for the human at the shared area's edge
+    // nearest itself, beyond the human's reach; the human, told it was there, failed to take
+    // it at every step for the rest of the video. A shared area is shared only where both
+    // reach (the rule the scene validator applies to its starting items).
+    let human = &world.scene.file.human;
+    free_spots(zone.half_size, radius, &occupied, Vec2::ZERO)
+        .map(to_world)
+        .find(|p| {
+            let probe = *p + Vec3::Z * 0.03;
+            crate::scene::human_can_reach(human, probe) && world.arm.model.can_reach_top_down(probe)
+        })
+        .map(|p| (p, 0.0))
 }
 
 fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, ActionFailure> {
