@@ -370,3 +370,36 @@ fn validate_checks_condition_files_too() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 14: `preview` refused an invalid scene outright. It now draws a top-down sketch of
+/// what the file describes with the problem's element outlined in red, and still refuses
+/// (exit 2, the problems printed); a file that does not even parse gets no sketch.
+#[test]
+fn preview_of_an_invalid_scene_sketches_its_layout_with_the_problems_marked() {
+    let out = std::env::temp_dir().join(format!("virtuesim-sketch-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let run = |scene: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_virtuesim"))
+            .args(["preview", scene, "--out"])
+            .arg(&out)
+            .current_dir(common::repo_path(""))
+            .output()
+            .expect("virtuesim runs")
+    };
+    let o = run("tests/scenes/broken/zero_table.ron");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("tables[1].size.2"), "{err}");
+    let sketch = out.join("toolkit_problems.png");
+    let img = image::open(&sketch).expect("a sketch PNG").to_rgb8();
+    let red = img
+        .pixels()
+        .filter(|p| p.0[0] > 190 && p.0[1] < 60 && p.0[2] < 60)
+        .count();
+    assert!(red > 500, "the table is outlined in red ({red} red pixels)");
+    std::fs::remove_file(&sketch).expect("remove");
+    let o = run("tests/scenes/broken/syntax_missing_comma.ron");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!sketch.exists(), "no sketch of a file that does not parse");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -26,9 +26,46 @@ pub struct Args {
     no_labels: bool,
 }
 
+/// For a scene that parses but does not validate: a top-down sketch of what can be drawn,
+/// the problems marked (issue 14), then the validator's refusal (exit 2).
+fn sketch_invalid(path: &Path, out: &Path, refusal: anyhow::Error) -> anyhow::Error {
+    let Err(virtuesim::scene::SceneError::Invalid { diagnostics, .. }) =
+        virtuesim::scene::Scene::load(path)
+    else {
+        return refusal;
+    };
+    let Ok(text) = virtuesim::input::read_text(path, virtuesim::input::MAX_INPUT_BYTES) else {
+        return refusal;
+    };
+    let Ok(file) = virtuesim::scene::parse_scene(&text) else {
+        return refusal;
+    };
+    let name = if virtuesim::input::check_plain_name(&file.name).is_ok() {
+        file.name.clone()
+    } else {
+        "scene".to_string()
+    };
+    let sketch = out.join(format!("{name}_problems.png"));
+    let drawn = std::fs::create_dir_all(out)
+        .map_err(anyhow::Error::from)
+        .and_then(|()| {
+            virtuesim::render::sketch::write_layout_sketch(&file, &diagnostics, &sketch)
+        });
+    match drawn {
+        Ok(()) => {
+            eprintln!(
+                "the scene does not validate; wrote a sketch of its layout with the problems marked: {}",
+                sketch.display()
+            );
+        }
+        Err(e) => eprintln!("the scene does not validate, and no sketch could be drawn: {e:#}"),
+    }
+    refusal
+}
+
 fn render_once(path: &Path, out: &Path, labels: bool) -> anyhow::Result<()> {
     let started = Instant::now();
-    let scene = Arc::new(load_scene(path)?);
+    let scene = Arc::new(load_scene(path).map_err(|e| sketch_invalid(path, out, e))?);
     let world = World::new(scene.clone())?;
     std::fs::create_dir_all(out)?;
     for camera in &scene.file.cameras {

@@ -18,6 +18,7 @@ mod process_env;
 mod readback;
 mod renderer;
 mod shadow_fit;
+pub mod sketch;
 mod text;
 pub mod world_view;
 

@@ -15,5 +15,6 @@ mod validate;
 pub use error::{Diagnostic, Location, SceneError, render_diagnostics};
 pub use format::*;
 pub use model::Scene;
+pub use parse::parse_scene;
 pub use summary::summary;
 pub use validate::{SHOULDER_OFFSET, human_can_reach, shoulders};
