@@ -57,14 +57,18 @@ fn remove_registered_matching(wanted: impl Fn(&Path) -> bool) -> usize {
     };
     let mut removed = 0;
     for path in paths {
-        let gone = if path.is_dir() {
-            std::fs::remove_dir_all(&path)
-        } else {
-            std::fs::remove_file(&path)
-        };
-        removed += usize::from(gone.is_ok());
+        removed += usize::from(remove_path(&path).is_ok());
     }
     removed
+}
+
+/// Removes a file or a whole directory tree.
+fn remove_path(path: &Path) -> std::io::Result<()> {
+    if path.is_dir() {
+        std::fs::remove_dir_all(path)
+    } else {
+        std::fs::remove_file(path)
+    }
 }
 
 /// Whether a process of that id runs (Linux: it has a /proc entry).
@@ -109,12 +113,7 @@ pub fn sweep_stale(dir: &Path, prefixes: &[&str]) -> usize {
         if pid == std::process::id() || process_runs(pid) {
             continue;
         }
-        let gone = if path.is_dir() {
-            std::fs::remove_dir_all(&path)
-        } else {
-            std::fs::remove_file(&path)
-        };
-        removed += usize::from(gone.is_ok());
+        removed += usize::from(remove_path(&path).is_ok());
     }
     removed
 }
@@ -173,11 +172,7 @@ impl TempPath {
 impl Drop for TempPath {
     fn drop(&mut self) {
         if self.armed {
-            if self.path.is_dir() {
-                let _ = std::fs::remove_dir_all(&self.path);
-            } else {
-                let _ = std::fs::remove_file(&self.path);
-            }
+            let _ = remove_path(&self.path);
         }
     }
 }

@@ -9,7 +9,9 @@ use virtuesim::render::world_view::frame_scene;
 use virtuesim::render::{RenderOptions, Renderer, save_png};
 use virtuesim::world::World;
 
-use super::validate::load_scene;
+use virtuesim::scene::{Scene, SceneError};
+
+use super::validate::reported;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -28,12 +30,12 @@ pub struct Args {
 
 /// For a scene that parses but does not validate: a top-down sketch of what can be drawn,
 /// the problems marked (issue 14), then the validator's refusal (exit 2).
-fn sketch_invalid(path: &Path, out: &Path, refusal: anyhow::Error) -> anyhow::Error {
-    let Err(virtuesim::scene::SceneError::Invalid { diagnostics, .. }) =
-        virtuesim::scene::Scene::load(path)
-    else {
+fn sketch_invalid(path: &Path, out: &Path, error: SceneError) -> anyhow::Error {
+    let diagnostics = error.diagnostics().to_vec();
+    let refusal = reported(error);
+    if diagnostics.is_empty() {
         return refusal;
-    };
+    }
     let Ok(text) = virtuesim::input::read_text(path, virtuesim::input::MAX_INPUT_BYTES) else {
         return refusal;
     };
@@ -65,7 +67,7 @@ fn sketch_invalid(path: &Path, out: &Path, refusal: anyhow::Error) -> anyhow::Er
 
 fn render_once(path: &Path, out: &Path, labels: bool) -> anyhow::Result<()> {
     let started = Instant::now();
-    let scene = Arc::new(load_scene(path).map_err(|e| sketch_invalid(path, out, e))?);
+    let scene = Arc::new(Scene::load(path).map_err(|e| sketch_invalid(path, out, e))?);
     let world = World::new(scene.clone())?;
     std::fs::create_dir_all(out)?;
     for camera in &scene.file.cameras {

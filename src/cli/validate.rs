@@ -59,7 +59,7 @@ pub fn load_scene(path: &std::path::Path) -> anyhow::Result<Scene> {
 }
 
 /// A scene error as a reported error with exit code 2.
-fn reported(e: SceneError) -> anyhow::Error {
+pub fn reported(e: SceneError) -> anyhow::Error {
     let code = match e {
         SceneError::Invalid { .. } | SceneError::Read { .. } => EXIT_INVALID_INPUT,
     };

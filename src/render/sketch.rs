@@ -134,26 +134,24 @@ fn draw(
         [(20, 20), (20 + MAP.0, 20 + MAP.1)],
         rgb(file.floor.colour).mix(0.35).filled(),
     ))?;
-    let tables: Vec<((f32, f32), f32)> =
-        file.tables.iter().map(|t| (t.centre, t.yaw_deg)).collect();
+    // A table's pose on the floor (centre, yaw), by id.
+    let table_pose = |id: &str| {
+        file.tables
+            .iter()
+            .find(|t| t.id == id)
+            .map(|t| (t.centre, t.yaw_deg))
+    };
+    let closed = |p: &[(i32, i32)]| [p, &p[..1]].concat();
     for (i, t) in file.tables.iter().enumerate() {
         if let Some(p) = polygon(corners(t.centre, (t.size.0, t.size.1), t.yaw_deg)) {
             root.draw(&Polygon::new(p.clone(), rgb(t.colour).filled()))?;
             if marked(&format!("tables[{i}]")) {
-                root.draw(&PathElement::new(
-                    [&p[..], &p[..1]].concat(),
-                    RED.stroke_width(4),
-                ))?;
+                root.draw(&PathElement::new(closed(&p), RED.stroke_width(4)))?;
             }
         }
     }
     for (i, a) in file.areas.iter().enumerate() {
-        let Some(&table) = file
-            .tables
-            .iter()
-            .position(|t| t.id == a.table)
-            .and_then(|j| tables.get(j))
-        else {
+        let Some(table) = table_pose(&a.table) else {
             continue;
         };
         let centre = on_table(table, a.centre);
@@ -170,7 +168,7 @@ fn draw(
             } else {
                 BLACK.stroke_width(1)
             };
-            root.draw(&PathElement::new([&p[..], &p[..1]].concat(), style))?;
+            root.draw(&PathElement::new(closed(&p), style))?;
             root.draw(&Text::new(a.id.clone(), p[0], ("sans-serif", 13)))?;
         }
     }
@@ -178,12 +176,7 @@ fn draw(
         let Some(area) = file.areas.iter().find(|a| a.id == item.area) else {
             continue;
         };
-        let Some(&table) = file
-            .tables
-            .iter()
-            .position(|t| t.id == area.table)
-            .and_then(|j| tables.get(j))
-        else {
+        let Some(table) = table_pose(&area.table) else {
             continue;
         };
         let local = (area.centre.0 + item.at.0, area.centre.1 + item.at.1);
