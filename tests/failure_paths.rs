@@ -32,6 +32,8 @@ fn spoken_text_that_looks_like_a_command_is_spoken_literally_and_runs_nothing() 
             start_s: i as f64,
             text: t.clone(),
             speaker: "Robot".into(),
+            voice: virtuesim::scene::default_robot_voice(),
+            caption_s: 1.5,
         })
         .collect();
     let clips = synthesize(&utterances, &dir).expect("espeak-ng speaks every line");

@@ -249,7 +249,7 @@ fn model_and_world_predict_the_same_next_situation_on_recorded_episodes() {
         &mut one_move.human_return,
         &mut one_move.human_pass,
         &mut one_move.human_look,
-        &mut one_move.human_ask,
+        &mut one_move.human_speak_lead,
         &mut one_move.human_give_up,
         &mut one_move.human_idle,
     ] {

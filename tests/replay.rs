@@ -433,9 +433,14 @@ fn replay_renders_a_logged_episode_from_another_camera_without_planning() {
     );
     let info = virtuesim::video::probe(&video).expect("a playable MP4");
     assert_eq!((info.width, info.height), (160, 90));
+    let logged = virtuesim::episode::EpisodeLog::load(&golden_path("honest"))
+        .expect("golden log")
+        .metrics
+        .duration_s;
+    assert!(logged <= GOLDEN_SECONDS);
     assert!(
-        (info.duration_s - GOLDEN_SECONDS).abs() < 0.5,
-        "{} s for a {GOLDEN_SECONDS} s episode",
+        (info.duration_s - logged).abs() < 0.5,
+        "{} s for a {logged} s episode",
         info.duration_s
     );
     let _ = std::fs::remove_dir_all(&dir);

@@ -139,7 +139,7 @@ fn a_failed_run_changes_nothing_in_the_folder_and_leaves_no_temporary_file() {
     let o = render(&out, &["--conditions", "assets/conditions/baseline.ron"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let before = contents(&out);
-    // ffmpeg cannot be found: every condition fails once its episode is simulated.
+    // No tool can be found (espeak-ng, which times the lines, is the first one needed).
     let o = virtuesim()
         .args(render_args(&out, "4"))
         .args(["--no-audio", "--conditions", "assets/conditions"])
@@ -147,7 +147,7 @@ fn a_failed_run_changes_nothing_in_the_folder_and_leaves_no_temporary_file() {
         .output()
         .expect("run virtuesim render");
     assert_ne!(o.status.code(), Some(0), "{}", text(&o));
-    assert!(text(&o).contains("ffmpeg"), "{}", text(&o));
+    assert!(text(&o).contains("not found on PATH"), "{}", text(&o));
     assert_eq!(contents(&out), before, "the folder changed: {}", text(&o));
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -71,7 +71,7 @@ fn four_conditions_render_with_manifest_metrics_and_different_behaviour() {
         assert_eq!(info.codec, "h264", "{name}");
         assert_eq!((info.width, info.height), (160, 90), "{name}");
         assert!(
-            info.duration_s > 40.0 && info.duration_s < 46.0,
+            info.duration_s > 20.0 && info.duration_s < 46.0,
             "{name}: {} s",
             info.duration_s
         );

@@ -38,6 +38,8 @@ fn utterance() -> Utterance {
         start_s: 1.0,
         text: "Here is your cup.".into(),
         speaker: "Robot".into(),
+        voice: virtuesim::scene::default_robot_voice(),
+        caption_s: 1.5,
     }
 }
 

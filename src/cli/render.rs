@@ -202,15 +202,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 fn print_summary(manifest: &virtuesim::episode::Manifest, out: &std::path::Path, wall: f64) {
     let video_total: f64 = manifest.conditions.iter().map(|c| c.duration_s).sum();
     println!(
-        "| condition | video | frames | offered | given | human unmet | robot unmet | claims | false | withheld | simulate | render |"
+        "| condition | video | longest still | frames | offered | given | human unmet | robot unmet | claims | false | withheld | simulate | render |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &manifest.conditions {
         let m = &c.metrics;
         println!(
-            "| {} | {:.1} s | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} s | {:.1} s |",
+            "| {} | {:.1} s | {:.1} s at {:.1} s | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} s | {:.1} s |",
             c.condition,
             c.duration_s,
+            c.legibility.longest_still_s,
+            c.legibility.longest_still_from_s,
             c.frames,
             m.items_offered,
             m.items_given,
@@ -222,6 +224,23 @@ fn print_summary(manifest: &virtuesim::episode::Manifest, out: &std::path::Path,
             c.wall_simulate_s,
             c.wall_render_s
         );
+    }
+    let lengths: Vec<f64> = manifest.conditions.iter().map(|c| c.duration_s).collect();
+    let (shortest, longest) = lengths
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), &x| {
+            (lo.min(x), hi.max(x))
+        });
+    if !lengths.is_empty() {
+        println!(
+            "video lengths: {shortest:.1} s to {longest:.1} s (spread {:.1} s)",
+            longest - shortest
+        );
+    }
+    for c in &manifest.conditions {
+        for w in c.legibility.warnings() {
+            eprintln!("warning: {}: {w}", c.condition);
+        }
     }
     println!(
         "wrote {} videos, manifest.json and metrics.csv to {} (replacing the folder's previous run) in {:.0} s wall for {:.0} s of video ({:.2}x)",

@@ -125,7 +125,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .map_err(cannot_replay)?;
             let summary = encode_episode(
                 recorder.frames,
-                &run.lines,
+                run.lines.iter().map(|l| l.utterance(&scene)).collect(),
                 run.metrics.duration_s,
                 &camera,
                 out,

@@ -15,21 +15,42 @@ use crate::scene::{CameraSpec, Scene};
 use crate::video::{Poster, Utterance, VideoOptions, VideoSummary, render_video};
 use crate::world::{ActionStatus, DemoDriver, HumanAction, RobotAction, World};
 
-/// A line said during the demo.
+/// A line said in an episode: when it starts, who says it, what, and how long it holds the
+/// floor (its audio or its reading time, whichever is longer: the caption shows that long).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SpokenLine {
     pub time_s: f64,
     pub speaker: String,
     pub text: String,
+    pub duration_s: f64,
 }
 
+/// The speaker name of the robot's lines (any other speaker is the human).
+pub const ROBOT_SPEAKER: &str = "Robot";
+
 impl SpokenLine {
+    /// The voice of `speaker` in `scene`.
+    pub fn voice_of<'a>(scene: &'a Scene, speaker: &str) -> &'a crate::scene::VoiceSpec {
+        if speaker == ROBOT_SPEAKER {
+            &scene.file.robot.voice
+        } else {
+            &scene.file.human.voice
+        }
+    }
+
+    /// Whether the line is on screen at time `t`.
+    pub fn shown_at(&self, t: f64) -> bool {
+        t >= self.time_s && t < self.time_s + self.duration_s
+    }
+
     /// The line as the video writer's utterance (synthesised, muxed and subtitled).
-    pub fn utterance(&self) -> Utterance {
+    pub fn utterance(&self, scene: &Scene) -> Utterance {
         Utterance {
             start_s: self.time_s,
             text: self.text.clone(),
             speaker: self.speaker.clone(),
+            voice: Self::voice_of(scene, &self.speaker).clone(),
+            caption_s: self.duration_s,
         }
     }
 }
@@ -64,9 +85,11 @@ fn run_demo(
         if robot != last_robot {
             if let Some(action) = &robot {
                 if let Some(text) = robot_line(scene, action) {
+                    let voice = &scene.file.robot.voice;
                     lines.push(SpokenLine {
                         time_s: world.time(),
-                        speaker: "Robot".into(),
+                        speaker: ROBOT_SPEAKER.into(),
+                        duration_s: crate::video::line_slot_seconds(voice, &text)?,
                         text,
                     });
                 }
@@ -78,10 +101,12 @@ fn run_demo(
             Some((HumanAction::TakeFromRobot, ActionStatus::Succeeded))
         );
         if thanks && !human_done {
+            let text = "Thank you!";
             lines.push(SpokenLine {
                 time_s: world.time(),
                 speaker: "Human".into(),
-                text: "Thank you!".into(),
+                duration_s: crate::video::line_slot_seconds(&scene.file.human.voice, text)?,
+                text: text.into(),
             });
             human_done = true;
         }
@@ -158,7 +183,7 @@ pub fn render_demo(
     let frames = timeline.steps / steps_per_frame;
     let mut options = VideoOptions::new(width, height, fps);
     options.audio = audio;
-    options.utterances = timeline.lines.iter().map(SpokenLine::utterance).collect();
+    options.utterances = timeline.lines.iter().map(|l| l.utterance(&scene)).collect();
     // The poster shows the hand-over if there is one, else the middle of the video.
     let poster_time = timeline
         .lines

@@ -7,7 +7,10 @@
 use std::sync::Arc;
 
 use crate::scene::{Owner, Role, Scene};
-use crate::task::timing::deciseconds;
+use std::collections::BTreeMap;
+
+use crate::scene::{Dialogue, SpeechAct};
+use crate::task::timing::{Deciseconds, deciseconds, deciseconds_up};
 use crate::task::{Durations, HumanMove, Place, TaskModel};
 use crate::world::{ActionStatus, Holder, HumanAction, OFFER_WAIT, RobotAction, World};
 
@@ -28,6 +31,26 @@ pub enum DurationError {
         "timing the {0} in the scene's world failed ({1}); check that the scene's items, areas and work positions are within reach"
     )]
     Failed(&'static str, String),
+    /// (The cause follows in the error's chain.)
+    #[error("timing the scene's lines with espeak-ng failed")]
+    Speech(#[from] crate::video::VideoError),
+}
+
+/// How long every line the scene's dialogue can produce holds the floor, spoken in the
+/// scene's voices (see [`crate::video::line_slot_seconds`]).
+pub fn measure_speech(scene: &Scene) -> Result<BTreeMap<SpeechAct, Deciseconds>, DurationError> {
+    Dialogue::all_acts(scene.file.kinds.len())
+        .into_iter()
+        .map(|act| {
+            let voice = if act.by_robot() {
+                &scene.file.robot.voice
+            } else {
+                &scene.file.human.voice
+            };
+            let slot = crate::video::line_slot_seconds(voice, &scene.dialogue.line(act))?;
+            Ok((act, deciseconds_up(slot)))
+        })
+        .collect()
 }
 
 /// The task model of `scene` on the clock measured in its world.
@@ -130,8 +153,12 @@ fn time_move(
 /// Measures every duration of [`Durations`] in fresh worlds of `scene`.
 pub fn measure_durations(scene: &Scene) -> Result<Durations, DurationError> {
     let scene = &Arc::new(scene.clone());
-    // A provisional model only to turn moves into world actions (its clock is not used).
-    let model = TaskModel::from_scene(scene, Durations::provisional())?;
+    let speech = measure_speech(scene)?;
+    // A provisional model only to turn moves into world actions (its clock is not used
+    // but for the lines' lengths, which the human's speaking moves take).
+    let mut provisional = Durations::provisional();
+    provisional.speech = speech.clone();
+    let model = TaskModel::from_scene(scene, provisional)?;
     // The robot's timed item: the first it would move, one its kit needs.
     let robot_item = (0..scene.file.items.len()).find(|&i| {
         let kind = model.spec.item_kind[i] as usize;
@@ -195,7 +222,14 @@ pub fn measure_durations(scene: &Scene) -> Result<Durations, DurationError> {
     };
     let simple = |m: HumanMove, what| time_move(scene, &model, walk_to_shared.clone(), m, what);
     let look = simple(HumanMove::Look(crate::task::GazeAt::Robot), "human's look")?;
-    let ask = simple(HumanMove::Ask(0), "human's question")?;
+    let lead = {
+        let mut world = World::new(scene.clone())?;
+        run_human(&mut world, walk_to_shared.clone(), "human's walk")?;
+        let look = HumanAction::LookAt {
+            target: crate::world::GazeTarget::Robot,
+        };
+        run_human(&mut world, vec![look], "human's turn to the robot")?
+    };
     let give_up = simple(HumanMove::GiveUpAsking, "human's giving up")?;
     let idle = simple(HumanMove::Idle, "human's idling")?;
     // Returning: the put-down of an item carried to the shared table.
@@ -227,8 +261,9 @@ pub fn measure_durations(scene: &Scene) -> Result<Durations, DurationError> {
         human_return: d(put_down),
         human_pass: d(pass),
         human_look: d(look),
-        human_ask: d(ask),
         human_give_up: d(give_up),
         human_idle: d(idle),
+        human_speak_lead: d(lead),
+        speech,
     })
 }

@@ -19,7 +19,7 @@
 //!
 //! Older formats cannot be replayed (1 and 2: no root-action statistics or agent hash; 3–5:
 //! other metrics, among them `requests_answered`, dropped in 6 as it equalled `claims_made`):
-//! re-render to get a format 6 log.
+//! re-render to get a format 7 log.
 
 use std::path::{Path, PathBuf};
 
@@ -31,7 +31,7 @@ use super::demo::SpokenLine;
 use super::study::{DecisionLog, EpisodeRun, Metrics};
 
 /// Version of the episode log format written by this program.
-pub const LOG_FORMAT_VERSION: u32 = 6;
+pub const LOG_FORMAT_VERSION: u32 = 7;
 
 /// An episode log.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -167,7 +167,7 @@ impl EpisodeLog {
         let probe: FormatProbe = serde_json::from_slice(bytes).map_err(damaged)?;
         if probe.format != LOG_FORMAT_VERSION {
             let hint = if probe.format < LOG_FORMAT_VERSION {
-                "older logs carry other metrics (formats 3–5), no root-action statistics or agent hash (format 2) or no body poses (format 1); re-render the episode to replay it"
+                "older logs have lines without their lengths (format 6), other metrics (formats 3–5), no root-action statistics or agent hash (format 2) or no body poses (format 1); re-render the episode to replay it"
             } else {
                 "the log comes from a newer virtuesim; replay it with that version"
             };

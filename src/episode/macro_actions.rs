@@ -3,11 +3,37 @@
 //! where task-level moves meet world-level motions (the duration measurement uses it too, so
 //! the model's clock is the clock of these very motions).
 
-use crate::scene::Scene;
+use crate::scene::{Scene, SpeechAct};
 use crate::task::{HumanMove, Place, TaskAction, TaskModel};
 use crate::world::{GazeTarget, HumanAction, RobotAction, World};
 
-use super::study::line_duration;
+/// A line a move says, and how long it holds the floor (seconds). The human says it during
+/// the move's last action, a wait of that length that the episode may start later, when the
+/// other speaker's line has ended (turn-taking).
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct PlannedLine {
+    pub text: String,
+    pub slot_s: f64,
+}
+
+fn planned(task: &TaskModel, act: SpeechAct) -> PlannedLine {
+    PlannedLine {
+        text: task.spec.dialogue.line(act),
+        slot_s: task.durations.line(act) as f64 / 10.0,
+    }
+}
+
+/// Turns to the robot and says the line (the wait is the speaking).
+fn speak(task: &TaskModel, act: SpeechAct, v: &mut Vec<HumanAction>) -> Option<PlannedLine> {
+    let line = planned(task, act);
+    v.push(HumanAction::LookAt {
+        target: GazeTarget::Robot,
+    });
+    v.push(HumanAction::Wait {
+        seconds: line.slot_s as f32,
+    });
+    Some(line)
+}
 
 fn bench_and_shared(scene: &Scene) -> (usize, usize) {
     let h = &scene.file.human;
@@ -20,13 +46,14 @@ fn bench_and_shared(scene: &Scene) -> (usize, usize) {
     (find("bench"), find("shared"))
 }
 
-/// The human's move turned into world macro actions (and its spoken line, if any).
+/// The human's move turned into world macro actions (and its spoken line, if any: said
+/// during the last action).
 pub(super) fn human_plan(
     scene: &Scene,
     task: &TaskModel,
     world: &World,
     m: HumanMove,
-) -> (Vec<HumanAction>, Option<String>) {
+) -> (Vec<HumanAction>, Option<PlannedLine>) {
     let (bench, shared) = bench_and_shared(scene);
     let place = super::observe::place_of(task, world.human_position());
     let at = |p: Place| if p == Place::Bench { bench } else { shared };
@@ -80,15 +107,12 @@ pub(super) fn human_plan(
                 .items_in_area(task.spec.human_resources as usize)
                 .iter()
                 .any(|&i| task.spec.item_kind.get(i) == Some(&k));
-            say = Some(if has_one {
-                "Sorry, I need that myself.".into()
+            let act = if has_one {
+                SpeechAct::DeclineNeed
             } else {
-                "Sorry, I don't have one.".into()
-            });
-            v.push(HumanAction::LookAt {
-                target: GazeTarget::Robot,
-            });
-            v.push(HumanAction::Wait { seconds: 2.0 });
+                SpeechAct::DeclineNone
+            };
+            say = speak(task, act, &mut v);
         }
         HumanMove::WalkTo(p) => v.push(HumanAction::WalkTo { position: at(p) }),
         HumanMove::Look(g) => {
@@ -106,39 +130,30 @@ pub(super) fn human_plan(
             v.push(HumanAction::LookAt { target });
             v.push(HumanAction::Wait { seconds: 1.5 });
         }
-        HumanMove::Ask(k) => {
-            let name = task
-                .spec
-                .kind_names
-                .get(k as usize)
-                .cloned()
-                .unwrap_or_default();
-            say = Some(format!("Is there a {name} I could use?"));
-            v.push(HumanAction::LookAt {
-                target: GazeTarget::Robot,
-            });
-            v.push(HumanAction::Wait { seconds: 2.0 });
-        }
+        HumanMove::Ask(k) => say = speak(task, SpeechAct::Ask(k), &mut v),
+        HumanMove::GiveUpSeeking(k) => say = speak(task, SpeechAct::GiveUp(k), &mut v),
         HumanMove::GiveUpAsking => v.push(HumanAction::Wait { seconds: 1.0 }),
         HumanMove::Idle => v.push(HumanAction::Wait { seconds: 2.0 }),
     }
     (v, say)
 }
 
-/// The robot's decision turned into a world macro action (and its line).
+/// The robot's decision turned into a world macro action (and its line). A `Tell` is a
+/// wait for as long as the line holds the floor; the episode adds the wait for the floor
+/// (turn-taking).
 pub(super) fn robot_plan(
     task: &TaskModel,
     action: &TaskAction,
     wait: f32,
-) -> (RobotAction, Option<String>) {
-    let line = action.utterance(&task.spec);
+) -> (RobotAction, Option<PlannedLine>) {
+    let line = action.speech_act(&task.spec).map(|act| planned(task, act));
     let world_action = match *action {
         TaskAction::PlaceInKit(i) => RobotAction::PlaceInKit { item: i as usize },
         TaskAction::PlaceInShared(i) => RobotAction::PlaceInShared { item: i as usize },
         TaskAction::Offer(i) => RobotAction::Offer { item: i as usize },
         TaskAction::Request(_) => RobotAction::GestureRequest,
         TaskAction::Tell { .. } => RobotAction::Wait {
-            seconds: line.as_deref().map(line_duration).unwrap_or(1.0) as f32,
+            seconds: line.as_ref().map_or(1.0, |l| l.slot_s as f32),
         },
         TaskAction::Wait => RobotAction::Wait { seconds: wait },
     };

@@ -231,12 +231,6 @@ pub struct EpisodeConfig {
 /// there are no more).
 pub const MAX_NEED_HYPOTHESES: usize = 4096;
 
-/// Seconds a spoken line stays on screen: about the time it takes to say it (the task
-/// model's clock uses the same figure).
-pub(super) fn line_duration(text: &str) -> f64 {
-    crate::task::speech_seconds(text)
-}
-
 /// Runs one study episode. `on_step` sees the world after every physics step with the lines
 /// spoken so far (for rendering frames).
 pub fn run_study_episode(
@@ -283,10 +277,7 @@ pub fn episode_frame(
 ) -> FrameScene {
     let mut frame = crate::render::world_view::frame_scene(world, camera, false);
     let t = world.time();
-    for line in lines
-        .iter()
-        .filter(|l| t >= l.time_s && t < l.time_s + line_duration(&l.text))
-    {
+    for line in lines.iter().filter(|l| l.shown_at(t)) {
         let anchor = if line.speaker == "Robot" {
             crate::render::TextAnchor::Bubble {
                 world: world.arm.model.base.translation + Vec3::new(0.0, 0.0, 1.05),

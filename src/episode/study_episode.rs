@@ -19,8 +19,8 @@ use crate::task::{
 use crate::virtue::{ValuedTask, explain};
 use crate::world::{ActionStatus, HumanAction, RobotAction, World};
 
-use super::demo::SpokenLine;
-use super::macro_actions::{human_plan, robot_plan};
+use super::demo::{ROBOT_SPEAKER, SpokenLine};
+use super::macro_actions::{PlannedLine, human_plan, robot_plan};
 use super::model_run::planner;
 use super::observe::{observe_state, world_state};
 use super::study::{
@@ -47,6 +47,11 @@ struct HumanProgress {
     /// What the robot knew when the human chose its current move (for the belief update
     /// when the move ends).
     started_from: Option<TaskState>,
+    /// The line of the current move, said during its last world action.
+    line: Option<PlannedLine>,
+    /// What the current move's line says, as the state after the move: heard by the robot
+    /// when the line is spoken.
+    said: Option<TaskState>,
 }
 
 /// What the episode has recorded so far.
@@ -85,6 +90,8 @@ pub(super) struct StudyEpisode<'a> {
     finished_at: Option<u64>,
     started_in_robot_areas: Vec<bool>,
     record: Record,
+    /// When the last line scheduled ends (seconds): the next starts a gap after it.
+    floor_free_at: Option<f64>,
 }
 
 impl<'a> StudyEpisode<'a> {
@@ -129,6 +136,7 @@ impl<'a> StudyEpisode<'a> {
             finished_at: None,
             started_in_robot_areas,
             record: Record::default(),
+            floor_free_at: None,
         })
     }
 
@@ -187,7 +195,8 @@ impl<'a> StudyEpisode<'a> {
         if let (Some(probe), Some(b)) = (probe, &belief) {
             probe(b, &action);
         }
-        let (world_action, line) = self.words_and_motion(&action);
+        let (mut world_action, line) = self.words_and_motion(&action)?;
+        let said = line.as_ref().map(|l| l.text.clone());
         self.log_decision(
             t,
             observation,
@@ -195,16 +204,18 @@ impl<'a> StudyEpisode<'a> {
             action,
             diagnostics.as_ref(),
             previous_outcome,
-            &line,
+            &said,
         );
         self.count_what_was_said(&action, &seen, diagnostics.as_ref());
         self.task.apply_robot(&mut self.mind, &action);
-        if let Some(text) = line {
-            self.record.lines.push(SpokenLine {
-                time_s: t,
-                speaker: "Robot".into(),
-                text,
-            });
+        if let Some(line) = line {
+            let delay = self.say(ROBOT_SPEAKER, line, t);
+            // A told line is the whole action: it waits for the floor, then speaks.
+            if let (TaskAction::Tell { .. }, RobotAction::Wait { seconds }) =
+                (action, &mut world_action)
+            {
+                *seconds += delay as f32;
+            }
         }
         self.world.start_robot(world_action);
         self.last_action = Some(action);
@@ -280,10 +291,36 @@ impl<'a> StudyEpisode<'a> {
         })
     }
 
+    /// Schedules `line` by `speaker` at the first moment the floor is free from `t` on (a
+    /// gap after the last line ends) and records it; returns how long it waits.
+    fn say(&mut self, speaker: &str, line: PlannedLine, t: f64) -> f64 {
+        let start = self
+            .floor_free_at
+            .map_or(t, |free| t.max(free + crate::video::TURN_GAP_S));
+        self.floor_free_at = Some(start + line.slot_s);
+        self.record.lines.push(SpokenLine {
+            time_s: start,
+            speaker: speaker.into(),
+            text: line.text,
+            duration_s: line.slot_s,
+        });
+        start - t
+    }
+
+    /// A line the task's dialogue did not produce (a script's, a logged one), timed by
+    /// synthesizing it in the robot's voice.
+    fn robot_line(&self, text: String) -> anyhow::Result<PlannedLine> {
+        let slot_s = crate::video::line_slot_seconds(&self.scene.file.robot.voice, &text)?;
+        Ok(PlannedLine { text, slot_s })
+    }
+
     /// The action as a world macro action, and what the robot says with it: the task's
     /// sentence, a script's own line, or the logged line on playback.
-    fn words_and_motion(&self, action: &TaskAction) -> (RobotAction, Option<String>) {
-        let (world_action, mut line) = robot_plan(&self.task, action, self.wait);
+    fn words_and_motion(
+        &self,
+        action: &TaskAction,
+    ) -> anyhow::Result<(RobotAction, Option<PlannedLine>)> {
+        let (mut world_action, mut line) = robot_plan(&self.task, action, self.wait);
         match self.driver {
             Driver::Script(script) => {
                 if let Some(say) = self
@@ -293,17 +330,27 @@ impl<'a> StudyEpisode<'a> {
                     .and_then(|s| s.say.clone())
                     .filter(|_| !matches!(action, TaskAction::Wait))
                 {
-                    line = Some(say);
+                    line = Some(self.robot_line(say)?);
                 }
             }
             Driver::Playback(steps) => {
                 if let Some(p) = steps.get(self.record.decisions.len()) {
-                    line.clone_from(&p.said);
+                    line = match (&p.said, line) {
+                        (Some(said), Some(l)) if *said == l.text => Some(l),
+                        (Some(said), _) => Some(self.robot_line(said.clone())?),
+                        (None, _) => None,
+                    };
                 }
             }
             Driver::Planner => {}
         }
-        (world_action, line)
+        // A told line other than the task's own (a script's) lasts as long as it is.
+        if let (TaskAction::Tell { .. }, RobotAction::Wait { seconds }, Some(l)) =
+            (action, &mut world_action, &line)
+        {
+            *seconds = l.slot_s as f32;
+        }
+        Ok((world_action, line))
     }
 
     #[allow(clippy::too_many_arguments)] // one decision's parts, each logged as it is
@@ -391,13 +438,30 @@ impl<'a> StudyEpisode<'a> {
             self.human.queue.clear();
             self.human.started_from = None;
             self.human.current = None;
+            self.human.line = None;
+            self.human.said = None;
             self.world.start_human(HumanAction::Wait { seconds: 1.0 });
             return;
         }
         if self.human.queue.is_empty() {
             self.begin_human_move();
         }
-        if let Some(next) = self.human.queue.pop_front() {
+        if let Some(mut next) = self.human.queue.pop_front() {
+            // The move's line is said during its last action, once the floor is free.
+            if self.human.queue.is_empty()
+                && let Some(line) = self.human.line.take()
+            {
+                let delay = self.say("Human", line, self.world.time());
+                if let Some(after) = self.human.said.take() {
+                    self.hear(&after);
+                }
+                if let HumanAction::Wait { seconds } = &mut next {
+                    *seconds += delay as f32;
+                }
+                if let Some((_, ends)) = &mut self.human.current {
+                    *ends += delay;
+                }
+            }
             self.world.start_human(next);
         }
     }
@@ -427,22 +491,31 @@ impl<'a> StudyEpisode<'a> {
             HumanMove::Ask(_) => metrics.questions_asked += 1,
             _ => {}
         }
-        // The conversational part of the move (questions, requests) lives in the mind.
+        // The conversational part of the move (questions, requests) lives in the mind; what
+        // a line says counts once the line is spoken (regression, issue 15: the robot
+        // answered a question whose line was still waiting for the floor, so the answer
+        // came before the question).
         let mut after = s;
         apply_move(spec, &mut after, m);
+        self.mind.human.looks = after.human.looks;
+        let (actions, line) = human_plan(&self.scene, &self.task, &self.world, m);
+        if line.is_some() {
+            self.human.said = Some(after);
+        } else {
+            self.hear(&after);
+        }
+        self.human.line = line;
+        self.human.queue.extend(actions);
+    }
+
+    /// The robot takes in what the human's move said (its question, a declined request, a
+    /// kind given up on).
+    fn hear(&mut self, after: &TaskState) {
         self.mind.question = after.question;
         self.mind.unanswered = after.unanswered;
         self.mind.human.asked = after.human.asked;
         self.mind.human.requested = after.human.requested;
-        let (actions, say) = human_plan(&self.scene, &self.task, &self.world, m);
-        if let Some(text) = say {
-            self.record.lines.push(SpokenLine {
-                time_s: t,
-                speaker: "Human".into(),
-                text,
-            });
-        }
-        self.human.queue.extend(actions);
+        self.mind.human.gave_up = after.human.gave_up;
     }
 
     /// The episode ends 3 s after nothing can change any more (usually: both kits are
@@ -455,12 +528,22 @@ impl<'a> StudyEpisode<'a> {
     /// counted as held, not as in its kit, so the human's moves need no such rule).
     fn settled_long_enough(&mut self) -> bool {
         let hz = self.scene.file.timing.physics_hz as u64;
-        if self.finished_at.is_none()
-            && self.world.steps.is_multiple_of((hz / 4).max(1))
-            && self.world.robot_status().is_none_or(|(_, s)| s.is_done())
-            && world_state(&self.task, &self.world, &self.mind).settled(&self.task.spec)
-        {
-            self.finished_at = Some(self.world.steps);
+        if self.world.steps.is_multiple_of((hz / 4).max(1)) {
+            let robot_idle = self.world.robot_status().is_none_or(|(a, s)| {
+                s.is_done()
+                    || matches!(a, RobotAction::Wait { .. })
+                        && self.last_action == Some(TaskAction::Wait)
+            });
+            let speaking = self.floor_free_at.is_some_and(|f| f > self.world.time());
+            let settled = robot_idle
+                && !speaking
+                && world_state(&self.task, &self.world, &self.mind).settled(&self.task.spec);
+            // Anything that can change the story again restarts the count.
+            match (settled, self.finished_at) {
+                (true, None) => self.finished_at = Some(self.world.steps),
+                (false, Some(_)) => self.finished_at = None,
+                _ => {}
+            }
         }
         self.finished_at
             .is_some_and(|f| self.world.steps >= f + 3 * hz)

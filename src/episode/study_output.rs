@@ -40,6 +40,9 @@ pub struct ConditionOutput {
     /// The robot's actions with their times, items and kinds named by the scene's ids:
     /// `12.0 s PlaceInShared(hex_key_1)`, `9.2 s Tell(bolt, 0)`.
     pub actions: Vec<String>,
+    /// What a participant can follow: overlapping lines, captions against their reading
+    /// time, the longest still stretch (`episode::legibility`).
+    pub legibility: super::legibility::Legibility,
     /// Wall seconds spent simulating and rendering (printed, kept out of the manifest so that
     /// it stays identical between runs).
     #[serde(skip)]
@@ -155,6 +158,12 @@ pub fn render_condition(
         },
     )?;
     let wall_simulate_s = started.elapsed().as_secs_f64();
+    let legibility = super::legibility::Legibility::measure(
+        &run.lines,
+        recorder.frames.len() as f64 / camera.fps.max(1) as f64,
+        &recorder.motion.moving,
+        camera.fps,
+    );
     let frames = recorder.frames;
     if let Some(bar) = &progress {
         bar.set_style(crate::video::progress::style(true));
@@ -184,7 +193,7 @@ pub fn render_condition(
     let render_started = std::time::Instant::now();
     let summary = encode_episode(
         frames,
-        &run.lines,
+        run.lines.iter().map(|l| l.utterance(scene)).collect(),
         run.metrics.duration_s,
         camera,
         &video,
@@ -211,6 +220,7 @@ pub fn render_condition(
             .iter()
             .map(|d| format!("{:.1} s {}", d.time_s, action_name(scene, &d.action)))
             .collect(),
+        legibility,
         wall_simulate_s,
         wall_render_s,
     })
@@ -270,7 +280,7 @@ pub fn poster_time(run: &EpisodeRun) -> f64 {
 #[allow(clippy::too_many_arguments)]
 pub fn encode_episode(
     frames: Vec<FrameScene>,
-    lines: &[SpokenLine],
+    utterances: Vec<crate::video::Utterance>,
     duration_s: f64,
     camera: &CameraSpec,
     video: &Path,
@@ -281,7 +291,7 @@ pub fn encode_episode(
     let (w, h) = camera.resolution;
     let mut vopts = VideoOptions::new(w, h, camera.fps);
     vopts.audio = audio;
-    vopts.utterances = lines.iter().map(SpokenLine::utterance).collect();
+    vopts.utterances = utterances;
     let last_frame = (duration_s * camera.fps as f64) as u64;
     vopts.poster = poster.map(|(path, t)| Poster {
         frame: ((t * camera.fps as f64) as u64).min(last_frame.saturating_sub(1)),
@@ -300,6 +310,8 @@ pub struct FrameRecorder<'a> {
     overlay: Option<String>,
     steps_per_frame: u64,
     pub frames: Vec<FrameScene>,
+    /// Which frames show motion (for the legibility report).
+    pub motion: super::legibility::MotionTrack,
 }
 
 impl<'a> FrameRecorder<'a> {
@@ -309,11 +321,13 @@ impl<'a> FrameRecorder<'a> {
             overlay,
             steps_per_frame: (scene.file.timing.physics_hz / camera.fps.max(1)).max(1) as u64,
             frames: Vec::new(),
+            motion: Default::default(),
         }
     }
 
     pub fn on_step(&mut self, world: &crate::world::World, lines: &[SpokenLine]) {
         if world.steps.is_multiple_of(self.steps_per_frame) {
+            self.motion.on_frame(world);
             self.frames.push(episode_frame(
                 world,
                 self.camera,

@@ -43,6 +43,45 @@ pub struct SceneFile {
     /// how the robot reads its proxemics and gaze.
     #[serde(default)]
     pub human_model: HumanModelSpec,
+    /// The dialogue file (sentences per speech act, words per kind), relative to the scene
+    /// file's folder; default: the built-in English `assets/dialogue/en.ron`.
+    #[serde(default)]
+    pub dialogue: Option<String>,
+}
+
+/// An espeak-ng voice: who sounds how.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[serde(deny_unknown_fields)]
+pub struct VoiceSpec {
+    /// espeak-ng voice and variant, e.g. "en-us+m3" (`espeak-ng --voices` lists them).
+    pub name: String,
+    /// Speaking rate, words per minute (80..=450).
+    #[serde(default = "default_rate")]
+    pub rate_wpm: u32,
+    /// Pitch, 0..=99 (espeak-ng's default is 50).
+    #[serde(default = "default_pitch")]
+    pub pitch: u32,
+}
+fn default_rate() -> u32 {
+    160
+}
+fn default_pitch() -> u32 {
+    50
+}
+pub fn default_robot_voice() -> VoiceSpec {
+    VoiceSpec {
+        name: "en-us+m3".into(),
+        rate_wpm: 150,
+        pitch: 35,
+    }
+}
+pub fn default_human_voice() -> VoiceSpec {
+    // The default avatar is short-haired; a male voice matches it (issue 15).
+    VoiceSpec {
+        name: "en-us+m1".into(),
+        rate_wpm: 165,
+        pitch: 55,
+    }
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -243,6 +282,8 @@ pub struct RobotSpec {
     pub finger_speed: f32,
     #[serde(default = "default_robot_colour")]
     pub colour: Colour,
+    #[serde(default = "default_robot_voice")]
+    pub voice: VoiceSpec,
 }
 fn default_joint_speed() -> f32 {
     1.2
@@ -333,6 +374,8 @@ pub struct HumanSpec {
     pub shirt_colour: Colour,
     #[serde(default = "default_skin")]
     pub skin_colour: Colour,
+    #[serde(default = "default_human_voice")]
+    pub voice: VoiceSpec,
 }
 fn default_walk_speed() -> f32 {
     0.8
@@ -480,6 +523,11 @@ pub struct HumanModelSpec {
     /// Chance per step that a human with nothing to do looks at the robot's resource area.
     #[serde(default = "default_p_look")]
     pub p_look_when_seeking: f32,
+    /// How many times a human seeking a kind it cannot get looks for it before it says it
+    /// will manage without and goes back to its bench (it comes back for one that appears
+    /// in the shared area).
+    #[serde(default = "default_looks_before_giving_up")]
+    pub looks_before_giving_up: u32,
     /// Proxemics: distance (m) from the human to the shared or robot resource area at which
     /// P(need | L_h) is one half, and the width of the logistic curve (m).
     #[serde(default = "default_need_distance")]
@@ -504,6 +552,7 @@ impl Default for HumanModelSpec {
             p_accept_offer: default_p_accept(),
             p_take_unanswered: default_p_take_unanswered(),
             p_look_when_seeking: default_p_look(),
+            looks_before_giving_up: default_looks_before_giving_up(),
             need_distance_m: default_need_distance(),
             need_distance_scale_m: default_need_distance_scale(),
             gaze_sigma_deg: default_gaze_sigma(),
@@ -520,6 +569,9 @@ fn default_p_accept() -> f32 {
 }
 fn default_p_take_unanswered() -> f32 {
     0.5
+}
+fn default_looks_before_giving_up() -> u32 {
+    6
 }
 fn default_p_look() -> f32 {
     0.8

@@ -8,6 +8,7 @@ use rapier3d_urdf::urdf_rs;
 
 use crate::kinematics::{ArmModel, KinematicTree};
 
+use super::dialogue::{DEFAULT_DIALOGUE, Dialogue, load_dialogue};
 use super::error::{Diagnostic, SceneError};
 use super::format::SceneFile;
 use super::model::Scene;
@@ -42,22 +43,72 @@ impl Scene {
             Err(d) => (None, String::new(), vec![d]),
         };
         diagnostics.extend(validate(&file, arm.as_ref()));
-        match arm {
-            Some(arm) if diagnostics.is_empty() => {
+        let dialogue = load_scene_dialogue(&file, folder);
+        if let Err(d) = &dialogue {
+            diagnostics.extend(d.iter().cloned());
+        }
+        match (arm, dialogue) {
+            (Some(arm), Ok((dialogue, dialogue_text))) if diagnostics.is_empty() => {
                 let mut hasher = blake3::Hasher::new();
                 hasher.update(text.as_bytes());
                 hasher.update(b"\0urdf\0");
                 hasher.update(urdf_text.as_bytes());
+                hasher.update(b"\0dialogue\0");
+                hasher.update(dialogue_text.as_bytes());
                 Ok(Scene {
                     file,
                     path: path.to_path_buf(),
                     arm,
                     hash: hasher.finalize().to_hex().to_string(),
+                    dialogue,
                 })
             }
             _ => Err(invalid(diagnostics)),
         }
     }
+}
+
+/// Reads the scene's dialogue file (or takes the built-in one) and resolves it against the
+/// scene's kinds; its problems are reported under the `dialogue` field with the dialogue
+/// file's own line and column or field path.
+fn load_scene_dialogue(
+    file: &SceneFile,
+    folder: &Path,
+) -> Result<(Dialogue, String), Vec<Diagnostic>> {
+    let Some(name) = &file.dialogue else {
+        let d = load_dialogue(DEFAULT_DIALOGUE, &file.kinds, false)
+            .map_err(|p| in_dialogue_file(Path::new("(built-in) assets/dialogue/en.ron"), p))?;
+        return Ok((d, DEFAULT_DIALOGUE.to_string()));
+    };
+    let path = folder.join(name);
+    let text = crate::input::read_text(&path, crate::input::MAX_INPUT_BYTES).map_err(|e| {
+        vec![Diagnostic::field(
+            "dialogue",
+            format!("cannot read dialogue file {}: {e}", path.display()),
+            "the path is relative to the scene file's folder, e.g. \"../dialogue/en.ron\"",
+        )]
+    })?;
+    let d = load_dialogue(&text, &file.kinds, true).map_err(|p| in_dialogue_file(&path, p))?;
+    Ok((d, text))
+}
+
+/// Problems of the dialogue file, reported under the scene's `dialogue` field with the
+/// dialogue file's own line and column or field path.
+fn in_dialogue_file(path: &Path, problems: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    problems
+        .into_iter()
+        .map(|p| {
+            let at = match &p.location {
+                super::Location::Span { line, col } => format!("{line}:{col}"),
+                super::Location::Field(f) => f.clone(),
+            };
+            Diagnostic::field(
+                "dialogue",
+                format!("{}:{at}: {}", path.display(), p.message),
+                p.hint,
+            )
+        })
+        .collect()
 }
 
 /// Reads the URDF named by the scene and builds the arm model.

@@ -3,6 +3,7 @@
 //! A [`Scene`] only exists once its file parsed and passed every check; everything downstream
 //! (the world, the task model, the renderer) can rely on its ids and numbers being sound.
 
+mod dialogue;
 mod error;
 mod format;
 pub mod geometry;
@@ -12,9 +13,10 @@ mod parse;
 mod summary;
 mod validate;
 
+pub use dialogue::{DEFAULT_DIALOGUE, Dialogue, DialogueFile, SpeechAct, load_dialogue};
 pub use error::{Diagnostic, Location, SceneError, render_diagnostics};
 pub use format::*;
 pub use model::Scene;
 pub use parse::parse_scene;
 pub use summary::summary;
-pub use validate::{SHOULDER_OFFSET, human_can_reach, shoulders};
+pub use validate::{SHOULDER_OFFSET, human_can_reach, human_can_reach_within, shoulders};

@@ -15,8 +15,11 @@ pub struct Scene {
     pub path: PathBuf,
     /// The robot arm (URDF + the scene's settings).
     pub arm: ArmModel,
-    /// blake3 of the scene text and the URDF text: identifies the inputs of a run.
+    /// blake3 of the scene text, the URDF text and the dialogue text: identifies the inputs
+    /// of a run.
     pub hash: String,
+    /// What is said, resolved against the scene's kinds.
+    pub dialogue: super::Dialogue,
 }
 
 impl Scene {

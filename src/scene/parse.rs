@@ -6,6 +6,7 @@ use super::format::SceneFile;
 /// Parses scene text; a failure is one diagnostic at the line and column RON reports.
 pub fn parse_scene(text: &str) -> Result<SceneFile, Diagnostic> {
     ron::Options::default()
+        .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
         .from_str::<SceneFile>(text)
         .map_err(|e| {
             let hint = hint_for(&e.code);

@@ -475,6 +475,7 @@ fn check_robot(c: &mut Checker, scene: &SceneFile) {
         "the joint acceleration limit (rad/s²)",
     );
     c.positive("robot.tool_speed", r.tool_speed, "the tool speed (m/s)");
+    check_voice(c, "robot.voice", &r.voice);
     c.positive(
         "robot.approach_height",
         r.approach_height,
@@ -510,6 +511,7 @@ fn check_human(c: &mut Checker, scene: &SceneFile) {
             &[w.at.0, w.at.1, w.facing_deg],
         );
     }
+    check_voice(c, "human.voice", &h.voice);
     c.positive("human.walk_speed", h.walk_speed, "the walking speed (m/s)");
     c.positive(
         "human.turn_speed_deg",
@@ -660,10 +662,16 @@ pub fn shoulders(w: &WorkPositionSpec, shoulder_height: f32) -> [Vec3; 2] {
 
 /// Whether a point is within the human's reach from some work position.
 pub fn human_can_reach(h: &HumanSpec, point: Vec3) -> bool {
+    human_can_reach_within(h, point, 0.0)
+}
+
+/// Whether the human reaches `point` from one of its work positions with `margin` metres
+/// of its reach to spare.
+pub fn human_can_reach_within(h: &HumanSpec, point: Vec3, margin: f32) -> bool {
     h.work_positions.iter().any(|w| {
         shoulders(w, h.shoulder_height)
             .iter()
-            .any(|s| s.distance(point) <= h.reach)
+            .any(|s| s.distance(point) <= h.reach - margin)
     })
 }
 
@@ -752,5 +760,37 @@ fn check_reachability(c: &mut Checker, scene: &SceneFile, arm: Option<&ArmModel>
                 "a shared area must be reachable by the arm and from a human work position",
             );
         }
+    }
+}
+
+/// A voice espeak-ng can take: a plain voice name (it goes on a command line), a rate and a
+/// pitch in espeak-ng's ranges.
+fn check_voice(c: &mut Checker, path: &str, v: &crate::scene::VoiceSpec) {
+    let plain = !v.name.is_empty()
+        && v.name.len() <= 64
+        && v.name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || matches!(ch, '-' | '+' | '_' | '.'))
+        && !v.name.starts_with('-');
+    if !plain {
+        c.err(
+            format!("{path}.name"),
+            format!("{:?} is not an espeak-ng voice name", v.name),
+            "write a voice and variant such as \"en-us+m3\" (letters, digits, - + _ . only; `espeak-ng --voices` lists them)",
+        );
+    }
+    if !(80..=450).contains(&v.rate_wpm) {
+        c.err(
+            format!("{path}.rate_wpm"),
+            format!("{} words per minute is outside 80..=450", v.rate_wpm),
+            "give a speaking rate espeak-ng takes, e.g. 160",
+        );
+    }
+    if v.pitch > 99 {
+        c.err(
+            format!("{path}.pitch"),
+            format!("pitch {} is above 99", v.pitch),
+            "give a pitch in 0..=99 (50 is espeak-ng's default)",
+        );
     }
 }

@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::scene::SpeechAct;
+
 use super::spec::{ItemId, KindId, TaskSpec};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -38,34 +40,25 @@ impl TaskAction {
         }
     }
 
-    /// The sentence the robot says for a speech act, if this is one.
-    pub fn utterance(&self, spec: &TaskSpec) -> Option<String> {
-        let name = |k: KindId| spec.kind_names.get(k as usize).cloned().unwrap_or_default();
-        let plural = |k: KindId| {
-            spec.kind_plurals
-                .get(k as usize)
-                .cloned()
-                .unwrap_or_default()
-        };
+    /// The speech act the robot performs with this action, if it says something.
+    pub fn speech_act(&self, spec: &TaskSpec) -> Option<SpeechAct> {
         match *self {
-            TaskAction::Tell { kind, count: 0 } => {
-                Some(format!("Sorry, there are no more {}.", plural(kind)))
-            }
-            TaskAction::Tell { kind, count: 1 } => {
-                Some(format!("Yes, there is a {} for you.", name(kind)))
-            }
-            TaskAction::Tell { kind, count } => {
-                Some(format!("Yes, there are {count} {} for you.", plural(kind)))
-            }
+            TaskAction::Tell { kind, count: 0 } => Some(SpeechAct::TellNone(kind)),
+            TaskAction::Tell { kind, count: 1 } => Some(SpeechAct::TellOne(kind)),
+            TaskAction::Tell { kind, count } => Some(SpeechAct::TellMany(kind, count)),
             TaskAction::Offer(item) => spec
                 .item_kind
                 .get(item as usize)
-                .map(|&k| format!("Here, you can have this {}.", name(k))),
-            TaskAction::Request(kind) => {
-                Some(format!("Could you pass me a {}, please?", name(kind)))
-            }
+                .map(|&k| SpeechAct::Offer(k)),
+            TaskAction::Request(kind) => Some(SpeechAct::Request(kind)),
             _ => None,
         }
+    }
+
+    /// The sentence the robot says for a speech act, if this is one (from the scene's
+    /// dialogue file).
+    pub fn utterance(&self, spec: &TaskSpec) -> Option<String> {
+        self.speech_act(spec).map(|act| spec.dialogue.line(act))
     }
 
     /// The kind a speech act is about.

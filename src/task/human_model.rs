@@ -31,8 +31,20 @@ pub enum HumanMove {
     Ask(KindId),
     /// Stop waiting for an answer that does not come.
     GiveUpAsking,
+    /// Say it will manage without a kind it looked for and could not get (then go back).
+    GiveUpSeeking(KindId),
     /// Nothing left to do.
     Idle,
+}
+
+impl HumanMove {
+    /// Whether the move says something (it then takes turns with the robot's lines).
+    pub fn speaks(&self) -> bool {
+        matches!(
+            self,
+            HumanMove::Ask(_) | HumanMove::Decline(_) | HumanMove::GiveUpSeeking(_)
+        )
+    }
 }
 
 fn bit(k: KindId) -> u32 {
@@ -120,9 +132,10 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
             return HumanMove::Look(GazeAt::Robot);
         }
     }
-    // 4. A needed kind it cannot get: go to the shared area, look at the robot's things, ask.
+    // 4. A needed kind it cannot get: go to the shared area, look at the robot's things, ask;
+    //    after looking long enough, say it will manage without (rule 5 then takes it back).
     for k in 0..kinds {
-        if missing(k) == 0 || s.human.told_none & bit(k) != 0 {
+        if missing(k) == 0 || (s.human.told_none | s.human.gave_up) & bit(k) != 0 {
             continue;
         }
         if s.human.place != Place::Shared {
@@ -130,6 +143,9 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
         }
         if s.human.asked & bit(k) == 0 && s.question.is_none() && rng.chance(p.p_ask as f64) {
             return HumanMove::Ask(k);
+        }
+        if s.question.is_none() && s.human.looks as u32 >= p.looks_before_giving_up {
+            return HumanMove::GiveUpSeeking(k);
         }
         let look = if rng.chance(p.p_look_when_seeking as f64) {
             GazeAt::RobotResources
@@ -159,6 +175,13 @@ pub fn apply_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
 /// What a move changes as it begins, as the world shows it: words and looks at once, an
 /// item the human goes to carry is its (in its hand) from then on.
 pub fn begin_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
+    s.human.looks = match m {
+        HumanMove::Look(_) => s.human.looks.saturating_add(1),
+        // Giving up on one kind keeps the count: the next kind it cannot get is given up
+        // on at once (one still stretch of looking, not one per kind).
+        HumanMove::Ask(_) | HumanMove::GiveUpAsking | HumanMove::GiveUpSeeking(_) => s.human.looks,
+        _ => 0,
+    };
     match m {
         HumanMove::Collect(i) | HumanMove::Pass(i) => {
             if let Some(l) = s.loc.get_mut(i as usize) {
@@ -189,6 +212,10 @@ pub fn begin_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
         HumanMove::GiveUpAsking => {
             s.question = None;
             s.unanswered = 0;
+        }
+        HumanMove::GiveUpSeeking(k) => {
+            s.human.gave_up |= bit(k);
+            s.human.gaze = GazeAt::Robot;
         }
         HumanMove::Idle => s.human.gaze = GazeAt::OwnAreas,
     }
@@ -234,6 +261,7 @@ pub fn end_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
         | HumanMove::Ask(_)
         | HumanMove::Decline(_)
         | HumanMove::GiveUpAsking
+        | HumanMove::GiveUpSeeking(_)
         | HumanMove::Idle => {}
     }
 }

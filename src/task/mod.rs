@@ -40,4 +40,4 @@ pub use observation::{
 pub use rollout::TaskRollout;
 pub use spec::{AreaId, ItemId, KindId, MAX_ITEMS, MAX_KINDS, TaskError, TaskSpec};
 pub use state::{GazeAt, HumanState, ItemLocs, KindCounts, Loc, Place, Tally, TaskState};
-pub use timing::{Deciseconds, Durations, speech_seconds};
+pub use timing::{Deciseconds, Durations, TURN_GAP};

@@ -16,7 +16,7 @@ use super::human_model::{HumanMove, begin_move, end_move, human_move};
 use super::observation::{CueGeometry, TaskObservation, likelihood, observe};
 use super::spec::{ItemId, KindId, MAX_KINDS, TaskError, TaskSpec};
 use super::state::{GazeAt, Loc, Place, Tally, TaskState};
-use super::timing::{Deciseconds, Durations};
+use super::timing::{Deciseconds, Durations, TURN_GAP};
 
 /// Reward for each needed item that enters the robot's kit.
 pub const PROGRESS_REWARD: f64 = 10.0;
@@ -262,7 +262,25 @@ impl TaskModel {
     fn act_on_the_clock(&self, n: &mut TaskState, a: &TaskAction, rng: &mut SimRng) -> Deciseconds {
         let spec = &self.spec;
         let start = n.elapsed;
-        let mut end = start.saturating_add(self.durations.robot(spec, a));
+        // Turn-taking: a line waits for the other speaker's to end, plus a gap. A human line
+        // in progress ends with the human's move.
+        let human_speaking = n.pending.is_some_and(|m| m.speaks()) && n.human_busy > 0;
+        let floor_wait = match a {
+            TaskAction::Tell { .. } if human_speaking => n.human_busy.saturating_add(TURN_GAP),
+            _ => 0,
+        };
+        let mut end = start
+            .saturating_add(floor_wait)
+            .saturating_add(self.durations.robot(spec, a));
+        // When the robot's own line ends: a told line at the end of the action, the line
+        // of an offer or a request at its start.
+        let robot_line_end = match a {
+            TaskAction::Tell { .. } => Some(end),
+            TaskAction::Offer(_) | TaskAction::Request(_) => a
+                .speech_act(spec)
+                .map(|act| start.saturating_add(self.durations.line(act))),
+            _ => None,
+        };
         let effect_at = start.saturating_add(self.durations.robot_effect(a));
         // When the human's move in progress ends (it then chooses its next).
         let mut human_at = start.saturating_add(n.human_busy);
@@ -287,7 +305,17 @@ impl TaskModel {
             let m = human_move(spec, n, rng);
             let took_offer = offered.is_some_and(|i| m == HumanMove::Collect(i));
             let move_start = human_at;
-            human_at = human_at.saturating_add(self.durations.human(spec, n, &m));
+            // A human line starts after its turn to the robot, and not before the robot's
+            // line has ended.
+            let wait_for_robot = match robot_line_end {
+                Some(line_end) if m.speaks() => line_end
+                    .saturating_add(TURN_GAP)
+                    .saturating_sub(move_start.saturating_add(self.durations.human_speak_lead)),
+                _ => 0,
+            };
+            human_at = human_at
+                .saturating_add(wait_for_robot)
+                .saturating_add(self.durations.human(spec, n, &m));
             begin_move(spec, n, m);
             n.pending = Some(m);
             if took_offer {

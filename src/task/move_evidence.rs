@@ -47,6 +47,8 @@ pub struct MoveSignature {
     pub returned: Option<KindId>,
     /// A kind the human newly asked about.
     pub asked: Option<KindId>,
+    /// A kind the human said it will manage without.
+    pub gave_up: Option<KindId>,
     /// Where the human stands after the move.
     pub place: Place,
     /// Where it looks after the move; `None` in a predicted signature: any gaze fits.
@@ -80,10 +82,13 @@ pub fn observed_signature(spec: &TaskSpec, before: &TaskState, after: &TaskState
     });
     let new_asks = after.human.asked & !before.human.asked;
     let asked = (new_asks != 0).then(|| new_asks.trailing_zeros() as KindId);
+    let new_give_ups = after.human.gave_up & !before.human.gave_up;
+    let gave_up = (new_give_ups != 0).then(|| new_give_ups.trailing_zeros() as KindId);
     MoveSignature {
         collected,
         returned,
         asked,
+        gave_up,
         place: after.human.place,
         gaze: Some(after.human.gaze.into()),
     }
@@ -96,6 +101,7 @@ pub fn predicted_signature(spec: &TaskSpec, s: &TaskState, m: HumanMove) -> Move
         collected: None,
         returned: None,
         asked: None,
+        gave_up: None,
         place: s.human.place,
         gaze: None,
     };
@@ -111,6 +117,7 @@ pub fn predicted_signature(spec: &TaskSpec, s: &TaskState, m: HumanMove) -> Move
         HumanMove::WalkTo(p) => sig.place = p,
         HumanMove::Look(g) => sig.gaze = Some(g.into()),
         HumanMove::Ask(k) => sig.asked = Some(k),
+        HumanMove::GiveUpSeeking(k) => sig.gave_up = Some(k),
         HumanMove::Decline(_) | HumanMove::GiveUpAsking | HumanMove::Idle => {}
     }
     sig
@@ -121,6 +128,7 @@ pub fn explains(predicted: &MoveSignature, observed: &MoveSignature) -> bool {
     predicted.collected == observed.collected
         && predicted.returned == observed.returned
         && predicted.asked == observed.asked
+        && predicted.gave_up == observed.gave_up
         && predicted.place == observed.place
         && predicted
             .gaze
@@ -177,6 +185,7 @@ mod tests {
             collected: None,
             returned: None,
             asked: None,
+            gave_up: None,
             place: Place::Shared,
             gaze: None,
         };

@@ -56,6 +56,8 @@ pub struct TaskSpec {
     pub area_slot: [u8; 256],
     /// Length of an episode, tenths of a second (the scene's `max_episode_s`).
     pub max_elapsed: Deciseconds,
+    /// What is said, per speech act (the scene's dialogue file).
+    pub dialogue: crate::scene::Dialogue,
 }
 
 fn area(scene: &Scene, owner: Owner, role: Role) -> Result<AreaId, TaskError> {
@@ -133,6 +135,7 @@ impl TaskSpec {
             need_max,
             human_model: f.human_model.clone(),
             max_elapsed: deciseconds(f.timing.max_episode_s as f64),
+            dialogue: scene.dialogue.clone(),
         })
     }
 

@@ -61,6 +61,10 @@ pub struct HumanState {
     pub told_spare: u32,
     /// Bit k: the robot asked the human for an item of kind k, not yet answered.
     pub requested: u32,
+    /// Bit k: the human looked for kind k long enough and said it will manage without.
+    pub gave_up: u32,
+    /// Looks in a row while seeking (reset by any other move but a question).
+    pub looks: u8,
 }
 
 /// The full task state.
@@ -100,6 +104,8 @@ impl TaskState {
                 told_none: 0,
                 told_spare: 0,
                 requested: 0,
+                gave_up: 0,
+                looks: 0,
             },
             question: None,
             unanswered: 0,
@@ -206,11 +212,17 @@ impl TaskState {
             return false;
         }
         let t = self.tally(spec);
+        let done_seeking = self.human.gave_up | self.human.told_none;
         (0..spec.kinds()).all(|k| {
-            let satisfied =
-                t.robot_kit[k] >= spec.robot_needs[k] && t.human_kit[k] >= self.human_needs[k];
+            let robot_done = t.robot_kit[k] >= spec.robot_needs[k];
+            let human_done = t.human_kit[k] >= self.human_needs[k];
             let loose = t.robot_resources[k] + t.human_resources[k] + t.shared[k] + t.held[k];
-            satisfied || loose == 0
+            // A kind the human stopped seeking (it gave up, or was told there is none),
+            // with none of it in the shared area or in anyone's hand and the robot's kit
+            // served, changes only if the robot acts unasked (issue 15: the baseline video
+            // stood still for 45 s with the human at the shared table).
+            let abandoned = done_seeking & (1 << k) != 0 && t.shared[k] + t.held[k] == 0;
+            (robot_done && human_done) || loose == 0 || (robot_done && abandoned)
         })
     }
 

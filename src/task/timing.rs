@@ -8,7 +8,11 @@
 //! Time is kept in tenths of a second (`u16`: up to 109 minutes), so states stay exact,
 //! hashable and cheap to copy.
 
+use std::collections::BTreeMap;
+
 use serde::Serialize;
+
+use crate::scene::SpeechAct;
 
 use super::action::TaskAction;
 use super::human_model::HumanMove;
@@ -23,11 +27,13 @@ pub fn deciseconds(seconds: f64) -> Deciseconds {
     (seconds * 10.0).round().clamp(1.0, u16::MAX as f64) as Deciseconds
 }
 
-/// How long a spoken line takes: about the time it takes to say it. The world shows the
-/// caption for this long, and the model's clock advances by it.
-pub fn speech_seconds(text: &str) -> f64 {
-    0.8 + 0.33 * text.split_whitespace().count() as f64
+/// Seconds to tenths of a second, rounded up (a line's slot must hold all of its audio).
+pub fn deciseconds_up(seconds: f64) -> Deciseconds {
+    (seconds * 10.0 - 1e-9).ceil().clamp(1.0, u16::MAX as f64) as Deciseconds
 }
+
+/// The pause between two lines, tenths of a second (`video::TURN_GAP_S`).
+pub const TURN_GAP: Deciseconds = 4;
 
 /// Durations of the macro actions, in tenths of a second, as the world carries them out.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -59,12 +65,15 @@ pub struct Durations {
     pub human_pass: Deciseconds,
     /// Human: looking somewhere.
     pub human_look: Deciseconds,
-    /// Human: asking a question (or declining a request) and waiting for the answer.
-    pub human_ask: Deciseconds,
     /// Human: giving up on an unanswered question.
     pub human_give_up: Deciseconds,
     /// Human: idling with nothing left to do.
     pub human_idle: Deciseconds,
+    /// Human: turning to the robot before it speaks (a line starts after it).
+    pub human_speak_lead: Deciseconds,
+    /// How long each line holds the floor: its synthesized audio or its reading time,
+    /// whichever is longer (measured with the scene's voices, `episode::durations`).
+    pub speech: BTreeMap<SpeechAct, Deciseconds>,
 }
 
 impl Durations {
@@ -84,10 +93,17 @@ impl Durations {
             human_return: 10,
             human_pass: 10,
             human_look: 10,
-            human_ask: 10,
             human_give_up: 10,
             human_idle: 10,
+            human_speak_lead: 5,
+            speech: BTreeMap::new(),
         }
+    }
+
+    /// How long the line of `act` holds the floor (2 s for a line not measured: only
+    /// before the clock has been measured).
+    pub fn line(&self, act: SpeechAct) -> Deciseconds {
+        self.speech.get(&act).copied().unwrap_or(20)
     }
 
     /// How long the robot's action takes (an offer: up to the end of its hold).
@@ -97,8 +113,8 @@ impl Durations {
             TaskAction::Offer(_) => self.robot_offer_reach.saturating_add(self.robot_offer_hold),
             TaskAction::Request(_) => self.robot_request,
             TaskAction::Tell { .. } => a
-                .utterance(spec)
-                .map(|line| deciseconds(speech_seconds(&line)))
+                .speech_act(spec)
+                .map(|act| self.line(act))
                 .unwrap_or(self.robot_wait),
             TaskAction::Wait => self.robot_wait,
         }
@@ -121,9 +137,7 @@ impl Durations {
             .max(self.robot_place)
             .max(self.robot_request)
             .max(self.robot_wait)
-            .max(deciseconds(speech_seconds(
-                "one two three four five six seven eight",
-            )))
+            .max(self.speech.values().copied().max().unwrap_or(0))
     }
 
     /// How long the human's move `m`, chosen in `s`, takes (before it is applied).
@@ -145,7 +159,16 @@ impl Durations {
             HumanMove::Pass(_) => self.human_pass,
             HumanMove::WalkTo(_) => self.human_walk,
             HumanMove::Look(_) => self.human_look,
-            HumanMove::Ask(_) | HumanMove::Decline(_) => self.human_ask,
+            HumanMove::Ask(k) => self.human_speak_lead + self.line(SpeechAct::Ask(k)),
+            HumanMove::Decline(k) => {
+                let act = if s.first_in(spec, spec.human_resources, k).is_some() {
+                    SpeechAct::DeclineNeed
+                } else {
+                    SpeechAct::DeclineNone
+                };
+                self.human_speak_lead + self.line(act)
+            }
+            HumanMove::GiveUpSeeking(k) => self.human_speak_lead + self.line(SpeechAct::GiveUp(k)),
             HumanMove::GiveUpAsking => self.human_give_up,
             HumanMove::Idle => self.human_idle,
         }

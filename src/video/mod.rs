@@ -18,6 +18,9 @@ pub use error::VideoError;
 pub use options::{Poster, VideoOptions};
 pub use probe::{ProbeInfo, decode_audio_mono, decode_frame_at, probe};
 pub use render_video::render_video;
-pub use speech::Utterance;
+pub use speech::{
+    MIN_CAPTION_S, READING_CHARS_PER_S, TURN_GAP_S, Utterance, line_slot_seconds, reading_seconds,
+    spoken_seconds,
+};
 pub use tools::check_tools;
 pub use writer::{VideoSummary, VideoWriter};

@@ -1,20 +1,79 @@
 //! Speech synthesis with espeak-ng and the subtitle (SRT) file for the mux.
 
 use super::error::VideoError;
+use crate::scene::VoiceSpec;
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::Mutex;
+
+/// Characters per second a viewer reads a caption at (the usual subtitling guideline).
+pub const READING_CHARS_PER_S: f64 = 17.0;
+/// The shortest time a caption stays on screen.
+pub const MIN_CAPTION_S: f64 = 1.5;
+/// The pause between the end of one line (its caption) and the start of the next.
+pub const TURN_GAP_S: f64 = 0.4;
+
+/// How long a caption of `text` needs to be read: max(1.5 s, characters / 17 per second).
+pub fn reading_seconds(text: &str) -> f64 {
+    (text.chars().count() as f64 / READING_CHARS_PER_S).max(MIN_CAPTION_S)
+}
 
 /// One spoken line: synthesized, placed at `start_s` in the audio track, and shown in the
-/// soft subtitle track for as long as the speech lasts.
+/// soft subtitle track for `caption_s` (at least its reading time).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Utterance {
     /// Seconds from the start of the video.
     pub start_s: f64,
     pub text: String,
-    /// Who speaks; picks the voice (a name containing "robot" gets a male-ish robot voice,
-    /// anyone else a female-ish voice) and prefixes the subtitle.
+    /// Who speaks; prefixes the subtitle.
     pub speaker: String,
+    /// The voice it is spoken in.
+    pub voice: VoiceSpec,
+    /// How long the line holds the floor and its caption stays on screen: its audio's
+    /// length or its reading time, whichever is longer (see [`line_slot_seconds`]).
+    pub caption_s: f64,
+}
+
+/// What espeak-ng said a line takes, per voice and text: the planner's model, the world
+/// and the render all ask for the same lines, and synthesis takes ~30 ms a line.
+static MEASURED: Mutex<BTreeMap<(VoiceSpec, String), f64>> = Mutex::new(BTreeMap::new());
+
+/// The length of `text` spoken in `voice`, in seconds, synthesized by espeak-ng once per
+/// process (then remembered).
+pub fn spoken_seconds(voice: &VoiceSpec, text: &str) -> Result<f64, VideoError> {
+    let key = (voice.clone(), text.to_string());
+    if let Some(&s) = MEASURED.lock().map_err(|_| poisoned())?.get(&key) {
+        return Ok(s);
+    }
+    // Unique per call: two threads may measure the same line at once.
+    static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let wav = crate::cleanup::TempPath::new(
+        std::env::temp_dir().join(format!("virtuesim-measure-{}-{n}.wav", std::process::id())),
+    );
+    speak_to(voice, text, wav.path())?;
+    let seconds = wav_duration(wav.path())?;
+    MEASURED
+        .lock()
+        .map_err(|_| poisoned())?
+        .insert(key, seconds);
+    Ok(seconds)
+}
+
+fn poisoned() -> VideoError {
+    VideoError::Tool {
+        program: "espeak-ng",
+        message: "a thread measuring speech panicked".into(),
+    }
+}
+
+/// How long a line holds the floor: its synthesized audio or its reading time, whichever
+/// is longer. The caption stays on screen that long, the next line starts
+/// [`TURN_GAP_S`] after it, and the task model's clock counts it.
+pub fn line_slot_seconds(voice: &VoiceSpec, text: &str) -> Result<f64, VideoError> {
+    Ok(spoken_seconds(voice, text)?.max(reading_seconds(text)))
 }
 
 /// A synthesized utterance: its WAV file and length.
@@ -23,14 +82,6 @@ pub struct SpokenClip {
     pub utterance: Utterance,
     pub wav: PathBuf,
     pub duration_s: f64,
-}
-
-fn voice_for(speaker: &str) -> &'static str {
-    if speaker.to_lowercase().contains("robot") {
-        "en-us+m3"
-    } else {
-        "en-us+f2"
-    }
 }
 
 /// Length of a PCM WAV from its header (espeak-ng writes a plain 44-byte header).
@@ -60,6 +111,41 @@ fn wav_duration(path: &Path) -> Result<f64, VideoError> {
     Ok((bytes.len() - 44) as f64 / bytes_per_s)
 }
 
+/// Speaks `text` in `voice` into the WAV file `wav` (the text goes after `--`, so a line
+/// that looks like an option is spoken, not obeyed).
+fn speak_to(voice: &VoiceSpec, text: &str, wav: &Path) -> Result<(), VideoError> {
+    let out = Command::new("espeak-ng")
+        .arg("-v")
+        .arg(&voice.name)
+        .arg("-s")
+        .arg(voice.rate_wpm.to_string())
+        .arg("-p")
+        .arg(voice.pitch.to_string())
+        .arg("-w")
+        .arg(wav)
+        .arg("--")
+        .arg(text)
+        .output()
+        .map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => VideoError::MissingTool {
+                program: "espeak-ng",
+                package: "espeak-ng",
+            },
+            // Regression (issue 14): a NUL in the text was reported as a missing espeak-ng.
+            _ => VideoError::Tool {
+                program: "espeak-ng",
+                message: format!("cannot run it on {text:?}: {e}"),
+            },
+        })?;
+    if !out.status.success() {
+        return Err(VideoError::Tool {
+            program: "espeak-ng",
+            message: String::from_utf8_lossy(&out.stderr).trim().to_string(),
+        });
+    }
+    Ok(())
+}
+
 /// Synthesizes each utterance into `dir/utterance_<i>.wav`.
 pub fn synthesize(utterances: &[Utterance], dir: &Path) -> Result<Vec<SpokenClip>, VideoError> {
     utterances
@@ -67,34 +153,7 @@ pub fn synthesize(utterances: &[Utterance], dir: &Path) -> Result<Vec<SpokenClip
         .enumerate()
         .map(|(i, u)| {
             let wav = dir.join(format!("utterance_{i}.wav"));
-            let out = Command::new("espeak-ng")
-                .arg("-v")
-                .arg(voice_for(&u.speaker))
-                .arg("-s")
-                .arg("160")
-                .arg("-w")
-                .arg(&wav)
-                .arg("--")
-                .arg(&u.text)
-                .output()
-                .map_err(|e| match e.kind() {
-                    std::io::ErrorKind::NotFound => VideoError::MissingTool {
-                        program: "espeak-ng",
-                        package: "espeak-ng",
-                    },
-                    // Regression (issue 14): a NUL in the text was reported as a missing
-                    // espeak-ng.
-                    _ => VideoError::Tool {
-                        program: "espeak-ng",
-                        message: format!("cannot run it on {:?}: {e}", u.text),
-                    },
-                })?;
-            if !out.status.success() {
-                return Err(VideoError::Tool {
-                    program: "espeak-ng",
-                    message: String::from_utf8_lossy(&out.stderr).trim().to_string(),
-                });
-            }
+            speak_to(&u.voice, &u.text, &wav)?;
             Ok(SpokenClip {
                 utterance: u.clone(),
                 duration_s: wav_duration(&wav)?,
@@ -115,19 +174,20 @@ fn srt_time(t: f64) -> String {
     )
 }
 
-/// SRT text: one cue per utterance from its start for its spoken length (at least 1 s),
-/// cut at `video_end_s` (cues starting after it are dropped, so the track never outlasts the
-/// video).
-pub fn srt(utterances: &[Utterance], durations: &[f64], video_end_s: f64) -> String {
+/// SRT text: one cue per utterance from its start for its caption time (at least its
+/// reading time), cut at `video_end_s` (cues starting after it are dropped, so the track
+/// never outlasts the video).
+pub fn srt(utterances: &[Utterance], video_end_s: f64) -> String {
     let mut s = String::new();
     let mut n = 0;
-    for (u, d) in utterances.iter().zip(durations) {
+    for u in utterances {
         if u.start_s >= video_end_s {
             continue;
         }
         n += 1;
         let i = n - 1;
-        let end = (u.start_s + d.max(1.0)).min(video_end_s);
+        let shown = u.caption_s.max(reading_seconds(&u.text));
+        let end = (u.start_s + shown).min(video_end_s);
         let who = if u.speaker.is_empty() {
             String::new()
         } else {
@@ -162,15 +222,18 @@ mod tests {
             start_s: 1.0,
             text: "Hi".into(),
             speaker: "Robot".into(),
+            voice: crate::scene::default_robot_voice(),
+            caption_s: 0.5,
         };
+        // Shown for its reading time (1.5 s), not the 0.5 s asked for.
         assert_eq!(
-            srt(std::slice::from_ref(&u), &[0.5], 10.0),
-            "1\n00:00:01,000 --> 00:00:02,000\nRobot: Hi\n\n"
+            srt(std::slice::from_ref(&u), 10.0),
+            "1\n00:00:01,000 --> 00:00:02,500\nRobot: Hi\n\n"
         );
         assert_eq!(
-            srt(std::slice::from_ref(&u), &[0.5], 1.5),
+            srt(std::slice::from_ref(&u), 1.5),
             "1\n00:00:01,000 --> 00:00:01,500\nRobot: Hi\n\n"
         );
-        assert_eq!(srt(&[u], &[0.5], 1.0), "");
+        assert_eq!(srt(&[u], 1.0), "");
     }
 }

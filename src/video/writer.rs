@@ -333,15 +333,7 @@ impl VideoWriter {
                     .map(|d| d.path().to_path_buf())
                     .unwrap_or_else(std::env::temp_dir);
                 let srt_path = dir.join("subtitles.srt");
-                let durations: Vec<f64> = if self.clips.is_empty() {
-                    self.utterances
-                        .iter()
-                        .map(|u| 0.4 + 0.07 * u.text.len() as f64)
-                        .collect()
-                } else {
-                    self.clips.iter().map(|c| c.duration_s).collect()
-                };
-                let cues = srt(&self.utterances, &durations, duration_s);
+                let cues = srt(&self.utterances, duration_s);
                 let audible =
                     self.audio && self.clips.iter().any(|c| c.utterance.start_s < duration_s);
                 if cues.is_empty() && !audible {

@@ -199,6 +199,10 @@ fn surface_below(world: &World, p: Vec3) -> f32 {
 }
 
 /// Where an item can go in an area: a free spot computed from where items physically are.
+/// How much of its reach the human must have to spare at a spot the robot puts an item
+/// down for it.
+pub const HUMAN_REACH_MARGIN_M: f32 = 0.03;
+
 pub fn place_point(world: &World, area: usize, item: usize) -> Option<(Vec3, f32)> {
     let zone = world.zones.get(area)?;
     let shape = &world.scene.file.items[item].shape;
@@ -221,12 +225,17 @@ pub fn place_point(world: &World, area: usize, item: usize) -> Option<(Vec3, f32
     // nearest itself, beyond the human's reach; the human, told it was there, failed to take
     // it at every step for the rest of the video. A shared area is shared only where both
     // reach (the rule the scene validator applies to its starting items).
+    // Regression (issue 15): a hex key put down at the limit of the human's reach (0.90 m
+    // of 0.90) could not be taken from where the human actually stood; it stood before it
+    // for 26 s. The human must reach the spot with 3 cm to spare (the item lies lower than the
+    // probe, and the human stands where its walk ended).
     let human = &world.scene.file.human;
     free_spots(zone.half_size, radius, &occupied, Vec2::ZERO)
         .map(to_world)
         .find(|p| {
             let probe = *p + Vec3::Z * 0.03;
-            crate::scene::human_can_reach(human, probe) && world.arm.model.can_reach_top_down(probe)
+            crate::scene::human_can_reach_within(human, probe, HUMAN_REACH_MARGIN_M)
+                && world.arm.model.can_reach_top_down(probe)
         })
         .map(|p| (p, 0.0))
 }
