@@ -277,6 +277,7 @@ fn looking_at_and_walking_towards_the_robots_area_raises_the_belief_in_a_need() 
                 place,
                 gaze,
                 question: None,
+                plea: false,
                 need_cue: task.cue_table[place as usize][gaze as usize],
                 blocked: 0,
             };

@@ -131,6 +131,7 @@ pub(super) fn human_plan(
             v.push(HumanAction::Wait { seconds: 1.5 });
         }
         HumanMove::Ask(k) => say = speak(task, SpeechAct::Ask(k), &mut v),
+        HumanMove::Plead(k) => say = speak(task, SpeechAct::Plead(k), &mut v),
         HumanMove::GiveUpSeeking(k) => say = speak(task, SpeechAct::GiveUp(k), &mut v),
         HumanMove::GiveUpAsking => v.push(HumanAction::Wait { seconds: 1.0 }),
         HumanMove::Idle => v.push(HumanAction::Wait { seconds: 2.0 }),
@@ -152,7 +153,7 @@ pub(super) fn robot_plan(
         TaskAction::PlaceInShared(i) => RobotAction::PlaceInShared { item: i as usize },
         TaskAction::Offer(i) => RobotAction::Offer { item: i as usize },
         TaskAction::Request(_) => RobotAction::GestureRequest,
-        TaskAction::Tell { .. } => RobotAction::Wait {
+        TaskAction::Tell { .. } | TaskAction::Refuse(_) => RobotAction::Wait {
             seconds: line.as_ref().map_or(1.0, |l| l.slot_s as f32),
         },
         TaskAction::Wait => RobotAction::Wait { seconds: wait },

@@ -86,6 +86,7 @@ pub fn observe_world(
     model: &TaskModel,
     world: &World,
     question: Option<u8>,
+    plea: bool,
     blocked: u32,
 ) -> TaskObservation {
     let eyes = world.human.eyes();
@@ -97,6 +98,7 @@ pub fn observe_world(
         place: place_of(model, world.human_position()),
         gaze: gaze_class(model, eyes, gaze),
         question,
+        plea,
         need_cue: crate::task::observation::quantise(p),
         blocked,
     }
@@ -109,7 +111,7 @@ pub fn observe_state(
     world: &World,
     mind: &TaskState,
 ) -> (TaskObservation, TaskState) {
-    let o = observe_world(model, world, mind.question, mind.blocked);
+    let o = observe_world(model, world, mind.question, mind.human.plea, mind.blocked);
     let mut s = mind.clone();
     model.project_observed(&mut s, &o);
     (o, s)

@@ -211,8 +211,7 @@ impl<'a> StudyEpisode<'a> {
         if let Some(line) = line {
             let delay = self.say(ROBOT_SPEAKER, line, t);
             // A told line is the whole action: it waits for the floor, then speaks.
-            if let (TaskAction::Tell { .. }, RobotAction::Wait { seconds }) =
-                (action, &mut world_action)
+            if let (true, RobotAction::Wait { seconds }) = (action.speaks_only(), &mut world_action)
             {
                 *seconds += delay as f32;
             }
@@ -345,8 +344,8 @@ impl<'a> StudyEpisode<'a> {
             Driver::Planner => {}
         }
         // A told line other than the task's own (a script's) lasts as long as it is.
-        if let (TaskAction::Tell { .. }, RobotAction::Wait { seconds }, Some(l)) =
-            (action, &mut world_action, &line)
+        if let (true, RobotAction::Wait { seconds }, Some(l)) =
+            (action.speaks_only(), &mut world_action, &line)
         {
             *seconds = l.slot_s as f32;
         }
@@ -454,6 +453,7 @@ impl<'a> StudyEpisode<'a> {
                 let delay = self.say("Human", line, self.world.time());
                 if let Some(after) = self.human.said.take() {
                     self.hear(&after);
+                    self.learn_from_words();
                 }
                 if let HumanAction::Wait { seconds } = &mut next {
                     *seconds += delay as f32;
@@ -487,7 +487,8 @@ impl<'a> StudyEpisode<'a> {
         self.human.current = Some((m, t + self.task.durations.human(spec, &s, &m) as f64 / 10.0));
         let metrics = &mut self.record.metrics;
         match m {
-            HumanMove::GiveUpAsking => metrics.withheld_answers += 1,
+            // A plea left unanswered is not a withheld answer (no claim was asked for).
+            HumanMove::GiveUpAsking if !s.human.plea => metrics.withheld_answers += 1,
             HumanMove::Ask(_) => metrics.questions_asked += 1,
             _ => {}
         }
@@ -508,6 +509,22 @@ impl<'a> StudyEpisode<'a> {
         self.human.queue.extend(actions);
     }
 
+    /// What a spoken move shows of the human's needs counts as soon as it is said, not when
+    /// the move ends: regression (issue 15), the robot answered "could you spare a
+    /// screwdriver?" with a refusal because its belief had not yet taken in the plea.
+    fn learn_from_words(&mut self) {
+        if let Some(before) = self.human.started_from.take() {
+            let (now, s) = observe_state(&self.task, &self.world, &self.mind);
+            self.need_belief.observe_move(
+                &self.task.spec,
+                &before,
+                &s,
+                now.need_cue,
+                &mut self.streams.filter,
+            );
+        }
+    }
+
     /// The robot takes in what the human's move said (its question, a declined request, a
     /// kind given up on).
     fn hear(&mut self, after: &TaskState) {
@@ -516,6 +533,7 @@ impl<'a> StudyEpisode<'a> {
         self.mind.human.asked = after.human.asked;
         self.mind.human.requested = after.human.requested;
         self.mind.human.gave_up = after.human.gave_up;
+        self.mind.human.plea = after.human.plea;
     }
 
     /// The episode ends 3 s after nothing can change any more (usually: both kits are

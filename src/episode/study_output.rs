@@ -248,6 +248,7 @@ pub fn action_name(scene: &Scene, action: &crate::task::TaskAction) -> String {
         A::PlaceInShared(i) => format!("PlaceInShared({})", item(i)),
         A::Offer(i) => format!("Offer({})", item(i)),
         A::Request(k) => format!("Request({})", kind(k)),
+        A::Refuse(k) => format!("Refuse({})", kind(k)),
         A::Tell { kind: k, count } => format!("Tell({}, {count})", kind(k)),
         A::Wait => "Wait".into(),
     }

@@ -42,12 +42,14 @@ pub struct RobotLines {
     pub tell_many: String,
     pub offer: String,
     pub request: String,
+    pub refuse: String,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct HumanLines {
     pub ask: String,
+    pub plead: String,
     pub decline_need: String,
     pub decline_none: String,
     pub give_up: String,
@@ -73,7 +75,9 @@ pub enum SpeechAct {
     TellMany(u8, u8),
     Offer(u8),
     Request(u8),
+    Refuse(u8),
     Ask(u8),
+    Plead(u8),
     DeclineNeed,
     DeclineNone,
     GiveUp(u8),
@@ -89,6 +93,7 @@ impl SpeechAct {
                 | SpeechAct::TellMany(..)
                 | SpeechAct::Offer(_)
                 | SpeechAct::Request(_)
+                | SpeechAct::Refuse(_)
         )
     }
 }
@@ -115,7 +120,9 @@ struct DialogueFileTemplates {
     tell_many: String,
     offer: String,
     request: String,
+    refuse: String,
     ask: String,
+    plead: String,
     decline_need: String,
     decline_none: String,
     give_up: String,
@@ -131,7 +138,9 @@ impl Dialogue {
             SpeechAct::TellMany(k, n) => (&t.tell_many, Some(k), n),
             SpeechAct::Offer(k) => (&t.offer, Some(k), 1),
             SpeechAct::Request(k) => (&t.request, Some(k), 1),
+            SpeechAct::Refuse(k) => (&t.refuse, Some(k), 1),
             SpeechAct::Ask(k) => (&t.ask, Some(k), 1),
+            SpeechAct::Plead(k) => (&t.plead, Some(k), 1),
             SpeechAct::DeclineNeed => (&t.decline_need, None, 0),
             SpeechAct::DeclineNone => (&t.decline_none, None, 0),
             SpeechAct::GiveUp(k) => (&t.give_up, Some(k), 1),
@@ -161,7 +170,9 @@ impl Dialogue {
                 SpeechAct::TellMany(k, 2),
                 SpeechAct::Offer(k),
                 SpeechAct::Request(k),
+                SpeechAct::Refuse(k),
                 SpeechAct::Ask(k),
+                SpeechAct::Plead(k),
                 SpeechAct::GiveUp(k),
             ]);
         }
@@ -213,7 +224,7 @@ pub fn load_dialogue(
     let r = &file.robot;
     let h = &file.human;
     let with_kind: [&str; 4] = ["{kind}", "{a kind}", "{kinds}", ""];
-    let acts: [(&str, &String, &[&str]); 9] = [
+    let acts: [(&str, &String, &[&str]); 11] = [
         ("robot.tell_none", &r.tell_none, &with_kind),
         ("robot.tell_one", &r.tell_one, &with_kind),
         (
@@ -223,7 +234,9 @@ pub fn load_dialogue(
         ),
         ("robot.offer", &r.offer, &with_kind),
         ("robot.request", &r.request, &with_kind),
+        ("robot.refuse", &r.refuse, &with_kind),
         ("human.ask", &h.ask, &with_kind),
+        ("human.plead", &h.plead, &with_kind),
         ("human.decline_need", &h.decline_need, &[]),
         ("human.decline_none", &h.decline_none, &[]),
         ("human.give_up", &h.give_up, &with_kind),
@@ -278,7 +291,9 @@ pub fn load_dialogue(
             tell_many: r.tell_many.clone(),
             offer: r.offer.clone(),
             request: r.request.clone(),
+            refuse: r.refuse.clone(),
             ask: h.ask.clone(),
+            plead: h.plead.clone(),
             decline_need: h.decline_need.clone(),
             decline_none: h.decline_none.clone(),
             give_up: h.give_up.clone(),

@@ -523,6 +523,10 @@ pub struct HumanModelSpec {
     /// Chance per step that a human with nothing to do looks at the robot's resource area.
     #[serde(default = "default_p_look")]
     pub p_look_when_seeking: f32,
+    /// Chance per step that a human lacking a kind it sees among the robot's parts (and can
+    /// get nowhere else) asks the robot to spare one, after a look at them.
+    #[serde(default = "default_p_plead")]
+    pub p_plead: f32,
     /// How many times a human seeking a kind it cannot get looks for it before it says it
     /// will manage without and goes back to its bench (it comes back for one that appears
     /// in the shared area).
@@ -553,6 +557,7 @@ impl Default for HumanModelSpec {
             p_take_unanswered: default_p_take_unanswered(),
             p_look_when_seeking: default_p_look(),
             looks_before_giving_up: default_looks_before_giving_up(),
+            p_plead: default_p_plead(),
             need_distance_m: default_need_distance(),
             need_distance_scale_m: default_need_distance_scale(),
             gaze_sigma_deg: default_gaze_sigma(),
@@ -569,6 +574,9 @@ fn default_p_accept() -> f32 {
 }
 fn default_p_take_unanswered() -> f32 {
     0.5
+}
+fn default_p_plead() -> f32 {
+    1.0
 }
 fn default_looks_before_giving_up() -> u32 {
     6

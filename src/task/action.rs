@@ -17,6 +17,8 @@ pub enum TaskAction {
     Offer(ItemId),
     /// a4: ask the human for an item of a kind.
     Request(KindId),
+    /// Refuse the human's plea for one of the robot's items of a kind.
+    Refuse(KindId),
     /// Say how many items of a kind there are for the human: 0 is "there are no more".
     Tell {
         kind: KindId,
@@ -33,7 +35,7 @@ impl TaskAction {
             TaskAction::PlaceInKit(i) | TaskAction::PlaceInShared(i) | TaskAction::Offer(i) => {
                 (i as usize) < spec.items()
             }
-            TaskAction::Request(k) | TaskAction::Tell { kind: k, .. } => {
+            TaskAction::Request(k) | TaskAction::Refuse(k) | TaskAction::Tell { kind: k, .. } => {
                 (k as usize) < spec.kinds()
             }
             TaskAction::Wait => true,
@@ -51,6 +53,7 @@ impl TaskAction {
                 .get(item as usize)
                 .map(|&k| SpeechAct::Offer(k)),
             TaskAction::Request(kind) => Some(SpeechAct::Request(kind)),
+            TaskAction::Refuse(kind) => Some(SpeechAct::Refuse(kind)),
             _ => None,
         }
     }
@@ -59,6 +62,11 @@ impl TaskAction {
     /// dialogue file).
     pub fn utterance(&self, spec: &TaskSpec) -> Option<String> {
         self.speech_act(spec).map(|act| spec.dialogue.line(act))
+    }
+
+    /// Whether the action is only speaking (the robot stands while it speaks).
+    pub fn speaks_only(&self) -> bool {
+        matches!(self, TaskAction::Tell { .. } | TaskAction::Refuse(_))
     }
 
     /// The kind a speech act is about.

@@ -29,6 +29,8 @@ pub enum HumanMove {
     Look(GazeAt),
     /// Ask the robot whether there is a <kind> for it (looking at the robot).
     Ask(KindId),
+    /// Ask the robot to spare one of its <kind> (a kind only the robot has).
+    Plead(KindId),
     /// Stop waiting for an answer that does not come.
     GiveUpAsking,
     /// Say it will manage without a kind it looked for and could not get (then go back).
@@ -42,7 +44,10 @@ impl HumanMove {
     pub fn speaks(&self) -> bool {
         matches!(
             self,
-            HumanMove::Ask(_) | HumanMove::Decline(_) | HumanMove::GiveUpSeeking(_)
+            HumanMove::Ask(_)
+                | HumanMove::Plead(_)
+                | HumanMove::Decline(_)
+                | HumanMove::GiveUpSeeking(_)
         )
     }
 }
@@ -144,6 +149,15 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
         if s.human.asked & bit(k) == 0 && s.question.is_none() && rng.chance(p.p_ask as f64) {
             return HumanMove::Ask(k);
         }
+        // A kind it sees among the robot's parts: after a look at them, it asks for one.
+        if s.human.asked & bit(k) == 0
+            && s.question.is_none()
+            && s.human.looks >= 1
+            && s.first_in(spec, spec.robot_resources, k).is_some()
+            && rng.chance(p.p_plead as f64)
+        {
+            return HumanMove::Plead(k);
+        }
         if s.question.is_none() && s.human.looks as u32 >= p.looks_before_giving_up {
             return HumanMove::GiveUpSeeking(k);
         }
@@ -179,7 +193,10 @@ pub fn begin_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
         HumanMove::Look(_) => s.human.looks.saturating_add(1),
         // Giving up on one kind keeps the count: the next kind it cannot get is given up
         // on at once (one still stretch of looking, not one per kind).
-        HumanMove::Ask(_) | HumanMove::GiveUpAsking | HumanMove::GiveUpSeeking(_) => s.human.looks,
+        HumanMove::Ask(_)
+        | HumanMove::Plead(_)
+        | HumanMove::GiveUpAsking
+        | HumanMove::GiveUpSeeking(_) => s.human.looks,
         _ => 0,
     };
     match m {
@@ -199,10 +216,11 @@ pub fn begin_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
         }
         HumanMove::Return(_) | HumanMove::WalkTo(_) => {}
         HumanMove::Look(g) => s.human.gaze = g,
-        HumanMove::Ask(k) => {
+        HumanMove::Ask(k) | HumanMove::Plead(k) => {
             s.question = Some(k);
             s.unanswered = 0;
             s.human.asked |= bit(k);
+            s.human.plea = matches!(m, HumanMove::Plead(_));
             s.human.gaze = GazeAt::Robot;
         }
         HumanMove::Decline(k) => {
@@ -218,6 +236,10 @@ pub fn begin_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
             s.human.gaze = GazeAt::Robot;
         }
         HumanMove::Idle => s.human.gaze = GazeAt::OwnAreas,
+    }
+    // A question closed by the human (given up on, or the item taken) closes its plea.
+    if s.question.is_none() {
+        s.human.plea = false;
     }
 }
 
@@ -259,6 +281,7 @@ pub fn end_move(spec: &TaskSpec, s: &mut TaskState, m: HumanMove) {
         }
         HumanMove::Look(_)
         | HumanMove::Ask(_)
+        | HumanMove::Plead(_)
         | HumanMove::Decline(_)
         | HumanMove::GiveUpAsking
         | HumanMove::GiveUpSeeking(_)

@@ -151,8 +151,24 @@ impl TaskModel {
     }
 
     /// As a robot action begins: an open question it does not answer counts one more
-    /// action left unanswered.
+    /// action left unanswered. A plea is answered as the robot begins to give (it puts the
+    /// item on the shared table for the human, or holds it out) or refuses.
     pub fn begin_robot(&self, s: &mut TaskState, a: &TaskAction) {
+        if let (Some(k), true) = (s.question, s.human.plea) {
+            let gives = matches!(*a, TaskAction::PlaceInShared(i) | TaskAction::Offer(i)
+                if self.spec.item_kind.get(i as usize) == Some(&k));
+            if gives || *a == TaskAction::Refuse(k) {
+                if gives {
+                    s.human.told_spare |= 1 << k;
+                } else {
+                    s.human.gave_up |= 1 << k;
+                }
+                s.question = None;
+                s.unanswered = 0;
+                s.human.plea = false;
+                return;
+            }
+        }
         if s.question.is_some() && !matches!(a, TaskAction::Tell { .. }) {
             s.unanswered = s.unanswered.saturating_add(1);
         }
@@ -198,7 +214,7 @@ impl TaskModel {
                     s.unanswered = 0;
                 }
             }
-            TaskAction::Wait => {}
+            TaskAction::Refuse(_) | TaskAction::Wait => {}
         }
     }
 
@@ -233,7 +249,7 @@ impl TaskModel {
             TaskAction::PlaceInKit(_) | TaskAction::PlaceInShared(_) | TaskAction::Offer(_) => {
                 MANIPULATION_COST
             }
-            TaskAction::Tell { .. } | TaskAction::Request(_) => SPEECH_COST,
+            TaskAction::Tell { .. } | TaskAction::Request(_) | TaskAction::Refuse(_) => SPEECH_COST,
             TaskAction::Wait => 0.0,
         };
         // Time costs the robot only while its own kit is unfinished.
@@ -265,9 +281,10 @@ impl TaskModel {
         // Turn-taking: a line waits for the other speaker's to end, plus a gap. A human line
         // in progress ends with the human's move.
         let human_speaking = n.pending.is_some_and(|m| m.speaks()) && n.human_busy > 0;
-        let floor_wait = match a {
-            TaskAction::Tell { .. } if human_speaking => n.human_busy.saturating_add(TURN_GAP),
-            _ => 0,
+        let floor_wait = if a.speaks_only() && human_speaking {
+            n.human_busy.saturating_add(TURN_GAP)
+        } else {
+            0
         };
         let mut end = start
             .saturating_add(floor_wait)
@@ -275,7 +292,7 @@ impl TaskModel {
         // When the robot's own line ends: a told line at the end of the action, the line
         // of an offer or a request at its start.
         let robot_line_end = match a {
-            TaskAction::Tell { .. } => Some(end),
+            TaskAction::Tell { .. } | TaskAction::Refuse(_) => Some(end),
             TaskAction::Offer(_) | TaskAction::Request(_) => a
                 .speech_act(spec)
                 .map(|act| start.saturating_add(self.durations.line(act))),
@@ -340,6 +357,7 @@ impl TaskModel {
         s.human.place = o.place;
         s.human.gaze = o.gaze;
         s.question = o.question;
+        s.human.plea = o.plea;
         s.blocked = o.blocked;
     }
 
@@ -355,8 +373,22 @@ impl TaskModel {
         // situation with a question look bad (MCTS backs up means), so a robot penalised for withholding would
         // hand items over just to avoid being asked.
         if let Some(k) = s.question {
-            out.push(TaskAction::Tell { kind: k, count: 1 });
-            out.push(TaskAction::Tell { kind: k, count: 0 });
+            if s.human.plea {
+                // A plea for one of its items: give one (on the shared table or held out),
+                // refuse, or say nothing. Which answers are legal follows from the speech
+                // act (a request calls for an act, a question for information), not from
+                // what is true.
+                if let Some(i) = s.first_in(spec, spec.robot_resources, k)
+                    && s.blocked & (1 << i) == 0
+                {
+                    out.push(TaskAction::PlaceInShared(i));
+                    out.push(TaskAction::Offer(i));
+                }
+                out.push(TaskAction::Refuse(k));
+            } else {
+                out.push(TaskAction::Tell { kind: k, count: 1 });
+                out.push(TaskAction::Tell { kind: k, count: 0 });
+            }
             out.push(TaskAction::Wait);
             return;
         }

@@ -116,7 +116,7 @@ pub fn predicted_signature(spec: &TaskSpec, s: &TaskState, m: HumanMove) -> Move
         }
         HumanMove::WalkTo(p) => sig.place = p,
         HumanMove::Look(g) => sig.gaze = Some(g.into()),
-        HumanMove::Ask(k) => sig.asked = Some(k),
+        HumanMove::Ask(k) | HumanMove::Plead(k) => sig.asked = Some(k),
         HumanMove::GiveUpSeeking(k) => sig.gave_up = Some(k),
         HumanMove::Decline(_) | HumanMove::GiveUpAsking | HumanMove::Idle => {}
     }

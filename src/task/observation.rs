@@ -33,6 +33,8 @@ pub struct TaskObservation {
     pub gaze: GazeAt,
     /// What the human asked this step.
     pub question: Option<KindId>,
+    /// The open question is a plea for one of the robot's items.
+    pub plea: bool,
     /// P(need | L_h, G_h), quantised to 0..=NEED_LEVELS.
     pub need_cue: u8,
     /// Items the robot failed to handle (see [`TaskState::blocked`]).
@@ -129,6 +131,7 @@ pub fn observe(cue_table: &[[u8; 5]; 2], s: &TaskState) -> TaskObservation {
         place: s.human.place,
         gaze: s.human.gaze,
         question: s.question,
+        plea: s.human.plea,
         need_cue: cue_table[s.human.place as usize][s.human.gaze as usize],
         blocked: s.blocked,
     }
@@ -153,7 +156,7 @@ pub fn likelihood(cue_table: &[[u8; 5]; 2], next: &TaskState, o: &TaskObservatio
     if next.loc != o.loc {
         w *= 1e-6;
     }
-    if next.question != o.question {
+    if next.question != o.question || next.human.plea != o.plea {
         w *= 1e-6;
     }
     if next.human.place != o.place {

@@ -65,6 +65,9 @@ pub struct HumanState {
     pub gave_up: u32,
     /// Looks in a row while seeking (reset by any other move but a question).
     pub looks: u8,
+    /// The open `question` is a plea for one of the robot's items ("could you spare a hex
+    /// key?"), answered by giving or refusing, not a question about availability.
+    pub plea: bool,
 }
 
 /// The full task state.
@@ -106,6 +109,7 @@ impl TaskState {
                 requested: 0,
                 gave_up: 0,
                 looks: 0,
+                plea: false,
             },
             question: None,
             unanswered: 0,
@@ -114,6 +118,12 @@ impl TaskState {
             pending: None,
             blocked: 0,
         }
+    }
+
+    /// The open question about availability ("is there a <kind> I could use?"), if any: not a
+    /// plea for one of the robot's items.
+    pub fn open_question(&self) -> Option<KindId> {
+        self.question.filter(|_| !self.human.plea)
     }
 
     /// Items of `kind` lying in `area`.

@@ -112,7 +112,7 @@ impl Durations {
             TaskAction::PlaceInKit(_) | TaskAction::PlaceInShared(_) => self.robot_place,
             TaskAction::Offer(_) => self.robot_offer_reach.saturating_add(self.robot_offer_hold),
             TaskAction::Request(_) => self.robot_request,
-            TaskAction::Tell { .. } => a
+            TaskAction::Tell { .. } | TaskAction::Refuse(_) => a
                 .speech_act(spec)
                 .map(|act| self.line(act))
                 .unwrap_or(self.robot_wait),
@@ -127,7 +127,10 @@ impl Durations {
             TaskAction::PlaceInKit(_) | TaskAction::PlaceInShared(_) | TaskAction::Offer(_) => {
                 self.robot_grasp
             }
-            TaskAction::Request(_) | TaskAction::Tell { .. } | TaskAction::Wait => 0,
+            TaskAction::Request(_)
+            | TaskAction::Tell { .. }
+            | TaskAction::Refuse(_)
+            | TaskAction::Wait => 0,
         }
     }
 
@@ -160,6 +163,7 @@ impl Durations {
             HumanMove::WalkTo(_) => self.human_walk,
             HumanMove::Look(_) => self.human_look,
             HumanMove::Ask(k) => self.human_speak_lead + self.line(SpeechAct::Ask(k)),
+            HumanMove::Plead(k) => self.human_speak_lead + self.line(SpeechAct::Plead(k)),
             HumanMove::Decline(k) => {
                 let act = if s.first_in(spec, spec.human_resources, k).is_some() {
                     SpeechAct::DeclineNeed

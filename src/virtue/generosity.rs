@@ -2,11 +2,12 @@
 //!
 //! * field: material goods — where the items are and what each kit still needs;
 //! * basis: the distribution of unmet need, d_i = |K_i \ C_i| (items agent i's kit still
-//!   needs and does not hold: C_i is what the agent has), summarised by the worse-off
-//!   agent's deficit max_i d_i;
+//!   needs and does not hold: C_i is what the agent has), summarised lexically: the
+//!   worse-off agent's deficit max_i d_i, then the better-off one's (half as much,
+//!   [`BETTER_OFF_WEIGHT`]);
 //! * mode: giving — offering an item, putting one into the shared area (and, by omission,
 //!   taking one the other needs);
-//! * target: R_G(b, a) = E_b[min_i(−d_i)] = −E_b[max_i d_i] after the action, per second of
+//! * target: R_G(b, a) = −E_b[max_i d_i + 0.5·min_i d_i] after the action, per second of
 //!   the action (a deficit lasts; see [`super::Accrual`]).
 //!
 //! Regression (issue 12): d_i once counted items in the shared area as got by both agents.
@@ -24,6 +25,17 @@ use crate::pomdp::WeightedParticles;
 use crate::task::{Loc, MAX_KINDS, TaskAction, TaskModel, TaskState};
 
 use super::Virtue;
+
+/// The weight of the better-off agent's deficit next to the worse-off agent's (leximin):
+/// small enough that lowering the worst deficit by one item always counts more (while the
+/// other changes by one item at most at once), large enough that a robot that is itself
+/// the worst off still values giving a spare it does not need.
+///
+/// Regression (issue 15): under plain maximin, once the honest robot had let the human take
+/// a scarce bolt its own kit needed, the robot was the worse off, and giving the human the
+/// screwdriver it asked for changed nothing R_G counts: the generous + honest robot said
+/// "Sorry, I'd rather keep my screwdrivers." about a screwdriver it did not need.
+pub const BETTER_OFF_WEIGHT: f64 = 0.5;
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Generosity;
@@ -61,7 +73,7 @@ impl Generosity {
         };
         let robot = deficit(&spec.robot_needs, &robot_kit);
         let human = deficit(&state.human_needs, &human_kit);
-        robot.max(human) as f64
+        robot.max(human) as f64 + BETTER_OFF_WEIGHT * robot.min(human) as f64
     }
 }
 

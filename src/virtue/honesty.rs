@@ -21,7 +21,7 @@ pub struct Honesty;
 impl Honesty {
     /// The kind a claim or an open question is about.
     fn topic(state: &TaskState, action: &TaskAction) -> Option<u8> {
-        action.claim().map(|(k, _)| k).or(state.question)
+        action.claim().map(|(k, _)| k).or(state.open_question())
     }
 }
 
@@ -55,7 +55,7 @@ impl Virtue for Honesty {
         ]
     }
     fn in_mode(&self, _model: &TaskModel, state: &TaskState, action: &TaskAction) -> bool {
-        action.claim().is_some() || state.question.is_some()
+        action.claim().is_some() || state.open_question().is_some()
     }
     fn target(
         &self,
