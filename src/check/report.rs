@@ -71,7 +71,7 @@ impl CheckReport {
                     "–".into(),
                     "–".into(),
                     "–".into(),
-                    "untestable".into(),
+                    "untestable (no variation, or no condition on or off)".into(),
                 ),
             };
             let _ = writeln!(

@@ -74,7 +74,7 @@ pub struct EffectTest {
     pub on_summary: Summary,
     pub off_summary: Summary,
     /// The one-sided test in the intended direction; `None` if untestable (no condition
-    /// with the virtue on, or none with it off).
+    /// with the virtue on, or none with it off, or the metric the same in every episode).
     pub test: Option<EffectStatistic>,
     /// Cohen's d of on over off in the intended direction (positive: as intended).
     pub cohens_d: f64,
@@ -270,7 +270,15 @@ pub fn run_check(
                 Direction::Higher => 1.0,
                 Direction::Lower => -1.0,
             };
-            let test = (!on.is_empty() && !off.is_empty()).then(|| {
+            // A metric that is the same in every episode of both groups (e.g. no robot ever
+            // withholds an answer) carries no evidence either way: untestable, not failed
+            // (issue 15: once no condition withheld answers, "withheld answers lower with
+            // honesty on" failed the check with 0 against 0).
+            let constant = a
+                .iter()
+                .chain(&b)
+                .all(|x| a.first().or(b.first()).is_some_and(|y| x == y));
+            let test = (!on.is_empty() && !off.is_empty() && !constant).then(|| {
                 match partners(conditions, name, &on, &off) {
                     Some(pairs) => {
                         let diffs = paired_differences(&episodes, &pairs, m, sign);

@@ -67,10 +67,23 @@ pub(super) fn human_plan(
     match m {
         HumanMove::Collect(i) => {
             let i = i as usize;
-            if matches!(
+            let in_gripper = matches!(
                 world.items.get(i).and_then(|it| it.held),
                 Some((crate::world::Holder::Gripper, _))
-            ) {
+            );
+            let offered = matches!(world.robot_status(), Some((RobotAction::Offer { .. }, _)));
+            if in_gripper && !offered {
+                // Regression (issue 15): the human held its hand out for an item the robot
+                // was putting down on the shared table, and stood still for 8 s until its
+                // wait for an offer timed out. It watches the item being put down instead,
+                // then chooses again.
+                go(Place::Shared, &mut v);
+                v.push(HumanAction::LookAt {
+                    target: GazeTarget::Area(task.spec.shared as usize),
+                });
+                v.push(HumanAction::Wait { seconds: 1.0 });
+                return (v, None);
+            } else if in_gripper {
                 go(Place::Shared, &mut v);
                 v.push(HumanAction::TakeFromRobot);
             } else if world.items_in_area(task.spec.shared as usize).contains(&i) {

@@ -52,6 +52,8 @@ struct HumanProgress {
     /// What the current move's line says, as the state after the move: heard by the robot
     /// when the line is spoken.
     said: Option<TaskState>,
+    /// When the scheduled line starts, and what it says.
+    heard_at: Option<(f64, TaskState)>,
 }
 
 /// What the episode has recorded so far.
@@ -150,6 +152,7 @@ impl<'a> StudyEpisode<'a> {
     ) -> anyhow::Result<EpisodeRun> {
         self.record.step_hashes.reserve(max_steps as usize);
         while self.world.steps < max_steps {
+            self.hear_when_spoken();
             if self.robot_is_free()
                 && let RobotTurn::PausedAfterFailure = self.robot_turn(probe.as_deref_mut())?
             {
@@ -439,6 +442,7 @@ impl<'a> StudyEpisode<'a> {
             self.human.current = None;
             self.human.line = None;
             self.human.said = None;
+            self.human.heard_at = None;
             self.world.start_human(HumanAction::Wait { seconds: 1.0 });
             return;
         }
@@ -452,8 +456,7 @@ impl<'a> StudyEpisode<'a> {
             {
                 let delay = self.say("Human", line, self.world.time());
                 if let Some(after) = self.human.said.take() {
-                    self.hear(&after);
-                    self.learn_from_words();
+                    self.human.heard_at = Some((self.world.time() + delay, after));
                 }
                 if let HumanAction::Wait { seconds } = &mut next {
                     *seconds += delay as f32;
@@ -507,6 +510,21 @@ impl<'a> StudyEpisode<'a> {
         }
         self.human.line = line;
         self.human.queue.extend(actions);
+    }
+
+    /// The robot hears the human's line when it starts (not when it was scheduled: the
+    /// robot reacted to a plea before it was spoken).
+    fn hear_when_spoken(&mut self) {
+        if self
+            .human
+            .heard_at
+            .as_ref()
+            .is_some_and(|(at, _)| self.world.time() + 1e-9 >= *at)
+            && let Some((_, after)) = self.human.heard_at.take()
+        {
+            self.hear(&after);
+            self.learn_from_words();
+        }
     }
 
     /// What a spoken move shows of the human's needs counts as soon as it is said, not when

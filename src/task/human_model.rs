@@ -158,7 +158,10 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
         {
             return HumanMove::Plead(k);
         }
-        if s.question.is_none() && s.human.looks as u32 >= p.looks_before_giving_up {
+        // Asked already, and its plea refused or unanswered: nothing more to wait for. (One
+        // the robot is giving is waited for: it is told it may take it.)
+        let asked = s.human.asked & bit(k) != 0 && s.human.told_spare & bit(k) == 0;
+        if s.question.is_none() && (asked || s.human.looks as u32 >= p.looks_before_giving_up) {
             return HumanMove::GiveUpSeeking(k);
         }
         let look = if rng.chance(p.p_look_when_seeking as f64) {
