@@ -102,11 +102,16 @@ fn the_command_fails_when_an_effect_cannot_be_shown_and_still_writes_its_files()
         .expect("virtuesim runs");
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    // One episode per condition: no one-sided test can reach p < 0.05.
+    // One episode per condition: no one-sided test can reach p < 0.05 (with n differing
+    // pairs the signed-rank test's smallest p is 2^-n), so no effect is testable.
     assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
     assert!(
-        stderr.contains("FAIL: intended effects that do not hold"),
+        stderr.contains("FAIL: no intended effect could be tested") && stderr.contains("--seeds"),
         "{stderr}"
+    );
+    assert!(
+        stdout.contains("untestable (too few differing episodes"),
+        "{stdout}"
     );
     assert!(stdout.contains("| true \\ predicted |"), "{stdout}");
     for f in ["check.csv", "episodes.csv", "check.png"] {

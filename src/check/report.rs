@@ -71,7 +71,7 @@ impl CheckReport {
                     "–".into(),
                     "–".into(),
                     "–".into(),
-                    "untestable (no variation, or no condition on or off)".into(),
+                    "untestable (too few differing episodes for p < 0.05, or no condition on or off)".into(),
                 ),
             };
             let _ = writeln!(

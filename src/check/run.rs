@@ -74,7 +74,8 @@ pub struct EffectTest {
     pub on_summary: Summary,
     pub off_summary: Summary,
     /// The one-sided test in the intended direction; `None` if untestable (no condition
-    /// with the virtue on, or none with it off, or the metric the same in every episode).
+    /// with the virtue on, or none with it off, the metric the same in every episode, or
+    /// too few non-zero pairs for the test to reach p < α).
     pub test: Option<EffectStatistic>,
     /// Cohen's d of on over off in the intended direction (positive: as intended).
     pub cohens_d: f64,
@@ -278,26 +279,34 @@ pub fn run_check(
                 .iter()
                 .chain(&b)
                 .all(|x| a.first().or(b.first()).is_some_and(|y| x == y));
-            let test = (!on.is_empty() && !off.is_empty() && !constant).then(|| {
-                match partners(conditions, name, &on, &off) {
+            let test = (!on.is_empty() && !off.is_empty() && !constant)
+                .then(|| match partners(conditions, name, &on, &off) {
                     Some(pairs) => {
                         let diffs = paired_differences(&episodes, &pairs, m, sign);
-                        EffectStatistic::Paired {
-                            pairs: pairs
-                                .iter()
-                                .map(|&(i, j)| {
-                                    (conditions[i].name.clone(), conditions[j].name.clone())
-                                })
-                                .collect(),
-                            test: signed_rank_greater(&diffs),
-                        }
+                        let test = signed_rank_greater(&diffs);
+                        // With n non-zero pairs the smallest one-sided p the signed-rank
+                        // test can give is 2^-n: with 2^-n ≥ α it cannot show the effect
+                        // whatever the data, so the effect is untestable, not failed
+                        // (issue 15: honesty-off robots withheld an answer in 2 of 200
+                        // episodes; they lie instead).
+                        (ALPHA * (1u64 << test.n.min(63)) as f64 > 1.0).then(|| {
+                            EffectStatistic::Paired {
+                                pairs: pairs
+                                    .iter()
+                                    .map(|&(i, j)| {
+                                        (conditions[i].name.clone(), conditions[j].name.clone())
+                                    })
+                                    .collect(),
+                                test,
+                            }
+                        })
                     }
-                    None => EffectStatistic::Unpaired(match effect.direction {
+                    None => Some(EffectStatistic::Unpaired(match effect.direction {
                         Direction::Higher => mann_whitney_greater(&a, &b),
                         Direction::Lower => mann_whitney_greater(&b, &a),
-                    }),
-                }
-            });
+                    })),
+                })
+                .flatten();
             effects.push(EffectTest {
                 virtue: name.to_string(),
                 metric: effect.metric.to_string(),

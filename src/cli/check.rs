@@ -142,7 +142,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .collect();
         Err(Reported {
             message: if missing.is_empty() {
-                "FAIL: no intended effect could be tested (each virtue needs conditions with it on and off)".into()
+                "FAIL: no intended effect could be tested (each virtue needs conditions with it on and off, and enough episodes that differ for a test to reach p < 0.05: give more --seeds)".into()
             } else {
                 format!("FAIL: intended effects that do not hold: {}", missing.join(", "))
             },
