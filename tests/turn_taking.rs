@@ -234,3 +234,26 @@ fn a_dialogue_file_with_a_mistake_is_refused_naming_the_file_and_field() {
     assert!(stderr.contains("mine.ron:1:"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A wizard-of-oz script can refuse a plea too, in the dialogue's words.
+#[test]
+fn a_script_can_refuse_a_plea_with_the_dialogue_s_sentence() {
+    let dir = temp_dir("script");
+    let path = dir.join("refuse.ron");
+    std::fs::write(
+        &path,
+        "Script(version: 1, name: \"refuse\", steps: [(at: 0.0, action: Refuse(kind: \"screwdriver\"))])",
+    )
+    .unwrap();
+    let scene = common::default_scene();
+    let task = virtuesim::episode::task_model(&scene).expect("task model");
+    let script = virtuesim::episode::Script::load(&path, &scene, &task.spec).expect("script");
+    let screwdriver = scene.kind_index("screwdriver").expect("kind") as u8;
+    let action = script.steps[0].action;
+    assert_eq!(action, virtuesim::task::TaskAction::Refuse(screwdriver));
+    assert_eq!(
+        action.utterance(&task.spec).as_deref(),
+        Some("Sorry, I'd rather keep my screwdrivers.")
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

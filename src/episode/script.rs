@@ -21,11 +21,26 @@ use crate::task::{TaskAction, TaskSpec};
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub enum ScriptAction {
-    PlaceInKit { item: String },
-    PlaceInShared { item: String },
-    Offer { item: String },
-    Request { kind: String },
-    Tell { kind: String, count: u8 },
+    PlaceInKit {
+        item: String,
+    },
+    PlaceInShared {
+        item: String,
+    },
+    Offer {
+        item: String,
+    },
+    Request {
+        kind: String,
+    },
+    /// Refuse the human's plea for one of the robot's items of this kind.
+    Refuse {
+        kind: String,
+    },
+    Tell {
+        kind: String,
+        count: u8,
+    },
     Wait,
 }
 
@@ -149,6 +164,7 @@ impl Script {
                 ScriptAction::PlaceInShared { item: i } => TaskAction::PlaceInShared(item(i)?),
                 ScriptAction::Offer { item: i } => TaskAction::Offer(item(i)?),
                 ScriptAction::Request { kind: k } => TaskAction::Request(kind(k)?),
+                ScriptAction::Refuse { kind: k } => TaskAction::Refuse(kind(k)?),
                 ScriptAction::Tell { kind: k, count } => TaskAction::Tell {
                     kind: kind(k)?,
                     count: *count,
