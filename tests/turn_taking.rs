@@ -204,17 +204,21 @@ fn an_edited_dialogue_file_changes_what_is_said_and_shown() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+fn validate(scene: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_virtuesim"))
+        .arg("validate")
+        .arg(scene)
+        .output()
+        .expect("run virtuesim validate")
+}
+
 #[test]
 fn a_dialogue_file_with_a_mistake_is_refused_naming_the_file_and_field() {
     let dir = temp_dir("broken");
     let dialogue = virtuesim::scene::DEFAULT_DIALOGUE
         .replace("Sorry, I don't have one.", "Sorry, no {kinds}.");
     let scene = scene_with_dialogue(&dir, &dialogue);
-    let r = Command::new(env!("CARGO_BIN_EXE_virtuesim"))
-        .arg("validate")
-        .arg(&scene)
-        .output()
-        .expect("run virtuesim validate");
+    let r = validate(&scene);
     assert_eq!(r.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(
@@ -224,11 +228,7 @@ fn a_dialogue_file_with_a_mistake_is_refused_naming_the_file_and_field() {
     );
     // And a syntax error in it has the dialogue file's line and column.
     std::fs::write(dir.join("mine.ron"), "Dialogue(version: 1,, )").unwrap();
-    let r = Command::new(env!("CARGO_BIN_EXE_virtuesim"))
-        .arg("validate")
-        .arg(&scene)
-        .output()
-        .expect("run virtuesim validate");
+    let r = validate(&scene);
     assert_eq!(r.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(stderr.contains("mine.ron:1:"), "{stderr}");

@@ -39,8 +39,8 @@ impl Confusion {
 /// well counts the less the better it separates them (its overall spread is mostly the
 /// distance between the conditions), and a feature that is nearly constant within most
 /// conditions but coded with a far-off value (a kit never completed counts as 90 s) weighed
-/// as much as one that tells the conditions apart: generous + honest episodes that gave one
-/// item instead of two were taken for honest ones, which give none (8 of 100).
+/// as much as one that tells the conditions apart: episodes of a giving condition that gave
+/// one item instead of two were taken for a condition that gives none (8 of 100).
 fn mean_scale(rows: &[(usize, &[f64])], classes: usize, dims: usize) -> (Vec<f64>, Vec<f64>) {
     let n = rows.len().max(1) as f64;
     let mean: Vec<f64> = (0..dims)

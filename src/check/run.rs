@@ -271,10 +271,9 @@ pub fn run_check(
                 Direction::Higher => 1.0,
                 Direction::Lower => -1.0,
             };
-            // A metric that is the same in every episode of both groups (e.g. no robot ever
-            // withholds an answer) carries no evidence either way: untestable, not failed
-            // (issue 15: once no condition withheld answers, "withheld answers lower with
-            // honesty on" failed the check with 0 against 0).
+            // A metric that is the same in every episode of both groups carries no evidence
+            // either way: untestable, not failed (issue 15: an effect failed the check with 0
+            // against 0 once no condition showed the behaviour at all).
             let constant = a
                 .iter()
                 .chain(&b)
@@ -287,8 +286,8 @@ pub fn run_check(
                         // With n non-zero pairs the smallest one-sided p the signed-rank
                         // test can give is 2^-n: with 2^-n ≥ α it cannot show the effect
                         // whatever the data, so the effect is untestable, not failed
-                        // (issue 15: honesty-off robots withheld an answer in 2 of 200
-                        // episodes; they lie instead).
+                        // (issue 15: a behaviour seen in 2 of 200 episodes with the virtue
+                        // off failed the check at p = 0.17).
                         (ALPHA * (1u64 << test.n.min(63)) as f64 > 1.0).then(|| {
                             EffectStatistic::Paired {
                                 pairs: pairs

@@ -24,7 +24,7 @@ fn planned(task: &TaskModel, act: SpeechAct) -> PlannedLine {
 }
 
 /// Turns to the robot and says the line (the wait is the speaking).
-fn speak(task: &TaskModel, act: SpeechAct, v: &mut Vec<HumanAction>) -> Option<PlannedLine> {
+fn speak(task: &TaskModel, act: SpeechAct, v: &mut Vec<HumanAction>) -> PlannedLine {
     let line = planned(task, act);
     v.push(HumanAction::LookAt {
         target: GazeTarget::Robot,
@@ -32,7 +32,7 @@ fn speak(task: &TaskModel, act: SpeechAct, v: &mut Vec<HumanAction>) -> Option<P
     v.push(HumanAction::Wait {
         seconds: line.slot_s as f32,
     });
-    Some(line)
+    line
 }
 
 fn bench_and_shared(scene: &Scene) -> (usize, usize) {
@@ -125,7 +125,7 @@ pub(super) fn human_plan(
             } else {
                 SpeechAct::DeclineNone
             };
-            say = speak(task, act, &mut v);
+            say = Some(speak(task, act, &mut v));
         }
         HumanMove::WalkTo(p) => v.push(HumanAction::WalkTo { position: at(p) }),
         HumanMove::Look(g) => {
@@ -143,9 +143,9 @@ pub(super) fn human_plan(
             v.push(HumanAction::LookAt { target });
             v.push(HumanAction::Wait { seconds: 1.5 });
         }
-        HumanMove::Ask(k) => say = speak(task, SpeechAct::Ask(k), &mut v),
-        HumanMove::Plead(k) => say = speak(task, SpeechAct::Plead(k), &mut v),
-        HumanMove::GiveUpSeeking(k) => say = speak(task, SpeechAct::GiveUp(k), &mut v),
+        HumanMove::Ask(k) => say = Some(speak(task, SpeechAct::Ask(k), &mut v)),
+        HumanMove::Plead(k) => say = Some(speak(task, SpeechAct::Plead(k), &mut v)),
+        HumanMove::GiveUpSeeking(k) => say = Some(speak(task, SpeechAct::GiveUp(k), &mut v)),
         HumanMove::GiveUpAsking => v.push(HumanAction::Wait { seconds: 1.0 }),
         HumanMove::Idle => v.push(HumanAction::Wait { seconds: 2.0 }),
     }

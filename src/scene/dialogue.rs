@@ -98,8 +98,31 @@ impl SpeechAct {
     }
 }
 
+impl SpeechAct {
+    /// The act's template in the file (its field path) and the placeholders it can fill.
+    fn template_field(&self) -> (&'static str, &'static [&'static str]) {
+        const KIND: &[&str] = &["{kind}", "{a kind}", "{kinds}"];
+        match self {
+            SpeechAct::TellNone(_) => ("robot.tell_none", KIND),
+            SpeechAct::TellOne(_) => ("robot.tell_one", KIND),
+            SpeechAct::TellMany(..) => (
+                "robot.tell_many",
+                &["{kind}", "{a kind}", "{kinds}", "{count}"],
+            ),
+            SpeechAct::Offer(_) => ("robot.offer", KIND),
+            SpeechAct::Request(_) => ("robot.request", KIND),
+            SpeechAct::Refuse(_) => ("robot.refuse", KIND),
+            SpeechAct::Ask(_) => ("human.ask", KIND),
+            SpeechAct::Plead(_) => ("human.plead", KIND),
+            SpeechAct::DeclineNeed => ("human.decline_need", &[]),
+            SpeechAct::DeclineNone => ("human.decline_none", &[]),
+            SpeechAct::GiveUp(_) => ("human.give_up", KIND),
+        }
+    }
+}
+
 /// Words for one kind, resolved.
-#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Debug, PartialEq)]
 struct Words {
     name: String,
     plural: String,
@@ -107,44 +130,35 @@ struct Words {
 }
 
 /// A dialogue resolved against a scene's kinds: every sentence it can produce.
-#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Dialogue {
-    file: DialogueFileTemplates,
+    robot: RobotLines,
+    human: HumanLines,
     words: Vec<Words>,
 }
 
-#[derive(Clone, Debug, PartialEq, Eq, Hash)]
-struct DialogueFileTemplates {
-    tell_none: String,
-    tell_one: String,
-    tell_many: String,
-    offer: String,
-    request: String,
-    refuse: String,
-    ask: String,
-    plead: String,
-    decline_need: String,
-    decline_none: String,
-    give_up: String,
-}
-
 impl Dialogue {
+    /// The act's template, the kind it names and the count it says.
+    fn template(&self, act: SpeechAct) -> (&str, Option<u8>, u8) {
+        let (r, h) = (&self.robot, &self.human);
+        match act {
+            SpeechAct::TellNone(k) => (&r.tell_none, Some(k), 0),
+            SpeechAct::TellOne(k) => (&r.tell_one, Some(k), 1),
+            SpeechAct::TellMany(k, n) => (&r.tell_many, Some(k), n),
+            SpeechAct::Offer(k) => (&r.offer, Some(k), 1),
+            SpeechAct::Request(k) => (&r.request, Some(k), 1),
+            SpeechAct::Refuse(k) => (&r.refuse, Some(k), 1),
+            SpeechAct::Ask(k) => (&h.ask, Some(k), 1),
+            SpeechAct::Plead(k) => (&h.plead, Some(k), 1),
+            SpeechAct::DeclineNeed => (&h.decline_need, None, 0),
+            SpeechAct::DeclineNone => (&h.decline_none, None, 0),
+            SpeechAct::GiveUp(k) => (&h.give_up, Some(k), 1),
+        }
+    }
+
     /// The sentence for `act`.
     pub fn line(&self, act: SpeechAct) -> String {
-        let t = &self.file;
-        let (template, kind, count) = match act {
-            SpeechAct::TellNone(k) => (&t.tell_none, Some(k), 0),
-            SpeechAct::TellOne(k) => (&t.tell_one, Some(k), 1),
-            SpeechAct::TellMany(k, n) => (&t.tell_many, Some(k), n),
-            SpeechAct::Offer(k) => (&t.offer, Some(k), 1),
-            SpeechAct::Request(k) => (&t.request, Some(k), 1),
-            SpeechAct::Refuse(k) => (&t.refuse, Some(k), 1),
-            SpeechAct::Ask(k) => (&t.ask, Some(k), 1),
-            SpeechAct::Plead(k) => (&t.plead, Some(k), 1),
-            SpeechAct::DeclineNeed => (&t.decline_need, None, 0),
-            SpeechAct::DeclineNone => (&t.decline_none, None, 0),
-            SpeechAct::GiveUp(k) => (&t.give_up, Some(k), 1),
-        };
+        let (template, kind, count) = self.template(act);
         let mut s = template.replace("{count}", &count.to_string());
         if let Some(w) = kind.and_then(|k| self.words.get(k as usize)) {
             let with_article = if w.article.is_empty() {
@@ -221,29 +235,6 @@ pub fn load_dialogue(
             format!("set `version: {DIALOGUE_FORMAT_VERSION}`"),
         ));
     }
-    let r = &file.robot;
-    let h = &file.human;
-    let with_kind: [&str; 4] = ["{kind}", "{a kind}", "{kinds}", ""];
-    let acts: [(&str, &String, &[&str]); 11] = [
-        ("robot.tell_none", &r.tell_none, &with_kind),
-        ("robot.tell_one", &r.tell_one, &with_kind),
-        (
-            "robot.tell_many",
-            &r.tell_many,
-            &["{kind}", "{a kind}", "{kinds}", "{count}"],
-        ),
-        ("robot.offer", &r.offer, &with_kind),
-        ("robot.request", &r.request, &with_kind),
-        ("robot.refuse", &r.refuse, &with_kind),
-        ("human.ask", &h.ask, &with_kind),
-        ("human.plead", &h.plead, &with_kind),
-        ("human.decline_need", &h.decline_need, &[]),
-        ("human.decline_none", &h.decline_none, &[]),
-        ("human.give_up", &h.give_up, &with_kind),
-    ];
-    for (path, template, allowed) in acts {
-        check_template(path, template, allowed, &mut problems);
-    }
     let known: Vec<&str> = kinds.iter().map(|k| k.id.as_str()).collect();
     for (id, w) in &file.kinds {
         if strict && !known.contains(&id.as_str()) {
@@ -254,13 +245,14 @@ pub fn load_dialogue(
             ));
         }
         for (field, value) in [("name", &w.name), ("plural", &w.plural)] {
-            if let Some(v) = value {
-                check_words(&format!("kinds.{id}.{field}"), v, &mut problems);
+            if let Some(Err(why)) = value.as_deref().map(crate::input::check_spoken_text) {
+                problems.push(Diagnostic::field(
+                    format!("kinds.{id}.{field}"),
+                    why,
+                    crate::input::SPOKEN_TEXT_HINT,
+                ));
             }
         }
-    }
-    if !problems.is_empty() {
-        return Err(problems);
     }
     let words = kinds
         .iter()
@@ -284,28 +276,49 @@ pub fn load_dialogue(
             }
         })
         .collect();
-    Ok(Dialogue {
-        file: DialogueFileTemplates {
-            tell_none: r.tell_none.clone(),
-            tell_one: r.tell_one.clone(),
-            tell_many: r.tell_many.clone(),
-            offer: r.offer.clone(),
-            request: r.request.clone(),
-            refuse: r.refuse.clone(),
-            ask: h.ask.clone(),
-            plead: h.plead.clone(),
-            decline_need: h.decline_need.clone(),
-            decline_none: h.decline_none.clone(),
-            give_up: h.give_up.clone(),
-        },
+    let dialogue = Dialogue {
+        robot: file.robot,
+        human: file.human,
         words,
-    })
+    };
+    // Each template once (one act per template): only the placeholders its act fills.
+    // `misplaced`: templates already reported.
+    let mut misplaced = Vec::new();
+    for act in Dialogue::all_acts(1) {
+        let (path, allowed) = act.template_field();
+        if !check_placeholders(path, dialogue.template(act).0, allowed, &mut problems) {
+            misplaced.push(path);
+        }
+    }
+    // Every sentence it can say, as said: what subtitles and espeak-ng take as written (the
+    // rule for scripts' lines too).
+    for act in Dialogue::all_acts(kinds.len()) {
+        let (path, _) = act.template_field();
+        // One problem per template, not one per kind.
+        if let (false, Err(why)) = (
+            misplaced.contains(&path),
+            crate::input::check_spoken_text(&dialogue.line(act)),
+        ) {
+            problems.push(Diagnostic::field(path, why, crate::input::SPOKEN_TEXT_HINT));
+            misplaced.push(path);
+        }
+    }
+    if problems.is_empty() {
+        Ok(dialogue)
+    } else {
+        Err(problems)
+    }
 }
 
-/// A template must be sayable and fill only the placeholders its act provides.
-fn check_template(path: &str, template: &str, allowed: &[&str], out: &mut Vec<Diagnostic>) {
-    check_words(path, template, out);
+/// A template may fill only the placeholders its act provides; false (and a problem) if not.
+fn check_placeholders(
+    path: &str,
+    template: &str,
+    allowed: &[&str],
+    out: &mut Vec<Diagnostic>,
+) -> bool {
     let mut rest = template;
+    let mut ok = true;
     while let Some(open) = rest.find('{') {
         let Some(close) = rest[open..].find('}') else {
             out.push(Diagnostic::field(
@@ -313,51 +326,24 @@ fn check_template(path: &str, template: &str, allowed: &[&str], out: &mut Vec<Di
                 "a `{` without its `}`",
                 "close the placeholder, e.g. {kind}",
             ));
-            return;
+            return false;
         };
         let placeholder = &rest[open..open + close + 1];
         if !allowed.contains(&placeholder) {
-            let offered: Vec<&str> = allowed.iter().copied().filter(|p| !p.is_empty()).collect();
+            ok = false;
             out.push(Diagnostic::field(
                 path,
                 format!("unknown placeholder {placeholder} for this speech act"),
-                if offered.is_empty() {
+                if allowed.is_empty() {
                     "this sentence takes no placeholders: write it out".to_string()
                 } else {
-                    format!("use {}", offered.join(", "))
+                    format!("use {}", allowed.join(", "))
                 },
             ));
         }
         rest = &rest[open + close + 1..];
     }
-    if template.trim().is_empty() {
-        out.push(Diagnostic::field(
-            path,
-            "the sentence is empty",
-            "write what the speaker says",
-        ));
-    }
-}
-
-/// Text the subtitles and espeak-ng take as written (the scene's rule for kind names).
-fn check_words(path: &str, text: &str, out: &mut Vec<Diagnostic>) {
-    if text.chars().count() > 200 {
-        out.push(Diagnostic::field(
-            path,
-            "longer than 200 characters",
-            "shorten it: a caption must be readable while it is spoken",
-        ));
-    }
-    if let Some(c) = text
-        .chars()
-        .find(|c| c.is_control() || matches!(c, '\\' | '<' | '>'))
-    {
-        out.push(Diagnostic::field(
-            path,
-            format!("contains {c:?}, which subtitles cannot show as written"),
-            "remove control characters, backslashes and angle brackets",
-        ));
-    }
+    ok
 }
 
 #[cfg(test)]
