@@ -31,11 +31,15 @@ fn main() -> anyhow::Result<()> {
             t0.elapsed().as_secs_f64(),
             run.decisions.len()
         );
+        let all = std::env::var("ALL").is_ok();
         for d in run
             .decisions
             .iter()
-            .filter(|d| !matches!(d.action, virtuesim::task::TaskAction::Wait))
+            .filter(|d| all || !matches!(d.action, virtuesim::task::TaskAction::Wait))
         {
+            if all {
+                println!("  {:5.1}s obs {:?}", d.time_s, d.observation);
+            }
             println!(
                 "  {:5.1}s {:?} prev={} | {}",
                 d.time_s,

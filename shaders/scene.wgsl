@@ -31,6 +31,8 @@ struct VIn {
     @location(3) i_scale: vec4<f32>,
     @location(4) i_rot: vec4<f32>,
     @location(5) i_colour: vec4<f32>,
+    // Per-vertex linear colour (white for the unit meshes; a glTF mesh's material colours).
+    @location(6) v_colour: vec3<f32>,
 };
 
 fn rotate(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
@@ -65,7 +67,7 @@ fn vs_main(v: VIn) -> VOut {
     out.world = world;
     // Inverse-transpose of rotate(scale(.)) is rotate(scale^-1(.)).
     out.normal = rotate(v.i_rot, v.normal / max(v.i_scale.xyz, vec3<f32>(1e-6)));
-    out.colour = v.i_colour;
+    out.colour = vec4<f32>(v.i_colour.rgb * v.v_colour, v.i_colour.a);
     // Normal offset (more at grazing angles) against acne; the pipeline adds slope bias too.
     let n = normalize(out.normal);
     let ndl = max(dot(n, g.light_dir.xyz), 0.0);

@@ -14,6 +14,7 @@ pub mod episode;
 pub mod input;
 pub mod kinematics;
 pub mod math;
+pub mod meshgen;
 pub mod pomdp;
 pub mod render;
 pub mod rng;

@@ -131,7 +131,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     world.step();
                 }
                 scenes.push(virtuesim::render::world_view::frame_scene(
-                    &world, &camera, false,
+                    &world,
+                    &camera,
+                    virtuesim::render::world_view::Labels::of_scene(&scene.file.labels),
                 ));
             }
             let config = virtuesim::video::bench::BenchConfig {

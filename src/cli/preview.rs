@@ -73,7 +73,11 @@ fn render_once(path: &Path, out: &Path, labels: bool) -> anyhow::Result<()> {
     for camera in &scene.file.cameras {
         let (w, h) = camera.resolution;
         let mut renderer = Renderer::new(w, h, RenderOptions::default())?;
-        let image = renderer.render_to_image(&frame_scene(&world, camera, labels))?;
+        let image = renderer.render_to_image(&frame_scene(
+            &world,
+            camera,
+            preview_labels(&scene, labels),
+        ))?;
         let file = out.join(format!("{}_{}.png", scene.file.name, camera.id));
         save_png(&image, &file)?;
         eprintln!(
@@ -109,5 +113,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
         }
         std::thread::sleep(Duration::from_millis(300));
+    }
+}
+
+/// Previews show area labels (unless turned off) and item labels when the scene asks for them.
+fn preview_labels(scene: &Scene, labels: bool) -> virtuesim::render::world_view::Labels {
+    virtuesim::render::world_view::Labels {
+        areas: labels,
+        items: labels && scene.file.labels.items,
     }
 }

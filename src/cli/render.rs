@@ -202,17 +202,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 fn print_summary(manifest: &virtuesim::episode::Manifest, out: &std::path::Path, wall: f64) {
     let video_total: f64 = manifest.conditions.iter().map(|c| c.duration_s).sum();
     println!(
-        "| condition | video | longest still | frames | offered | given | human unmet | robot unmet | claims | false | withheld | simulate | render |"
+        "| condition | video | longest still | smallest item | bubbles clipped / overlapping | frames | offered | given | human unmet | robot unmet | claims | false | withheld | simulate | render |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &manifest.conditions {
         let m = &c.metrics;
         println!(
-            "| {} | {:.1} s | {:.1} s at {:.1} s | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} s | {:.1} s |",
+            "| {} | {:.1} s | {:.1} s at {:.1} s | {} | {} / {} frames | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} s | {:.1} s |",
             c.condition,
             c.duration_s,
             c.legibility.longest_still_s,
             c.legibility.longest_still_from_s,
+            smallest_item(&c.legibility),
+            c.legibility.frames_bubble_clipped,
+            c.legibility.frames_bubble_overlapping,
             c.frames,
             m.items_offered,
             m.items_given,
@@ -250,4 +253,15 @@ fn print_summary(manifest: &virtuesim::episode::Manifest, out: &std::path::Path,
         video_total,
         wall / video_total.max(1e-9)
     );
+}
+
+/// "46 px (bolt_1 at 12.0 s)", or "-" when no item was measured.
+fn smallest_item(l: &virtuesim::episode::legibility::Legibility) -> String {
+    match l.smallest_item_px {
+        Some(px) => format!(
+            "{px:.0} px ({} at {:.1} s)",
+            l.smallest_item, l.smallest_item_at_s
+        ),
+        None => "-".into(),
+    }
 }

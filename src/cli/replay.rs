@@ -120,7 +120,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         Some(out) => {
             let camera = pick_camera(&scene, args.camera.as_deref(), args.resolution)?;
-            let mut recorder = FrameRecorder::new(&scene, &camera, None);
+            let mut recorder = FrameRecorder::new(&scene, &camera, None)?;
             let (report, run) = replay(&log, scene.clone(), mode, |w, l| recorder.on_step(w, l))
                 .map_err(cannot_replay)?;
             let summary = encode_episode(

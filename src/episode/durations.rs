@@ -111,7 +111,7 @@ fn first_item_in(scene: &Scene, owner: Owner, role: Role) -> Option<usize> {
         .filter(|(_, i)| &i.area == id)
         .map(|(n, i)| {
             (
-                crate::scene::geometry::item_half_footprint(&i.shape).length(),
+                crate::scene::geometry::item_half_footprint(&i.shape()).length(),
                 n,
             )
         })

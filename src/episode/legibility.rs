@@ -32,7 +32,24 @@ pub struct Legibility {
     /// The longest stretch without motion or speech, seconds, and where it starts.
     pub longest_still_s: f64,
     pub longest_still_from_s: f64,
+    /// The smallest length on screen of any item in any frame, pixels (issue 16: at least
+    /// [`MIN_ITEM_PX`]), which item and when.
+    #[serde(default)]
+    pub smallest_item_px: Option<f64>,
+    #[serde(default)]
+    pub smallest_item: String,
+    #[serde(default)]
+    pub smallest_item_at_s: f64,
+    /// Frames with a speech bubble partly outside the frame (must be 0).
+    #[serde(default)]
+    pub frames_bubble_clipped: usize,
+    /// Frames with a bubble over a face or another bubble (must be 0).
+    #[serde(default)]
+    pub frames_bubble_overlapping: usize,
 }
+
+/// The smallest an item may appear, pixels on its long side.
+pub const MIN_ITEM_PX: f64 = 40.0;
 
 impl Legibility {
     /// The figures from an episode's lines, the video's length and which frames showed
@@ -86,9 +103,49 @@ impl Legibility {
         out
     }
 
+    /// Adds what the frame track saw (item sizes, bubble layout) at `fps`.
+    pub fn with_frames(
+        mut self,
+        track: &MotionTrack,
+        scene: &crate::scene::Scene,
+        fps: u32,
+    ) -> Self {
+        if let Some((px, item, frame)) = track.smallest_item {
+            self.smallest_item_px = Some(f64::from(px));
+            self.smallest_item = scene
+                .file
+                .items
+                .get(item)
+                .map(|i| i.id.clone())
+                .unwrap_or_default();
+            self.smallest_item_at_s = frame as f64 / fps.max(1) as f64;
+        }
+        self.frames_bubble_clipped = track.bubble_clipped;
+        self.frames_bubble_overlapping = track.bubble_overlapping;
+        self
+    }
+
     /// What a researcher should look at before showing the video, one sentence each.
     pub fn warnings(&self) -> Vec<String> {
         let mut w = Vec::new();
+        if let Some(px) = self.smallest_item_px.filter(|px| *px < MIN_ITEM_PX) {
+            w.push(format!(
+                "item \"{}\" is only {px:.0} px long on screen at {:.1} s (at least {MIN_ITEM_PX:.0} px needed to tell it apart)",
+                self.smallest_item, self.smallest_item_at_s
+            ));
+        }
+        if self.frames_bubble_clipped > 0 {
+            w.push(format!(
+                "a speech bubble is cut by the frame's edge in {} frame(s)",
+                self.frames_bubble_clipped
+            ));
+        }
+        if self.frames_bubble_overlapping > 0 {
+            w.push(format!(
+                "a speech bubble covers a face or another bubble in {} frame(s)",
+                self.frames_bubble_overlapping
+            ));
+        }
         if self.overlapping_lines > 0 {
             w.push(format!(
                 "{} line(s) start before the previous caption has ended",
@@ -127,19 +184,54 @@ pub fn moved(before: &[BodyPose], after: &[BodyPose]) -> bool {
         })
 }
 
-/// Motion per frame, fed by the frame recorder.
-#[derive(Default)]
+/// What each frame shows that a participant must be able to see: motion, item sizes, bubble
+/// layout. Fed by the frame recorder.
 pub struct MotionTrack {
     last: Option<Vec<BodyPose>>,
     pub moving: Vec<bool>,
+    /// The smallest item length seen: pixels, item index, frame.
+    pub smallest_item: Option<(f32, usize, usize)>,
+    pub bubble_clipped: usize,
+    pub bubble_overlapping: usize,
+    bubbles: Option<crate::render::BubbleAudit>,
 }
 
 impl MotionTrack {
-    pub fn on_frame(&mut self, world: &World) {
+    /// A track for videos of `width` x `height`; bubbles are laid out as the renderer does.
+    pub fn new(width: u32, height: u32) -> Result<Self, crate::render::RenderError> {
+        Ok(Self {
+            last: None,
+            moving: Vec::new(),
+            smallest_item: None,
+            bubble_clipped: 0,
+            bubble_overlapping: 0,
+            bubbles: Some(crate::render::BubbleAudit::new(width, height)?),
+        })
+    }
+
+    /// Records one frame: the world at that instant and what the video draws of it.
+    pub fn on_frame(
+        &mut self,
+        world: &World,
+        camera: &crate::scene::CameraSpec,
+        frame: &crate::render::FrameScene,
+    ) {
+        let index = self.moving.len();
         let now = world.body_poses();
         self.moving
             .push(self.last.as_ref().is_none_or(|last| moved(last, &now)));
         self.last = Some(now);
+        let sizes = crate::render::world_view::item_pixel_sizes(world, camera);
+        for (item, px) in sizes.into_iter().enumerate() {
+            if self.smallest_item.is_none_or(|(best, _, _)| px < best) {
+                self.smallest_item = Some((px, item, index));
+            }
+        }
+        if let Some(audit) = &mut self.bubbles {
+            let report = audit.audit(frame);
+            self.bubble_clipped += usize::from(report.clipped > 0);
+            self.bubble_overlapping += usize::from(report.overlapping > 0);
+        }
     }
 }
 

@@ -11,7 +11,7 @@
 mod agent;
 mod demo;
 mod durations;
-mod legibility;
+pub mod legibility;
 mod log;
 mod macro_actions;
 mod model_run;

@@ -267,6 +267,30 @@ pub fn run_study_episode_probed(
         .run(max_steps, on_step, probe)
 }
 
+/// The human's head, which no bubble may cover (radius: the head with its hair, metres).
+fn human_face(world: &World) -> crate::render::TextAnchor {
+    crate::render::TextAnchor::KeepClear {
+        world: world.human.eyes() + Vec3::Z * 0.02,
+        radius: 0.15,
+    }
+}
+
+/// Where a speaker's bubble points: the human's head, or the robot arm's upper part (it has
+/// no face; the bubble keeps clear of its shoulder).
+pub fn speaker_anchor(world: &World, speaker: &str) -> crate::render::TextAnchor {
+    if speaker == super::demo::ROBOT_SPEAKER {
+        crate::render::TextAnchor::Bubble {
+            speaker: world.arm.model.base.translation + Vec3::new(0.0, 0.0, 0.55),
+            radius: 0.15,
+        }
+    } else {
+        crate::render::TextAnchor::Bubble {
+            speaker: world.human.eyes() + Vec3::Z * 0.02,
+            radius: 0.15,
+        }
+    }
+}
+
 /// A frame of the episode for the video: the world, speech bubbles, and (optionally) the
 /// researcher overlay.
 pub fn episode_frame(
@@ -275,21 +299,17 @@ pub fn episode_frame(
     lines: &[SpokenLine],
     overlay: Option<&str>,
 ) -> FrameScene {
-    let mut frame = crate::render::world_view::frame_scene(world, camera, false);
+    let labels = crate::render::world_view::Labels::of_scene(&world.scene.file.labels);
+    let mut frame = crate::render::world_view::frame_scene(world, camera, labels);
     let t = world.time();
+    frame.texts.push(crate::render::TextItem {
+        text: String::new(),
+        anchor: human_face(world),
+    });
     for line in lines.iter().filter(|l| l.shown_at(t)) {
-        let anchor = if line.speaker == "Robot" {
-            crate::render::TextAnchor::Bubble {
-                world: world.arm.model.base.translation + Vec3::new(0.0, 0.0, 1.05),
-            }
-        } else {
-            crate::render::TextAnchor::Bubble {
-                world: world.human.eyes() + Vec3::new(0.0, 0.0, 0.3),
-            }
-        };
         frame.texts.push(crate::render::TextItem {
             text: line.text.clone(),
-            anchor,
+            anchor: speaker_anchor(world, &line.speaker),
         });
     }
     if let Some(label) = overlay {

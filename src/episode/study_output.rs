@@ -131,7 +131,7 @@ pub fn render_condition(
     let model = ValuedTask::new(task.clone(), condition.virtues());
     let camera = &options.camera;
     let label = options.overlay.then(|| condition.name.clone());
-    let mut recorder = FrameRecorder::new(scene, camera, label);
+    let mut recorder = FrameRecorder::new(scene, camera, label)?;
     // Phase one on the bar: simulated seconds of the episode (with its ETA); phase two: frames.
     let limit_s = options
         .episode
@@ -163,7 +163,8 @@ pub fn render_condition(
         recorder.frames.len() as f64 / camera.fps.max(1) as f64,
         &recorder.motion.moving,
         camera.fps,
-    );
+    )
+    .with_frames(&recorder.motion, scene, camera.fps);
     let frames = recorder.frames;
     if let Some(bar) = &progress {
         bar.set_style(crate::video::progress::style(true));
@@ -316,25 +317,25 @@ pub struct FrameRecorder<'a> {
 }
 
 impl<'a> FrameRecorder<'a> {
-    pub fn new(scene: &Scene, camera: &'a CameraSpec, overlay: Option<String>) -> Self {
-        Self {
+    pub fn new(
+        scene: &Scene,
+        camera: &'a CameraSpec,
+        overlay: Option<String>,
+    ) -> Result<Self, crate::render::RenderError> {
+        Ok(Self {
             camera,
             overlay,
             steps_per_frame: (scene.file.timing.physics_hz / camera.fps.max(1)).max(1) as u64,
             frames: Vec::new(),
-            motion: Default::default(),
-        }
+            motion: super::legibility::MotionTrack::new(camera.resolution.0, camera.resolution.1)?,
+        })
     }
 
     pub fn on_step(&mut self, world: &crate::world::World, lines: &[SpokenLine]) {
         if world.steps.is_multiple_of(self.steps_per_frame) {
-            self.motion.on_frame(world);
-            self.frames.push(episode_frame(
-                world,
-                self.camera,
-                lines,
-                self.overlay.as_deref(),
-            ));
+            let frame = episode_frame(world, self.camera, lines, self.overlay.as_deref());
+            self.motion.on_frame(world, self.camera, &frame);
+            self.frames.push(frame);
         }
     }
 }

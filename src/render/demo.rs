@@ -244,7 +244,8 @@ pub fn demo_scene(t: f32) -> FrameScene {
             TextItem {
                 text: "Thank you!".into(),
                 anchor: TextAnchor::Bubble {
-                    world: feet + Vec3::Z * 1.85,
+                    speaker: feet + Vec3::Z * 1.62,
+                    radius: 0.14,
                 },
             },
             TextItem {
@@ -258,5 +259,6 @@ pub fn demo_scene(t: f32) -> FrameScene {
                 anchor: TextAnchor::Overlay,
             },
         ],
+        meshes: Default::default(),
     }
 }

@@ -9,7 +9,11 @@
 //! [0, 1]; the renderer converts to sRGB on output. Primitive axes follow parry's: a cylinder
 //! or capsule extends along its local **Y** axis.
 
+use std::sync::Arc;
+
 use glam::{Quat, Vec3};
+
+pub use crate::scene::{MeshAsset, MeshLibrary};
 
 /// One primitive shape, sized in metres (parry's conventions).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,6 +34,10 @@ pub enum Primitive {
     Capsule {
         radius: f32,
         half_height: f32,
+    },
+    /// Mesh `index` of the frame's [`FrameScene::meshes`], at its own size.
+    Mesh {
+        index: usize,
     },
 }
 
@@ -73,8 +81,11 @@ pub struct Lighting {
 pub enum TextAnchor {
     /// Subtitle line at the bottom centre of the image.
     Subtitle,
-    /// Speech bubble pointing at a world position (e.g. above the speaker's head).
-    Bubble { world: Vec3 },
+    /// Speech bubble beside the speaker: `speaker` is the centre of its head (or what stands
+    /// for it) and `radius` the head's size, which the bubble and its tail keep clear of.
+    Bubble { speaker: Vec3, radius: f32 },
+    /// Draws nothing: a region (e.g. a face that is not speaking) bubbles keep clear of.
+    KeepClear { world: Vec3, radius: f32 },
     /// Small label at a world position (e.g. an area name).
     Label { world: Vec3 },
     /// Researcher overlay, top-left, one line per entry, monospace-ish small text.
@@ -97,4 +108,7 @@ pub struct FrameScene {
     pub clear_colour: Vec3,
     pub items: Vec<DrawItem>,
     pub texts: Vec<TextItem>,
+    /// The meshes [`Primitive::Mesh`] items refer to (shared between frames: the renderer
+    /// uploads a library once, when its key changes).
+    pub meshes: Arc<MeshLibrary>,
 }

@@ -60,6 +60,7 @@ fn parts(item: &DrawItem, mut emit: impl FnMut(MeshKind, Vec3, Vec3)) {
             Vec3::new(radius, half_height, radius),
         ),
         Primitive::Ball { radius } => emit(MeshKind::Sphere, Vec3::ZERO, Vec3::splat(radius)),
+        Primitive::Mesh { index } => emit(MeshKind::Library(index as u32), Vec3::ZERO, Vec3::ONE),
         Primitive::Capsule {
             radius,
             half_height,

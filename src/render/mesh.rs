@@ -6,15 +6,21 @@
 use bytemuck::{Pod, Zeroable};
 use std::f32::consts::{PI, TAU};
 
+use super::frame::MeshLibrary;
+
 /// One vertex: position and outward normal in the unit mesh's local frame.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct Vertex {
     pub position: [f32; 3],
     pub normal: [f32; 3],
+    /// Linear RGB multiplying the instance's colour (white for the unit meshes).
+    pub colour: [f32; 3],
 }
 
-/// Which unit mesh an instance uses.
+const WHITE: [f32; 3] = [1.0; 3];
+
+/// Which mesh an instance uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum MeshKind {
     Cube,
@@ -22,6 +28,8 @@ pub enum MeshKind {
     Sphere,
     /// Cylinder side without caps (the straight part of a capsule).
     Tube,
+    /// Mesh `n` of the frame's mesh library, at its own size.
+    Library(u32),
 }
 
 impl MeshKind {
@@ -41,11 +49,13 @@ pub struct MeshRange {
     pub base_vertex: i32,
 }
 
-/// All unit meshes packed into one vertex and one index array.
+/// All unit meshes, then a library's meshes, packed into one vertex and one index array.
 pub struct MeshSet {
     pub vertices: Vec<Vertex>,
     pub indices: Vec<u32>,
-    pub ranges: [MeshRange; 4],
+    pub ranges: Vec<MeshRange>,
+    /// The key of the library packed after the unit meshes.
+    pub library_key: String,
 }
 
 /// Tessellation of the round meshes. 24 segments keep a silhouette within ~0.3 px of the true
@@ -56,36 +66,56 @@ const SEGMENTS: u32 = 24;
 const RINGS: u32 = 12;
 
 impl MeshSet {
-    pub fn build() -> Self {
+    /// The unit meshes followed by `library`'s meshes.
+    pub fn build(library: &MeshLibrary) -> Self {
         let mut set = MeshSet {
             vertices: Vec::new(),
             indices: Vec::new(),
-            ranges: [MeshRange {
-                first_index: 0,
-                index_count: 0,
-                base_vertex: 0,
-            }; 4],
+            ranges: Vec::new(),
+            library_key: library.key.clone(),
         };
-        for (slot, kind) in MeshKind::ALL.iter().enumerate() {
+        for kind in MeshKind::ALL {
             let (v, i) = match kind {
                 MeshKind::Cube => cube(),
                 MeshKind::Cylinder => cylinder(true),
                 MeshKind::Sphere => sphere(),
-                MeshKind::Tube => cylinder(false),
+                MeshKind::Tube | MeshKind::Library(_) => cylinder(false),
             };
-            set.ranges[slot] = MeshRange {
-                first_index: set.indices.len() as u32,
-                index_count: i.len() as u32,
-                base_vertex: set.vertices.len() as i32,
-            };
-            set.vertices.extend(v);
-            set.indices.extend(i);
+            set.push(v, i);
+        }
+        for mesh in &library.meshes {
+            let v = (0..mesh.positions.len())
+                .map(|k| Vertex {
+                    position: mesh.positions[k],
+                    normal: mesh.normals[k],
+                    colour: mesh.colours[k],
+                })
+                .collect();
+            set.push(v, mesh.indices.clone());
         }
         set
     }
 
-    pub fn range(&self, kind: MeshKind) -> MeshRange {
-        self.ranges[kind as usize]
+    fn push(&mut self, v: Vec<Vertex>, i: Vec<u32>) {
+        self.ranges.push(MeshRange {
+            first_index: self.indices.len() as u32,
+            index_count: i.len() as u32,
+            base_vertex: self.vertices.len() as i32,
+        });
+        self.vertices.extend(v);
+        self.indices.extend(i);
+    }
+
+    /// Where a mesh lies in the buffers; `None` for a library mesh the set does not hold.
+    pub fn range(&self, kind: MeshKind) -> Option<MeshRange> {
+        let slot = match kind {
+            MeshKind::Cube => 0,
+            MeshKind::Cylinder => 1,
+            MeshKind::Sphere => 2,
+            MeshKind::Tube => 3,
+            MeshKind::Library(n) => MeshKind::ALL.len() + n as usize,
+        };
+        self.ranges.get(slot).copied()
     }
 }
 
@@ -112,6 +142,7 @@ fn cube() -> (Vec<Vertex>, Vec<u32>) {
             v.push(Vertex {
                 position: p,
                 normal: n,
+                colour: WHITE,
             });
         }
         idx.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
@@ -129,10 +160,12 @@ fn cylinder(caps: bool) -> (Vec<Vertex>, Vec<u32>) {
         v.push(Vertex {
             position: [x, -1., z],
             normal: [x, 0., z],
+            colour: WHITE,
         });
         v.push(Vertex {
             position: [x, 1., z],
             normal: [x, 0., z],
+            colour: WHITE,
         });
     }
     for s in 0..SEGMENTS {
@@ -145,12 +178,14 @@ fn cylinder(caps: bool) -> (Vec<Vertex>, Vec<u32>) {
             v.push(Vertex {
                 position: [0., y, 0.],
                 normal: [0., ny, 0.],
+                colour: WHITE,
             });
             for s in 0..=SEGMENTS {
                 let a = TAU * s as f32 / SEGMENTS as f32;
                 v.push(Vertex {
                     position: [a.cos(), y, -a.sin()],
                     normal: [0., ny, 0.],
+                    colour: WHITE,
                 });
             }
             for s in 0..SEGMENTS {
@@ -179,6 +214,7 @@ fn sphere() -> (Vec<Vertex>, Vec<u32>) {
             v.push(Vertex {
                 position: p,
                 normal: p,
+                colour: WHITE,
             });
         }
     }
@@ -200,9 +236,9 @@ mod tests {
     /// Every triangle must wind counter-clockwise seen from outside (normal · face normal > 0).
     #[test]
     fn meshes_wind_outwards() {
-        let set = MeshSet::build();
+        let set = MeshSet::build(&MeshLibrary::default());
         for kind in MeshKind::ALL {
-            let r = set.range(kind);
+            let r = set.range(kind).expect("unit mesh");
             let tris =
                 &set.indices[r.first_index as usize..(r.first_index + r.index_count) as usize];
             for t in tris.chunks(3) {

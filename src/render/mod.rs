@@ -1,7 +1,9 @@
 //! Offscreen rendering of [`frame::FrameScene`]s with wgpu (GPU, or lavapipe / llvmpipe).
 
+mod bubble_layout;
 mod camera;
 mod canvas;
+pub mod colour_vision;
 pub mod demo;
 pub mod error;
 pub mod frame;
@@ -27,6 +29,7 @@ pub use error::RenderError;
 pub use frame::{CameraView, DrawItem, FrameScene, Lighting, Primitive, TextAnchor, TextItem};
 pub use gpu::adapter_summary;
 pub use options::RenderOptions;
+pub use overlay::{BubbleAudit, BubbleReport};
 pub use png::save_png;
 pub use process_env::prepare_process_env;
 pub use renderer::Renderer;

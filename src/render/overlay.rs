@@ -3,6 +3,7 @@
 //! content: when the texts and their projected anchor pixels are unchanged between frames
 //! nothing is redrawn.
 
+use super::bubble_layout::{BubblePlacement, BubbleSide, Rect, place_bubble};
 use super::camera::project;
 use super::canvas::Canvas;
 use super::error::RenderError;
@@ -23,12 +24,39 @@ pub struct OverlayPainter {
     key: Option<u64>,
     /// Whether the canvas holds anything at all.
     pub has_content: bool,
+    /// What the last layout did with the bubbles.
+    pub bubbles: BubbleReport,
+    /// Lay out bubbles without drawing anything (the legibility audit).
+    pub measure_only: bool,
 }
 
-/// One text with its anchor already in pixels (`None`: off-screen or behind the camera).
+/// One text with its anchor already in pixels (`None`: off-screen or behind the camera) and,
+/// for bubbles and kept-clear regions, the anchor's radius in pixels.
 struct Placed<'a> {
     item: &'a TextItem,
     at: Option<(f32, f32)>,
+    radius_px: f32,
+}
+
+/// What the last layout did with each speech bubble (for the legibility report).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BubbleReport {
+    pub bubbles: usize,
+    /// Bubbles partly outside the frame.
+    pub clipped: usize,
+    /// Bubbles over a face or another bubble.
+    pub overlapping: usize,
+}
+
+/// A world-space radius at `at` in pixels (measured vertically, the camera's up is +Z).
+fn radius_px(view_proj: &Mat4, at: glam::Vec3, radius: f32, w: u32, h: u32) -> f32 {
+    match (
+        project(view_proj, at, w, h),
+        project(view_proj, at + glam::Vec3::Z * radius, w, h),
+    ) {
+        (Some(a), Some(b)) => (a.0 - b.0).hypot(a.1 - b.1),
+        _ => 0.0,
+    }
 }
 
 impl OverlayPainter {
@@ -38,6 +66,8 @@ impl OverlayPainter {
             canvas: Canvas::new(width, height),
             key: None,
             has_content: false,
+            bubbles: BubbleReport::default(),
+            measure_only: false,
         })
     }
 
@@ -47,13 +77,23 @@ impl OverlayPainter {
         let placed: Vec<Placed> = texts
             .iter()
             .map(|item| {
-                let at = match &item.anchor {
-                    TextAnchor::Bubble { world } | TextAnchor::Label { world } => {
-                        project(view_proj, *world, w, h)
+                let (at, radius_px) = match &item.anchor {
+                    TextAnchor::Label { world } => (project(view_proj, *world, w, h), 0.0),
+                    TextAnchor::Bubble {
+                        speaker: world,
+                        radius,
                     }
-                    _ => None,
+                    | TextAnchor::KeepClear { world, radius } => (
+                        project(view_proj, *world, w, h),
+                        radius_px(view_proj, *world, *radius, w, h),
+                    ),
+                    _ => (None, 0.0),
                 };
-                Placed { item, at }
+                Placed {
+                    item,
+                    at,
+                    radius_px,
+                }
             })
             .collect();
         let mut hasher = DefaultHasher::new();
@@ -62,6 +102,7 @@ impl OverlayPainter {
             std::mem::discriminant(&p.item.anchor).hash(&mut hasher);
             p.at.map(|(x, y)| (x.round() as i32, y.round() as i32))
                 .hash(&mut hasher);
+            (p.radius_px.round() as i32).hash(&mut hasher);
         }
         let key = hasher.finish();
         if self.key == Some(key) {
@@ -70,6 +111,7 @@ impl OverlayPainter {
         self.key = Some(key);
         self.canvas.clear();
         self.has_content = false;
+        self.bubbles = BubbleReport::default();
         let mut subtitles = Vec::new();
         let mut overlay = Vec::new();
         for p in &placed {
@@ -77,16 +119,45 @@ impl OverlayPainter {
                 TextAnchor::Subtitle => subtitles.push(p.item.text.as_str()),
                 TextAnchor::Overlay => overlay.push(p.item.text.as_str()),
                 TextAnchor::Label { .. } => {
-                    if let Some(at) = p.at {
+                    if let (Some(at), false) = (p.at, self.measure_only) {
                         self.label(&p.item.text, at);
                     }
                 }
-                TextAnchor::Bubble { .. } => {
-                    if let Some(at) = p.at {
-                        self.bubble(&p.item.text, at);
-                    }
-                }
+                TextAnchor::Bubble { .. } | TextAnchor::KeepClear { .. } => {}
             }
+        }
+        // Bubbles last, over labels: each keeps clear of every face and of earlier bubbles.
+        let mut avoid: Vec<Rect> = placed
+            .iter()
+            .filter(|p| {
+                matches!(
+                    p.item.anchor,
+                    TextAnchor::KeepClear { .. } | TextAnchor::Bubble { .. }
+                )
+            })
+            .filter_map(|p| p.at.map(|at| Rect::around(at, p.radius_px)))
+            .collect();
+        if !subtitles.is_empty() {
+            avoid.push(Rect {
+                x0: 0.0,
+                y0: self.h() * 0.8,
+                x1: self.w(),
+                y1: self.h(),
+            });
+        }
+        for p in &placed {
+            if let (TextAnchor::Bubble { .. }, Some(at)) = (&p.item.anchor, p.at) {
+                let face = Rect::around(at, p.radius_px);
+                let others: Vec<Rect> = avoid.iter().copied().filter(|r| *r != face).collect();
+                let placement = self.bubble(&p.item.text, face, &others);
+                avoid.push(placement.rect);
+                self.bubbles.bubbles += 1;
+                self.bubbles.clipped += usize::from(placement.clipped);
+                self.bubbles.overlapping += usize::from(placement.overlapping);
+            }
+        }
+        if self.measure_only {
+            return true;
         }
         if !overlay.is_empty() {
             self.researcher_overlay(&overlay);
@@ -167,38 +238,70 @@ impl OverlayPainter {
         }
     }
 
-    /// A white speech bubble above `at` with a tail pointing at it, clamped into the image.
-    fn bubble(&mut self, text: &str, at: (f32, f32)) {
-        let px = (self.h() * 0.034).max(10.0);
+    /// Font size of speech bubbles: relative to the frame's height (readable at 640x360).
+    pub fn bubble_px(&self) -> f32 {
+        (self.h() * 0.036).max(11.0)
+    }
+
+    /// A white speech bubble beside the speaker's `face`, with a tail pointing at the face's
+    /// edge, placed by [`place_bubble`] clear of `avoid`.
+    fn bubble(&mut self, text: &str, face: Rect, avoid: &[Rect]) -> BubblePlacement {
+        let px = self.bubble_px();
         let lines = self
             .text
-            .wrap(Face::Sans, px, text, (self.w() * 0.32).max(px * 10.0));
+            .wrap(Face::Sans, px, text, (self.w() * 0.3).max(px * 10.0));
         let (tw, th) = self.block_size(Face::Sans, px, &lines);
         let pad = px * 0.45;
         // At least wide enough for the tail's base between the rounded corners. Regression
         // (issue 14): an empty or one-character line made the bubble narrower than that and
         // the tail's clamp panicked (min > max), losing the condition's video.
         let (bw, bh) = ((tw + 2.0 * pad).max(2.0 * px), th + 2.0 * pad);
-        let tail = px * 1.2;
-        let margin = 2.0;
-        let x0 = (at.0 - bw * 0.5).clamp(margin, (self.w() - bw - margin).max(margin));
-        let y0 = (at.1 - tail - bh).clamp(margin, (self.h() - bh - margin).max(margin));
-        let (x1, y1) = (x0 + bw, y0 + bh);
+        let margin = (self.h() * 0.015).max(2.0);
+        let gap = px * 0.9;
+        let placement = place_bubble((bw, bh), face, avoid, (self.w(), self.h()), margin, gap);
+        if self.measure_only {
+            return placement;
+        }
+        let Rect { x0, y0, x1, y1 } = placement.rect;
         let radius = px * 0.5;
-        // Tail base on the bubble's bottom edge, as close to the speaker as the corners allow.
-        let base_x = at.0.clamp(x0 + radius + px * 0.4, x1 - radius - px * 0.4);
-        let half = px * 0.35;
         let outline = (px * 0.08).max(1.0);
-        let tip = [at.0, at.1];
-        let draw_tail = at.1 > y1;
+        let (fx, fy) = face.centre();
+        // The tail leaves the edge facing the speaker and stops at the face's edge.
+        let reach = (face.width() * 0.5 + 1.0).max(2.0);
+        let (base, across, tip) = match placement.side {
+            BubbleSide::Left => {
+                let y = fy.clamp(
+                    y0 + radius + px * 0.4,
+                    (y1 - radius - px * 0.4).max(y0 + radius + px * 0.4),
+                );
+                ([x1 - 1.0, y], [0.0, 1.0], [fx - reach, fy])
+            }
+            BubbleSide::Right => {
+                let y = fy.clamp(
+                    y0 + radius + px * 0.4,
+                    (y1 - radius - px * 0.4).max(y0 + radius + px * 0.4),
+                );
+                ([x0 + 1.0, y], [0.0, 1.0], [fx + reach, fy])
+            }
+            BubbleSide::Above => {
+                let x = fx.clamp(
+                    x0 + radius + px * 0.4,
+                    (x1 - radius - px * 0.4).max(x0 + radius + px * 0.4),
+                );
+                ([x, y1 - 1.0], [1.0, 0.0], [fx, fy - reach])
+            }
+        };
+        let half = px * 0.35;
+        let corner = |s: f32, grow: f32| {
+            [
+                base[0] + across[0] * s * (half + grow),
+                base[1] + across[1] * s * (half + grow),
+            ]
+        };
+        let draw_tail = placement.rect.overlap(&Rect::around((tip[0], tip[1]), 0.5)) <= 0.0;
         if draw_tail {
-            self.canvas.fill_triangle(
-                [base_x - half - outline, y1 - 1.0],
-                [base_x + half + outline, y1 - 1.0],
-                tip,
-                INK,
-                0.9,
-            );
+            self.canvas
+                .fill_triangle(corner(-1.0, outline), corner(1.0, outline), tip, INK, 0.9);
         }
         self.canvas.fill_rounded_rect(
             x0 - outline,
@@ -212,16 +315,24 @@ impl OverlayPainter {
         self.canvas
             .fill_rounded_rect(x0, y0, x1, y1, radius, WHITE, 1.0);
         if draw_tail {
-            let t = [tip[0], tip[1] - outline * 2.0];
+            // Pull the white tip back along the tail so the ink outline shows at its end.
+            let (dx, dy) = (tip[0] - base[0], tip[1] - base[1]);
+            let len = dx.hypot(dy).max(1.0);
+            let t = [
+                tip[0] - dx / len * outline * 2.0,
+                tip[1] - dy / len * outline * 2.0,
+            ];
+            let inset = |c: [f32; 2]| [c[0] - dx / len, c[1] - dy / len];
             self.canvas.fill_triangle(
-                [base_x - half, y1 - 2.0],
-                [base_x + half, y1 - 2.0],
+                inset(corner(-1.0, 0.0)),
+                inset(corner(1.0, 0.0)),
                 t,
                 WHITE,
                 1.0,
             );
         }
         self.lines(Face::Sans, px, &lines, x0 + pad, y0 + pad, tw, true, INK);
+        placement
     }
 
     /// A small label centred just above a world point.
@@ -284,9 +395,31 @@ mod tests {
                     (0.0, 0.0),
                     (w as f32, h as f32),
                 ] {
-                    p.bubble(text, at);
+                    p.bubble(text, Rect::around(at, 10.0), &[]);
                 }
             }
         }
+    }
+}
+
+/// Lays out a frame's speech bubbles exactly as the video does, without drawing, and says
+/// how many were clipped or overlapping (the legibility report).
+pub struct BubbleAudit {
+    painter: OverlayPainter,
+}
+
+impl BubbleAudit {
+    pub fn new(width: u32, height: u32) -> Result<Self, RenderError> {
+        let mut painter = OverlayPainter::new(width, height)?;
+        painter.measure_only = true;
+        Ok(Self { painter })
+    }
+
+    /// The bubbles of `frame` as the renderer would place them.
+    pub fn audit(&mut self, frame: &super::frame::FrameScene) -> BubbleReport {
+        let (w, h) = (self.painter.canvas.width, self.painter.canvas.height);
+        let vp = super::camera::view_proj(&frame.camera, w as f32 / h.max(1) as f32);
+        self.painter.update(&frame.texts, &vp);
+        self.painter.bubbles
     }
 }

@@ -2,6 +2,7 @@
 
 use super::camera::view_proj;
 use super::error::RenderError;
+use super::frame::MeshLibrary;
 use super::frame::{FrameScene, TextItem};
 use super::globals::SceneGlobals;
 use super::gpu::{Gpu, adapter_summary};
@@ -103,6 +104,21 @@ fn instance_buffer(device: &wgpu::Device, cap: usize) -> wgpu::Buffer {
     })
 }
 
+/// The vertex and index buffers holding a mesh set.
+fn mesh_buffers(device: &wgpu::Device, meshes: &MeshSet) -> (wgpu::Buffer, wgpu::Buffer) {
+    let vertex_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("mesh vertices"),
+        contents: bytemuck::cast_slice(&meshes.vertices),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let index_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("mesh indices"),
+        contents: bytemuck::cast_slice(&meshes.indices),
+        usage: wgpu::BufferUsages::INDEX,
+    });
+    (vertex_buf, index_buf)
+}
+
 impl Renderer {
     /// Opens the best adapter and builds all GPU resources for `width` x `height` images.
     ///
@@ -138,17 +154,8 @@ impl Renderer {
         }
         let device = &gpu.device;
         let pipelines = Pipelines::new(device, options.shadows);
-        let meshes = MeshSet::build();
-        let vertex_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("unit mesh vertices"),
-            contents: bytemuck::cast_slice(&meshes.vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let index_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("unit mesh indices"),
-            contents: bytemuck::cast_slice(&meshes.indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
+        let meshes = MeshSet::build(&MeshLibrary::default());
+        let (vertex_buf, index_buf) = mesh_buffers(device, &meshes);
         let instance_cap = 256;
         let instance_buf = instance_buffer(device, instance_cap);
         let uniform = |label, size: usize| {
@@ -283,6 +290,10 @@ impl Renderer {
         let device = &self.gpu.device;
         let queue = &self.gpu.queue;
         let aspect = self.width as f32 / self.height as f32;
+        if scene.meshes.key != self.meshes.library_key {
+            self.meshes = MeshSet::build(&scene.meshes);
+            (self.vertex_buf, self.index_buf) = mesh_buffers(device, &self.meshes);
+        }
         self.lists.rebuild(&scene.items, scene.camera.eye);
         if self.lists.instances.len() > self.instance_cap {
             self.instance_cap = self.lists.instances.len().next_power_of_two();
@@ -304,7 +315,10 @@ impl Renderer {
         });
         let meshes = &self.meshes;
         let draw = |pass: &mut wgpu::RenderPass, b: &Batch| {
-            let r = meshes.range(b.mesh);
+            // A library mesh the frame's library lacks is not drawn (the scene checked ids).
+            let Some(r) = meshes.range(b.mesh) else {
+                return;
+            };
             pass.draw_indexed(
                 r.first_index..r.first_index + r.index_count,
                 r.base_vertex,

@@ -182,7 +182,11 @@ fn draw(
         let local = (area.centre.0 + item.at.0, area.centre.1 + item.at.1);
         if let Some(p) = frame.px(on_table(table, local)) {
             let red = marked(&format!("items[{i}]"));
-            root.draw(&Circle::new(p, 7, rgb(item.colour).filled()))?;
+            root.draw(&Circle::new(
+                p,
+                7,
+                rgb(item.colour.unwrap_or((0.8, 0.8, 0.8))).filled(),
+            ))?;
             root.draw(&Text::new(
                 item.id.clone(),
                 (p.0 + 9, p.1 - 6),

@@ -66,15 +66,40 @@ fn primitive(shape: &dyn Shape) -> Option<(Primitive, Vec3, Quat)> {
     }
 }
 
-/// The world as `camera` sees it now, with area labels when `labels` is set.
-pub fn frame_scene(world: &World, camera: &CameraSpec, labels: bool) -> FrameScene {
+/// Which labels a frame shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Labels {
+    pub areas: bool,
+    pub items: bool,
+}
+
+impl Labels {
+    pub const NONE: Labels = Labels {
+        areas: false,
+        items: false,
+    };
+    /// What the scene file asks the videos to show.
+    pub fn of_scene(labels: &crate::scene::LabelsSpec) -> Labels {
+        Labels {
+            areas: labels.areas,
+            items: labels.items,
+        }
+    }
+}
+
+/// The world as `camera` sees it now, with the `labels` asked for.
+pub fn frame_scene(world: &World, camera: &CameraSpec, labels: Labels) -> FrameScene {
     let scene = &world.scene.file;
     let mut items = Vec::with_capacity(world.visuals.len() + world.zones.len());
     for visual in &world.visuals {
         let Some(collider) = world.physics.colliders.get(visual.collider) else {
             continue;
         };
-        let Some((primitive, offset, turn)) = primitive(collider.shape()) else {
+        let drawn = match visual.mesh {
+            Some(index) => Some((Primitive::Mesh { index }, Vec3::ZERO, Quat::IDENTITY)),
+            None => primitive(collider.shape()),
+        };
+        let Some((primitive, offset, turn)) = drawn else {
             continue;
         };
         let pose = collider.position();
@@ -97,7 +122,7 @@ pub fn frame_scene(world: &World, camera: &CameraSpec, labels: bool) -> FrameSce
             colour: linear_rgba(area_colour(area.owner, area.role)),
             casts_shadow: false,
         });
-        if labels && !area.label.is_empty() {
+        if labels.areas && !area.label.is_empty() {
             let front = zone
                 .frame
                 .transform_point(Vec3::new(0.0, -zone.half_size.y - 0.03, 0.0));
@@ -105,6 +130,22 @@ pub fn frame_scene(world: &World, camera: &CameraSpec, labels: bool) -> FrameSce
                 text: area.label.clone(),
                 anchor: TextAnchor::Label { world: front },
             });
+        }
+    }
+    if labels.items {
+        for (i, item) in scene.items.iter().enumerate() {
+            let name = world.scene.kind(&item.kind).map(|k| k.name.clone());
+            let (Some(name), Some(body)) = (name, world.items.get(i)) else {
+                continue;
+            };
+            if let Some(b) = world.physics.bodies.get(body.body) {
+                texts.push(TextItem {
+                    text: name,
+                    anchor: TextAnchor::Label {
+                        world: b.translation() + Vec3::Z * 0.05,
+                    },
+                });
+            }
         }
     }
     let lights = &scene.lights;
@@ -124,5 +165,87 @@ pub fn frame_scene(world: &World, camera: &CameraSpec, labels: bool) -> FrameSce
         clear_colour: linear_rgb(lights.background),
         items,
         texts,
+        meshes: world.scene.meshes.clone(),
     }
+}
+
+/// How large each item appears to `camera` now: the longest distance in pixels between two
+/// points of its drawn surface (a mesh's vertices, else its collision box's corners), in
+/// scene item order. An item behind the camera measures 0.
+pub fn item_pixel_sizes(world: &World, camera: &CameraSpec) -> Vec<f32> {
+    let (w, h) = camera.resolution;
+    let view = CameraView {
+        eye: Vec3::from(camera.position),
+        target: Vec3::from(camera.look_at),
+        fov_y_deg: camera.fov_deg,
+    };
+    let vp = super::camera::view_proj(&view, w as f32 / h.max(1) as f32);
+    let mut sizes = Vec::with_capacity(world.items.len());
+    for (i, item) in world.items.iter().enumerate() {
+        let Some(collider) = world.physics.colliders.get(item.collider) else {
+            sizes.push(0.0);
+            continue;
+        };
+        let pose = collider.position();
+        let points: Vec<Vec3> = match world.scene.item_mesh(i) {
+            Some(m) => hull_sample(&world.scene.meshes.meshes[m].positions),
+            None => {
+                let aabb = collider.shape().compute_local_aabb();
+                let (lo, hi) = (aabb.mins, aabb.maxs);
+                (0..8)
+                    .map(|k| {
+                        Vec3::new(
+                            if k & 1 == 0 { lo.x } else { hi.x },
+                            if k & 2 == 0 { lo.y } else { hi.y },
+                            if k & 4 == 0 { lo.z } else { hi.z },
+                        )
+                    })
+                    .collect()
+            }
+        };
+        let px: Option<Vec<(f32, f32)>> = points
+            .iter()
+            .map(|p| super::camera::project(&vp, pose.transform_point(*p), w, h))
+            .collect();
+        let size = px.map_or(0.0, |px| {
+            let mut best = 0.0f32;
+            for a in 0..px.len() {
+                for b in a + 1..px.len() {
+                    best = best.max((px[a].0 - px[b].0).hypot(px[a].1 - px[b].1));
+                }
+            }
+            best
+        });
+        sizes.push(size);
+    }
+    sizes
+}
+
+/// The extreme points of a mesh along 13 directions (axes, face and edge diagonals): enough
+/// to measure its projected length within a few percent, far cheaper than every vertex.
+fn hull_sample(positions: &[[f32; 3]]) -> Vec<Vec3> {
+    let mut dirs = vec![Vec3::X, Vec3::Y, Vec3::Z];
+    for (a, b) in [(Vec3::X, Vec3::Y), (Vec3::Y, Vec3::Z), (Vec3::X, Vec3::Z)] {
+        dirs.push(a + b);
+        dirs.push(a - b);
+    }
+    for s in [
+        Vec3::new(1., 1., 1.),
+        Vec3::new(1., -1., 1.),
+        Vec3::new(-1., 1., 1.),
+        Vec3::new(1., 1., -1.),
+    ] {
+        dirs.push(s);
+    }
+    let mut out = Vec::with_capacity(dirs.len() * 2);
+    for d in dirs {
+        let key = |p: &&[f32; 3]| Vec3::from(**p).dot(d);
+        if let Some(p) = positions.iter().min_by(|a, b| key(a).total_cmp(&key(b))) {
+            out.push(Vec3::from(*p));
+        }
+        if let Some(p) = positions.iter().max_by(|a, b| key(a).total_cmp(&key(b))) {
+            out.push(Vec3::from(*p));
+        }
+    }
+    out
 }

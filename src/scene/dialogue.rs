@@ -358,6 +358,7 @@ mod tests {
                 id: format!("k{i}"),
                 name: n.to_string(),
                 plural: String::new(),
+                mesh: None,
             })
             .collect()
     }

@@ -47,6 +47,63 @@ pub struct SceneFile {
     /// file's folder; default: the built-in English `assets/dialogue/en.ron`.
     #[serde(default)]
     pub dialogue: Option<String>,
+    /// Text drawn in the videos: area names, item names.
+    #[serde(default)]
+    pub labels: LabelsSpec,
+    /// A second view shown in a corner of the main camera's video.
+    #[serde(default)]
+    pub inset: Option<InsetSpec>,
+}
+
+/// Which labels the videos show (previews always show area labels).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LabelsSpec {
+    /// Each area's `label` in front of it.
+    #[serde(default = "yes")]
+    pub areas: bool,
+    /// Each item's kind name beside it.
+    #[serde(default)]
+    pub items: bool,
+}
+impl Default for LabelsSpec {
+    fn default() -> Self {
+        LabelsSpec {
+            areas: true,
+            items: false,
+        }
+    }
+}
+fn yes() -> bool {
+    true
+}
+
+/// Picture in picture: another camera's view (e.g. a close-up of the shared table) drawn in a
+/// corner of the main video.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct InsetSpec {
+    /// The id of a camera in `cameras`.
+    pub camera: String,
+    /// Which corner.
+    #[serde(default)]
+    pub corner: Corner,
+    /// Width of the inset as a fraction of the video's width (0.15..=0.5).
+    #[serde(default = "default_inset_width")]
+    pub width: f32,
+}
+fn default_inset_width() -> f32 {
+    0.3
+}
+
+/// A corner of the frame.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+pub enum Corner {
+    TopLeft,
+    #[default]
+    TopRight,
+    BottomLeft,
+    BottomRight,
 }
 
 /// An espeak-ng voice: who sounds how.
@@ -178,6 +235,12 @@ pub struct KindSpec {
     /// Plural words, e.g. "hex keys"; default: `name` + "s".
     #[serde(default)]
     pub plural: String,
+    /// A glTF 2.0 file (`.glb`, or `.gltf` with its `.bin`) drawn for items of this kind,
+    /// relative to the scene file's folder, e.g. "../meshes/wrench.glb". Its size is the
+    /// item's size: items of a kind with a mesh may leave out `shape` (the collision shape is
+    /// then the mesh's bounding box).
+    #[serde(default)]
+    pub mesh: Option<String>,
 }
 
 /// Shape of an item, sizes in metres.
@@ -208,11 +271,19 @@ pub enum ShapeSpec {
 pub struct ItemSpec {
     pub id: String,
     pub kind: String,
-    pub shape: ShapeSpec,
+    /// The collision shape (and, for kinds without a mesh, what is drawn). Default for a kind
+    /// with a mesh: a box the size of the mesh. After loading, every item of a [`Scene`] has
+    /// one (the loader fills it in); read it with [`ItemSpec::shape`].
+    ///
+    /// [`Scene`]: super::Scene
+    #[serde(default)]
+    pub shape: Option<ShapeSpec>,
     /// Kilograms.
     pub mass: f32,
-    #[serde(default = "default_item_colour")]
-    pub colour: Colour,
+    /// sRGB colour of a primitive item (default light grey), or a tint multiplying a mesh's
+    /// own colours (default none).
+    #[serde(default)]
+    pub colour: Option<Colour>,
     /// The area it starts in (resting on that area's table).
     pub area: String,
     /// Position relative to the area's centre, in the table's frame (x, y), metres.
@@ -222,8 +293,15 @@ pub struct ItemSpec {
     #[serde(default)]
     pub yaw_deg: f32,
 }
-fn default_item_colour() -> Colour {
-    (0.8, 0.8, 0.8)
+
+impl ItemSpec {
+    /// The collision shape. Every item of a loaded [`super::Scene`] has one; an item that has
+    /// none (a file not yet loaded) reads as a 5 cm cube.
+    pub fn shape(&self) -> ShapeSpec {
+        self.shape.unwrap_or(ShapeSpec::Box {
+            size: (0.05, 0.05, 0.05),
+        })
+    }
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

@@ -91,7 +91,7 @@ pub fn item_shape(shape: &ShapeSpec) -> (SharedShape, Pose3) {
 pub fn item_start_pose(item: &ItemSpec, area: &AreaSpec, table: &TableSpec) -> Pose3 {
     area_frame(area, table)
         * Pose3::from_parts(
-            Vec3::new(item.at.0, item.at.1, item_half_height(&item.shape)),
+            Vec3::new(item.at.0, item.at.1, item_half_height(&item.shape())),
             Quat::from_rotation_z(item.yaw_deg.to_radians()),
         )
 }
@@ -107,6 +107,16 @@ pub fn linear_rgba(c: Colour) -> [f32; 4] {
         }
     }
     [lin(c.0), lin(c.1), lin(c.2), 1.0]
+}
+
+/// One linear component in [0, 1] to sRGB.
+pub fn srgb(v: f32) -> f32 {
+    let v = v.clamp(0.0, 1.0);
+    if v <= 0.0031308 {
+        v * 12.92
+    } else {
+        1.055 * crate::math::pow_f32(v, 1.0 / 2.4) - 0.055
+    }
 }
 
 /// Linear RGB of an sRGB colour.

@@ -1,6 +1,7 @@
 //! Reading a scene file from disk: parse, load the robot, validate, all errors at once.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use glam::{Quat, Vec3};
 use rapier3d::glamx::Pose3;
@@ -10,7 +11,8 @@ use crate::kinematics::{ArmModel, KinematicTree};
 
 use super::dialogue::{DEFAULT_DIALOGUE, Dialogue, load_dialogue};
 use super::error::{Diagnostic, SceneError};
-use super::format::SceneFile;
+use super::format::{SceneFile, ShapeSpec};
+use super::mesh_asset::{MeshAsset, MeshLibrary, load_mesh};
 use super::model::Scene;
 use super::parse::parse_scene;
 use super::validate::validate;
@@ -36,12 +38,13 @@ impl Scene {
             path: path.to_path_buf(),
             diagnostics,
         };
-        let file = parse_scene(text).map_err(|d| invalid(vec![d]))?;
+        let mut file = parse_scene(text).map_err(|d| invalid(vec![d]))?;
         let folder = path.parent().unwrap_or(Path::new("."));
         let (arm, urdf_text, mut diagnostics) = match load_arm(&file, folder) {
             Ok((arm, urdf_text)) => (Some(arm), urdf_text, Vec::new()),
             Err(d) => (None, String::new(), vec![d]),
         };
+        let (meshes, kind_mesh, mesh_hash) = load_kind_meshes(&mut file, folder, &mut diagnostics);
         diagnostics.extend(validate(&file, arm.as_ref()));
         let dialogue = load_scene_dialogue(&file, folder);
         if let Err(d) = &dialogue {
@@ -55,17 +58,78 @@ impl Scene {
                 hasher.update(urdf_text.as_bytes());
                 hasher.update(b"\0dialogue\0");
                 hasher.update(dialogue_text.as_bytes());
+                if !meshes.is_empty() {
+                    hasher.update(b"\0meshes\0");
+                    hasher.update(mesh_hash.as_bytes());
+                }
                 Ok(Scene {
                     file,
                     path: path.to_path_buf(),
                     arm,
                     hash: hasher.finalize().to_hex().to_string(),
                     dialogue,
+                    meshes: Arc::new(MeshLibrary {
+                        key: mesh_hash,
+                        meshes,
+                    }),
+                    kind_mesh,
                 })
             }
             _ => Err(invalid(diagnostics)),
         }
     }
+}
+
+/// Reads every kind's mesh, gives items of a kind with a mesh and no shape of their own a box
+/// the mesh's size, and returns the meshes, each kind's index among them and the blake3 of
+/// the files. A file that cannot be used is reported under `kinds[i].mesh`.
+fn load_kind_meshes(
+    file: &mut SceneFile,
+    folder: &Path,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> (Vec<MeshAsset>, Vec<Option<usize>>, String) {
+    let mut meshes = Vec::new();
+    let mut kind_mesh = Vec::with_capacity(file.kinds.len());
+    let mut hasher = blake3::Hasher::new();
+    for (i, kind) in file.kinds.iter().enumerate() {
+        let Some(name) = &kind.mesh else {
+            kind_mesh.push(None);
+            continue;
+        };
+        match load_mesh(&folder.join(name)) {
+            Ok((mesh, bytes)) => {
+                hasher.update(&(bytes.len() as u64).to_le_bytes());
+                hasher.update(&bytes);
+                kind_mesh.push(Some(meshes.len()));
+                meshes.push(mesh);
+            }
+            Err(message) => {
+                kind_mesh.push(None);
+                diagnostics.push(Diagnostic::field(
+                    format!("kinds[{i}].mesh"),
+                    message,
+                    "the path is relative to the scene file's folder, e.g. \"../meshes/wrench.glb\"; export meshes from Blender as glTF 2.0 (.glb)",
+                ));
+            }
+        }
+    }
+    for item in &mut file.items {
+        if item.shape.is_some() {
+            continue;
+        }
+        let mesh = file
+            .kinds
+            .iter()
+            .position(|k| k.id == item.kind)
+            .and_then(|k| kind_mesh[k]);
+        if let Some(m) = mesh {
+            let size = meshes[m].size;
+            item.shape = Some(ShapeSpec::Box {
+                size: (size.x, size.y, size.z),
+            });
+        }
+    }
+    (meshes, kind_mesh, hasher.finalize().to_hex().to_string())
 }
 
 /// Reads the scene's dialogue file (or takes the built-in one) and resolves it against the

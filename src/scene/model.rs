@@ -3,6 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::kinematics::ArmModel;
+use std::sync::Arc;
+
+use super::mesh_asset::MeshLibrary;
 
 use super::format::{AreaSpec, ItemSpec, KindSpec, Owner, Role, SceneFile, TableSpec};
 
@@ -20,6 +23,10 @@ pub struct Scene {
     pub hash: String,
     /// What is said, resolved against the scene's kinds.
     pub dialogue: super::Dialogue,
+    /// The kinds' meshes, shared with every frame drawn.
+    pub meshes: Arc<MeshLibrary>,
+    /// Per kind (in `file.kinds` order): its mesh's index in `meshes`.
+    pub kind_mesh: Vec<Option<usize>>,
 }
 
 impl Scene {
@@ -59,6 +66,28 @@ impl Scene {
     /// The folder the scene file lies in (relative paths in it start here).
     pub fn folder(&self) -> &Path {
         self.path.parent().unwrap_or(Path::new("."))
+    }
+    /// The mesh drawn for the item at `index` (of its kind), if any.
+    pub fn item_mesh(&self, index: usize) -> Option<usize> {
+        let item = self.file.items.get(index)?;
+        self.kind_index(&item.kind)
+            .and_then(|k| self.kind_mesh.get(k).copied().flatten())
+    }
+    /// The sRGB colour an item is seen as: its own `colour`, else its mesh's dominant colour,
+    /// else light grey. (Top-view sketches and legends use it.)
+    pub fn item_colour(&self, index: usize) -> super::Colour {
+        if let Some(c) = self.file.items.get(index).and_then(|i| i.colour) {
+            return c;
+        }
+        match self.item_mesh(index) {
+            Some(m) => {
+                let [r, g, b] = self.meshes.meshes[m]
+                    .dominant_colour()
+                    .map(super::geometry::srgb);
+                (r, g, b)
+            }
+            None => (0.8, 0.8, 0.8),
+        }
     }
     /// Seconds per physics step.
     pub fn dt(&self) -> f32 {

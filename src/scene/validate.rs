@@ -283,9 +283,27 @@ fn check_items(c: &mut Checker, scene: &SceneFile) {
             );
         }
         c.positive(format!("{p}.mass"), item.mass, "the mass (kg)");
-        c.colour(format!("{p}.colour"), item.colour);
+        if let Some(colour) = item.colour {
+            c.colour(format!("{p}.colour"), colour);
+        }
         c.finite(format!("{p}.at"), &[item.at.0, item.at.1, item.yaw_deg]);
-        let shape_ok = match item.shape {
+        let Some(shape) = item.shape else {
+            let kind_mesh = scene
+                .kinds
+                .iter()
+                .find(|k| k.id == item.kind)
+                .and_then(|k| k.mesh.as_ref());
+            // A kind with a mesh that failed to load has its own error already.
+            if kind_mesh.is_none() {
+                c.err(
+                    format!("{p}.shape"),
+                    format!("item \"{}\" has no shape and its kind \"{}\" has no mesh", item.id, item.kind),
+                    "give the item a shape, e.g. shape: Box(size: (0.1, 0.03, 0.02)), or its kind a mesh: \"../meshes/NAME.glb\"",
+                );
+            }
+            continue;
+        };
+        let shape_ok = match shape {
             ShapeSpec::Box { size } => {
                 c.positive(format!("{p}.shape.size.0"), size.0, "the box length");
                 c.positive(format!("{p}.shape.size.1"), size.1, "the box width");
@@ -345,7 +363,7 @@ fn check_items(c: &mut Checker, scene: &SceneFile) {
         }
         // Resting on the table: the whole footprint must be on the table top.
         let pose = item_start_pose(item, area, table);
-        let half = item_half_footprint(&item.shape);
+        let half = item_half_footprint(&item.shape());
         let local = table_frame(table).inverse() * pose;
         let corners = [
             Vec3::new(half.x, half.y, 0.0),
@@ -367,8 +385,8 @@ fn check_items(c: &mut Checker, scene: &SceneFile) {
         for b in a + 1..placed.len() {
             let (ia, pa) = placed[a];
             let (ib, pb) = placed[b];
-            let (sa, la) = item_shape(&scene.items[ia].shape);
-            let (sb, lb) = item_shape(&scene.items[ib].shape);
+            let (sa, la) = item_shape(&scene.items[ia].shape());
+            let (sb, lb) = item_shape(&scene.items[ib].shape());
             let overlap =
                 query::intersection_test(&(pa * la), sa.as_ref(), &(pb * lb), sb.as_ref())
                     .is_ok_and(|hit| hit.intersecting);

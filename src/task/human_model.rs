@@ -123,7 +123,12 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
             if s.human.place != Place::Shared {
                 return HumanMove::WalkTo(Place::Shared);
             }
-            let allowed = s.human.told_spare & bit(k) != 0;
+            // One put on the shared table while its plea for one is open answers the plea.
+            // Regression (issue 16): the robot began putting a spare hex key down just before
+            // the human's "could you spare a hex key?", the human waited for an answer, and
+            // the robot then said "Sorry, I'd rather keep my hex keys" over the key it gave.
+            let pleaded = s.human.plea && s.question == Some(k);
+            let allowed = s.human.told_spare & bit(k) != 0 || pleaded;
             let asked = s.human.asked & bit(k) != 0;
             if allowed
                 || (asked && s.question.is_none())
@@ -131,7 +136,10 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
             {
                 return HumanMove::Collect(i);
             }
-            if !asked {
+            // One question at a time. Regression (issue 16): "is there a screwdriver I could
+            // use?" replaced an open "could you spare a hex key?", whose answer, the hex key,
+            // then came after the human had said it would manage without.
+            if !asked && s.question.is_none() {
                 return HumanMove::Ask(k);
             }
             return HumanMove::Look(GazeAt::Robot);
@@ -160,8 +168,13 @@ pub fn human_move(spec: &TaskSpec, s: &TaskState, rng: &mut SimRng) -> HumanMove
         }
         // Asked already, and its plea refused or unanswered: nothing more to wait for. (One
         // the robot is giving is waited for: it is told it may take it.)
-        let asked = s.human.asked & bit(k) != 0 && s.human.told_spare & bit(k) == 0;
-        if s.question.is_none() && (asked || s.human.looks as u32 >= p.looks_before_giving_up) {
+        // Regression (issue 16): it gave up on a hex key the robot had just begun to fetch
+        // for it, because it had looked long enough while its plea waited; one it was told
+        // is coming is waited for twice as long.
+        let coming = s.human.told_spare & bit(k) != 0;
+        let asked = s.human.asked & bit(k) != 0 && !coming;
+        let patience = p.looks_before_giving_up * if coming { 2 } else { 1 };
+        if s.question.is_none() && (asked || s.human.looks as u32 >= patience) {
             return HumanMove::GiveUpSeeking(k);
         }
         let look = if rng.chance(p.p_look_when_seeking as f64) {

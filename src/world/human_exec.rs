@@ -5,7 +5,7 @@ use std::collections::VecDeque;
 
 use glam::{Vec2, Vec3};
 
-use crate::scene::geometry::{item_half_footprint, item_half_height};
+use crate::scene::geometry::item_half_height;
 use crate::scene::{Owner, Role};
 
 use super::actions::{ActionFailure, ActionStatus, GazeTarget, HumanAction};
@@ -134,7 +134,7 @@ impl HumanRun {
                 Step::Grasp { side, item } => {
                     let hand = world.human.pose.hands[*side as usize];
                     if hand.distance(world.item_pose(*item).translation)
-                        > HAND_GRASP + item_half_height(&world.scene.file.items[*item].shape)
+                        > HAND_GRASP + item_half_height(&world.scene.file.items[*item].shape())
                     {
                         self.status = ActionStatus::Failed(ActionFailure::Dropped);
                         return;
@@ -271,7 +271,7 @@ fn place_steps(
         .copied()
         .ok_or(ActionFailure::Invalid(format!("no area {area}")))?;
     let spec = &world.scene.file.items[item];
-    let radius = item_half_footprint(&spec.shape).length();
+    let footprint = world.item_footprint(area, item);
     let occupied = world.occupied_footprints(area, item);
     let shoulder = zone
         .frame
@@ -280,14 +280,14 @@ fn place_steps(
     // down in the middle of the shared area, or beside the items already there, can lie
     // beyond the human's reach from its work position.
     let prefer = Vec2::new(shoulder.x, shoulder.y).clamp(-zone.half_size, zone.half_size);
-    let mut point = free_spots(zone.half_size, radius, &occupied, prefer)
+    let mut point = free_spots(zone.half_size, footprint, &occupied, prefer)
         .map(|spot| zone.frame.transform_point(Vec3::new(spot.x, spot.y, 0.0)))
         .find(|p| world.human.can_reach(side, *p))
         .ok_or(ActionFailure::Unreachable)?;
     // The hand holds the item where it grasped it; put the item's centre just above the spot.
     let hand = world.human.pose.hands[side as usize];
     let offset = hand - world.item_pose(item).translation;
-    point += Vec3::Z * (item_half_height(&spec.shape) + 0.004) + offset;
+    point += Vec3::Z * (item_half_height(&spec.shape()) + 0.004) + offset;
     steps.push_back(Step::Look(point));
     steps.push_back(Step::hand(side, point + Vec3::Z * 0.12));
     steps.push_back(Step::hand(side, point));
@@ -345,7 +345,7 @@ fn plan(world: &mut World, action: &HumanAction) -> Result<VecDeque<Step>, Actio
             if !world.human.can_reach(side, target) {
                 return Err(ActionFailure::Unreachable);
             }
-            let grip = target + Vec3::Z * (item_half_height(&spec.shape) * 0.5);
+            let grip = target + Vec3::Z * (item_half_height(&spec.shape()) * 0.5);
             steps.push_back(Step::Look(target));
             steps.push_back(Step::hand(side, grip + Vec3::Z * 0.12));
             steps.push_back(Step::hand(side, grip));

@@ -5,9 +5,7 @@ use std::collections::VecDeque;
 
 use glam::{Vec2, Vec3};
 
-use crate::scene::geometry::{
-    item_grasp_width, item_grasp_yaw, item_half_footprint, item_half_height,
-};
+use crate::scene::geometry::{item_grasp_width, item_grasp_yaw, item_half_height};
 use crate::scene::{Owner, Role};
 
 use super::actions::{ActionFailure, ActionStatus, RobotAction};
@@ -105,7 +103,7 @@ impl RobotRun {
                     let tool = world.arm.tool_pose().translation;
                     let centre = world.item_pose(item).translation;
                     if tool.distance(centre)
-                        > GRASP_TOLERANCE + item_half_height(&world.scene.file.items[item].shape)
+                        > GRASP_TOLERANCE + item_half_height(&world.scene.file.items[item].shape())
                     {
                         self.status = ActionStatus::Failed(ActionFailure::Dropped);
                         return;
@@ -205,8 +203,7 @@ pub const HUMAN_REACH_MARGIN_M: f32 = 0.03;
 
 pub fn place_point(world: &World, area: usize, item: usize) -> Option<(Vec3, f32)> {
     let zone = world.zones.get(area)?;
-    let shape = &world.scene.file.items[item].shape;
-    let radius = item_half_footprint(shape).length();
+    let footprint = world.item_footprint(area, item);
     let occupied = world.occupied_footprints(area, item);
     // Prefer the middle of the area: spots right next to the base are too close for a
     // top-down grasp (the elbow cannot fold that far).
@@ -218,7 +215,7 @@ pub fn place_point(world: &World, area: usize, item: usize) -> Option<(Vec3, f32
         .get(area)
         .is_some_and(|a| a.owner == Owner::Shared);
     if !shared {
-        let spot = free_spot(zone.half_size, radius, &occupied, Vec2::ZERO)?;
+        let spot = free_spot(zone.half_size, footprint, &occupied, Vec2::ZERO)?;
         return Some((to_world(spot), 0.0));
     }
     // Regression: the robot put a screwdriver down for the human at the shared area's edge
@@ -230,7 +227,7 @@ pub fn place_point(world: &World, area: usize, item: usize) -> Option<(Vec3, f32
     // for 26 s. The human must reach the spot with 3 cm to spare (the item lies lower than the
     // probe, and the human stands where its walk ended).
     let human = &world.scene.file.human;
-    free_spots(zone.half_size, radius, &occupied, Vec2::ZERO)
+    free_spots(zone.half_size, footprint, &occupied, Vec2::ZERO)
         .map(to_world)
         .find(|p| {
             let probe = *p + Vec3::Z * 0.03;
@@ -263,8 +260,8 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
         if matches!(held_by, Some(Holder::Hand(_))) {
             return Err(ActionFailure::Invalid("the human holds that item".into()));
         }
-        let half_h = item_half_height(&spec.shape);
-        let grasp_half_width = item_grasp_width(&spec.shape) * 0.5;
+        let half_h = item_half_height(&spec.shape());
+        let grasp_half_width = item_grasp_width(&spec.shape()) * 0.5;
         let mut q = q_now.clone();
         let mut yaw = yaw_now;
         let mut tool = arm.tool_pose(&q).translation;
@@ -272,7 +269,7 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
             let pose = world.item_pose(item);
             let p = pose.translation;
             let surface = surface_below(world, p);
-            let grasp_yaw = world.item_yaw(item) + item_grasp_yaw(&spec.shape);
+            let grasp_yaw = world.item_yaw(item) + item_grasp_yaw(&spec.shape());
             // Choose the grasp yaw (or its half-turn twin) nearer the current wrist roll.
             let seed = arm.seed_towards(p);
             let above = Vec3::new(p.x, p.y, surface + approach + 2.0 * half_h);

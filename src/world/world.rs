@@ -40,8 +40,12 @@ pub struct ItemBody {
 #[derive(Clone, Copy, Debug)]
 pub struct Visual {
     pub collider: ColliderHandle,
+    /// Linear RGBA; for a mesh, a tint multiplying the mesh's own colours.
     pub colour: [f32; 4],
     pub casts_shadow: bool,
+    /// Index into the scene's mesh library: drawn instead of the collider's shape, centred on
+    /// the collider (a mesh's box collider has the mesh's bounding box).
+    pub mesh: Option<usize>,
 }
 
 /// Why a world could not be built.
@@ -98,6 +102,7 @@ impl World {
             collider: floor,
             colour: linear_rgba(f.floor.colour),
             casts_shadow: false,
+            mesh: None,
         });
 
         for table in &f.tables {
@@ -117,6 +122,7 @@ impl World {
                     .insert_with_parent(top, body, &mut physics.bodies),
                 colour,
                 casts_shadow: true,
+                mesh: None,
             });
             let leg_h = (h - TABLE_TOP_THICKNESS) * 0.5;
             for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
@@ -135,6 +141,7 @@ impl World {
                         .insert_with_parent(leg, body, &mut physics.bodies),
                     colour: darker,
                     casts_shadow: true,
+                    mesh: None,
                 });
             }
         }
@@ -153,7 +160,7 @@ impl World {
                 .area(&item.area)
                 .ok_or_else(|| WorldError::Robot(format!("unknown area {}", item.area)))?;
             let pose = item_start_pose(item, area, scene.area_table(area));
-            let (shape, local) = item_shape(&item.shape);
+            let (shape, local) = item_shape(&item.shape());
             // Small, light items touched by the arm need CCD so they never tunnel through a table.
             let body = physics.bodies.insert(
                 RigidBodyBuilder::dynamic()
@@ -174,10 +181,17 @@ impl World {
                 physics
                     .colliders
                     .insert_with_parent(collider, body, &mut physics.bodies);
+            let mesh = scene.item_mesh(items.len());
+            let colour = match (item.colour, mesh) {
+                (Some(c), _) => c,
+                (None, Some(_)) => (1.0, 1.0, 1.0),
+                (None, None) => (0.8, 0.8, 0.8),
+            };
             visuals.push(Visual {
                 collider,
-                colour: linear_rgba(item.colour),
+                colour: linear_rgba(colour),
                 casts_shadow: true,
+                mesh,
             });
             items.push(ItemBody {
                 body,
@@ -193,6 +207,7 @@ impl World {
             collider,
             colour,
             casts_shadow: true,
+            mesh: None,
         }));
         let start = f
             .human
@@ -211,6 +226,7 @@ impl World {
             collider,
             colour,
             casts_shadow: true,
+            mesh: None,
         }));
 
         let mut world = World {
