@@ -403,3 +403,37 @@ fn preview_of_an_invalid_scene_sketches_its_layout_with_the_problems_marked() {
     assert!(!sketch.exists(), "no sketch of a file that does not parse");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Issue 16: the validator accepted a human standing inside a table. A work position whose
+/// legs overlap a table's footprint is an error at its field path, saying how far to move it.
+#[test]
+fn a_human_work_position_inside_a_table_is_rejected_with_how_far_to_move_it() {
+    let e = Scene::load(repo_path(
+        "tests/scenes/broken/human_stands_inside_a_table.ron",
+    ))
+    .expect_err("a human inside a table is refused");
+    let d = e
+        .diagnostics()
+        .iter()
+        .find(|d| d.location == Location::Field("human.work_positions[1].at".into()))
+        .unwrap_or_else(|| {
+            panic!(
+                "no problem at human.work_positions[1].at: {:?}",
+                e.diagnostics()
+            )
+        });
+    assert!(
+        d.message.contains("inside table \"shared_table\"") && d.message.contains("0.11 m"),
+        "{}",
+        d.message
+    );
+    // Legs at y = 0.362 with radius 0.075 reach 0.113 m past the edge at y = 0.40: moving
+    // 0.128 m out (to y = 0.49) clears it with 15 mm to spare.
+    assert!(
+        d.hint.contains("at least 0.13 m") && d.hint.contains("(0.20, 0.49)"),
+        "{}",
+        d.hint
+    );
+    // The default scene's positions stand clear (15 cm from the shared table's edge).
+    common::default_scene();
+}

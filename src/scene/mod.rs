@@ -19,4 +19,6 @@ pub use format::*;
 pub use model::Scene;
 pub use parse::parse_scene;
 pub use summary::summary;
-pub use validate::{SHOULDER_OFFSET, human_can_reach, human_can_reach_within, shoulders};
+pub use validate::{
+    LEG_OFFSET, LEG_RADIUS, SHOULDER_OFFSET, human_can_reach, human_can_reach_within, shoulders,
+};

@@ -18,6 +18,10 @@ use super::geometry::*;
 
 /// Lateral offset of each shoulder from the body's centre line, metres.
 pub const SHOULDER_OFFSET: f32 = 0.19;
+/// Radius of each of the human's legs and their lateral offset from the body's centre line,
+/// metres: the footprint the figure stands on, which must keep clear of every table.
+pub const LEG_RADIUS: f32 = 0.075;
+pub const LEG_OFFSET: f32 = 0.1;
 
 fn positive(v: f32) -> bool {
     v > 0.0 && v.is_finite()
@@ -552,6 +556,81 @@ fn check_human(c: &mut Checker, scene: &SceneFile) {
     }
     c.colour("human.shirt_colour", h.shirt_colour);
     c.colour("human.skin_colour", h.skin_colour);
+    check_human_clear_of_tables(c, scene);
+}
+
+/// How far the human's footprint standing at `w` (its two legs) reaches into `table`'s
+/// footprint, and the floor direction that leads out of it soonest (`None`: clear).
+fn footprint_overlap(w: &WorkPositionSpec, table: &TableSpec) -> Option<(f32, Vec2)> {
+    let (sin_f, cos_f) = crate::math::sin_cos_f32(w.facing_deg.to_radians());
+    let left = Vec2::new(-sin_f, cos_f) * LEG_OFFSET;
+    let centre = Vec2::new(w.at.0, w.at.1);
+    let frame = table_frame(table);
+    let half = Vec2::new(table.size.0, table.size.1) * 0.5;
+    let mut deepest: Option<(f32, Vec2)> = None;
+    for leg in [centre + left, centre - left] {
+        let local = frame.inverse_transform_point(Vec3::new(leg.x, leg.y, 0.0));
+        let p = Vec2::new(local.x, local.y);
+        let q = p.clamp(-half, half);
+        let (depth, dir) = if q == p {
+            // Inside the table's footprint: out through the nearest edge.
+            let to_edge = half - p.abs();
+            if to_edge.x <= to_edge.y {
+                (to_edge.x + LEG_RADIUS, Vec2::new(p.x.signum(), 0.0))
+            } else {
+                (to_edge.y + LEG_RADIUS, Vec2::new(0.0, p.y.signum()))
+            }
+        } else {
+            let d = p - q;
+            (LEG_RADIUS - d.length(), d.normalize_or(Vec2::X))
+        };
+        if depth > 0.0 && deepest.is_none_or(|(best, _)| depth > best) {
+            let world = frame.transform_vector(Vec3::new(dir.x, dir.y, 0.0));
+            deepest = Some((depth, Vec2::new(world.x, world.y)));
+        }
+    }
+    deepest
+}
+
+/// The human must not stand inside furniture: at every work position (the start is one of
+/// them) its legs' footprint keeps clear of every table's footprint. (The torso, above the
+/// hips, may lean over a table's edge as a person at a bench does.)
+fn check_human_clear_of_tables(c: &mut Checker, scene: &SceneFile) {
+    let sound = |t: &TableSpec| {
+        positive(t.size.0)
+            && positive(t.size.1)
+            && t.centre.0.is_finite()
+            && t.centre.1.is_finite()
+            && t.yaw_deg.is_finite()
+    };
+    for (i, w) in scene.human.work_positions.iter().enumerate() {
+        if !(w.at.0.is_finite() && w.at.1.is_finite() && w.facing_deg.is_finite()) {
+            continue;
+        }
+        for t in scene.tables.iter().filter(|t| sound(t)) {
+            let Some((depth, out)) = footprint_overlap(w, t) else {
+                continue;
+            };
+            let by = depth + 0.015;
+            let to = Vec2::new(w.at.0, w.at.1) + out * by;
+            let start = if w.id == scene.human.start {
+                " (its start)"
+            } else {
+                ""
+            };
+            c.err(
+                format!("human.work_positions[{i}].at"),
+                format!(
+                    "the human standing at \"{}\"{start} would stand inside table \"{}\": its legs reach {:.2} m into the table's footprint",
+                    w.id, t.id, depth
+                ),
+                format!(
+                    "move it at least {by:.2} m out from the table's edge, e.g. to ({:.2}, {:.2})",
+                    to.x, to.y
+                ),
+            );
+        }
+    }
 }
 
 fn check_cameras(c: &mut Checker, scene: &SceneFile) {

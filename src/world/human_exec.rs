@@ -5,17 +5,28 @@ use std::collections::VecDeque;
 
 use glam::{Vec2, Vec3};
 
-use crate::scene::geometry::{item_half_footprint, item_half_height};
+use crate::scene::geometry::{item_grasp_width, item_half_footprint, item_half_height};
 use crate::scene::{Owner, Role};
 
 use super::actions::{ActionFailure, ActionStatus, GazeTarget, HumanAction};
-use super::human::Side;
+use super::human::{HandTarget, Side, side_index};
 use super::placement::free_spots;
-use super::world::{Holder, World};
+use super::world::{HANDOVER_HAND_BELOW_TOOL, Holder, World};
 
 const HUMAN_TIMEOUT: f32 = 40.0;
 /// Distance within which the hand closes on an item, metres.
 const HAND_GRASP: f32 = 0.05;
+
+/// How the hand's grip shifts during a move: the grasp joint's offset (item centre minus
+/// hand centre, world axes; the hand body never rotates) goes from where it was when the
+/// move began to `to`, with the move's profile. After a hand-over the item sits on the palm
+/// below the gripper's fingers; it settles into the ordinary grip on the way back.
+#[derive(Clone, Copy, Debug)]
+struct Settle {
+    item: usize,
+    from: Option<Vec3>,
+    to: Vec3,
+}
 
 #[derive(Clone, Debug)]
 enum Step {
@@ -25,37 +36,66 @@ enum Step {
     },
     Look(Vec3),
     /// Move a hand in a straight line with a smooth profile.
-    Hand {
-        side: Side,
-        to: Vec3,
-        from: Option<Vec3>,
-        t: f32,
-        duration: f32,
-    },
-    /// Move the hand to follow the item (for a hand-over, where the item is held out).
+    Hand(HandMove),
+    /// Close the hand on an item within `tolerance` of it (beyond: the item was dropped).
     Grasp {
         side: Side,
         item: usize,
+        tolerance: f32,
     },
     Release {
         item: usize,
     },
+    /// Hold the hand out at the hand-over point until the robot presents an item there.
     AwaitOffer {
+        side: Side,
+        waited: f32,
+    },
+    /// After taking an item from the gripper, wait for the fingers to open before pulling
+    /// it away.
+    AwaitGripperOpen {
+        item: usize,
         waited: f32,
     },
     Pause(f32),
 }
 
+/// A smooth hand move.
+#[derive(Clone, Debug)]
+struct HandMove {
+    side: Side,
+    to: HandTarget,
+    /// Where the hand was when the move began.
+    from: Option<Vec3>,
+    t: f32,
+    duration: f32,
+    /// A reach that holds back (moves back along its path) while the arm is in its clearance
+    /// zone or heading into it.
+    yields: bool,
+    /// Whether it held back at its last tick.
+    held_back: bool,
+    settle: Option<Settle>,
+}
+
 impl Step {
-    /// A smooth hand move to `to`, starting wherever the hand is when the step begins.
-    fn hand(side: Side, to: Vec3) -> Self {
-        Step::Hand {
+    /// A smooth move of the hand to `to`, starting wherever the hand is when the step begins;
+    /// a reach to a world point yields to the arm.
+    fn hand(side: Side, to: HandTarget) -> Self {
+        Step::Hand(HandMove {
             side,
             to,
             from: None,
             t: 0.0,
             duration: 0.0,
-        }
+            yields: matches!(to, HandTarget::At(_)),
+            held_back: false,
+            settle: None,
+        })
+    }
+
+    /// A hand move to a world point.
+    fn reach(side: Side, to: Vec3) -> Self {
+        Self::hand(side, HandTarget::At(to))
     }
 }
 
@@ -90,6 +130,18 @@ impl HumanRun {
         matches!(self.steps.front(), Some(Step::Walk { .. }))
     }
 
+    /// The world point a hand is reaching for, if a reach is under way and not holding back
+    /// for the arm: what an arm motion about to start must keep clear of.
+    pub fn active_reach(&self) -> Option<(Side, Vec3)> {
+        match self.steps.front() {
+            Some(Step::Hand(m)) if m.yields && !m.held_back => match m.to {
+                HandTarget::At(p) => Some((m.side, p)),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
+
     pub fn tick(&mut self, world: &mut World, dt: f32) {
         if self.status.is_done() {
             return;
@@ -108,34 +160,14 @@ impl HumanRun {
                     let want = (*point - world.human.eyes()).normalize_or(gaze);
                     gaze.dot(want) > 0.99
                 }
-                Step::Hand {
+                Step::Hand(m) => move_hand(world, m, dt),
+                Step::Grasp {
                     side,
-                    to,
-                    from,
-                    t,
-                    duration,
+                    item,
+                    tolerance,
                 } => {
-                    let i = *side as usize;
-                    let start = *from.get_or_insert(world.human.pose.hands[i]);
-                    if *duration <= 0.0 {
-                        *duration = (start.distance(*to) / world.scene.file.human.hand_speed
-                            * 1.875)
-                            .max(0.2);
-                    }
-                    *t += dt;
-                    let tau = (*t / *duration).clamp(0.0, 1.0);
-                    let s = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
-                    let hand = start.lerp(*to, s);
-                    let lean = world.human.lean_for(*side, hand);
-                    world.human.pose.hands[i] = hand;
-                    world.human.pose.lean = lean;
-                    tau >= 1.0
-                }
-                Step::Grasp { side, item } => {
-                    let hand = world.human.pose.hands[*side as usize];
-                    if hand.distance(world.item_pose(*item).translation)
-                        > HAND_GRASP + item_half_height(&world.scene.file.items[*item].shape)
-                    {
+                    let hand = world.human.hand(*side);
+                    if hand.distance(world.item_pose(*item).translation) > *tolerance {
                         self.status = ActionStatus::Failed(ActionFailure::Dropped);
                         return;
                     }
@@ -146,20 +178,15 @@ impl HumanRun {
                     world.detach(*item);
                     true
                 }
-                Step::AwaitOffer { waited } => {
+                Step::AwaitOffer { side, waited } => {
                     *waited += dt;
-                    let offered = offered_item(world);
-                    if offered.is_some() {
-                        // Replace this wait by the reach for the offered item.
-                        let item = offered.unwrap_or(0);
-                        let side = nearest_side(world, world.item_pose(item).translation);
-                        let target = world.item_pose(item).translation;
+                    if let Some(item) = offered_item(world) {
+                        // Replace this wait by taking the item and pulling it back.
+                        let side = *side;
                         self.steps.pop_front();
-                        let back = carry_point(world, side);
-                        self.steps.push_front(Step::hand(side, back));
-                        self.steps.push_front(Step::Grasp { side, item });
-                        self.steps.push_front(Step::hand(side, target));
-                        self.steps.push_front(Step::Look(target));
+                        for step in take_offered(world, side, item).into_iter().rev() {
+                            self.steps.push_front(step);
+                        }
                         continue;
                     }
                     if *waited > 15.0 {
@@ -167,6 +194,12 @@ impl HumanRun {
                         return;
                     }
                     false
+                }
+                Step::AwaitGripperOpen { item, waited } => {
+                    *waited += dt;
+                    let open = item_grasp_width(&world.scene.file.items[*item].shape) * 0.5
+                        + GRIPPER_OPEN_MARGIN;
+                    world.arm.finger_opening() >= open || *waited > 1.5
                 }
                 Step::Pause(left) => {
                     *left -= dt;
@@ -180,6 +213,83 @@ impl HumanRun {
         }
         self.status = ActionStatus::Succeeded;
     }
+}
+
+/// How much wider than the item the gripper must open before the human pulls an item it
+/// took from it away, metres (the robot opens to 18 mm wider).
+const GRIPPER_OPEN_MARGIN: f32 = 0.012;
+
+/// One tick of a hand move; true when the hand has arrived. A yielding reach moves back along
+/// its path while the arm is in its way and on again once the arm has left.
+fn move_hand(world: &mut World, m: &mut HandMove, dt: f32) -> bool {
+    let side = m.side;
+    let start = *m.from.get_or_insert(world.human.hand(side));
+    let to = match m.to {
+        HandTarget::Rest => world.human.rest_hand(side),
+        HandTarget::Carry => world.human.carry_hand(side),
+        HandTarget::At(p) => p,
+    };
+    if m.duration <= 0.0 {
+        m.duration = (start.distance(to) / world.scene.file.human.hand_speed * 1.875).max(0.2);
+    }
+    m.held_back = m.yields && world.arm_in_reach_zone(side, to);
+    m.t = if m.held_back {
+        (m.t - dt).max(0.0)
+    } else {
+        m.t + dt
+    };
+    let tau = (m.t / m.duration).clamp(0.0, 1.0);
+    let s = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+    let hand = start.lerp(to, s);
+    world.human.pose.lean = world.human.lean_for(side, hand);
+    world.human.pose.hands[side_index(side)] = if tau >= 1.0 {
+        m.to
+    } else {
+        HandTarget::At(hand)
+    };
+    if let Some(settle) = &mut m.settle {
+        let from = *settle.from.get_or_insert_with(|| {
+            world.item_pose(settle.item).translation - world.human.hand(side)
+        });
+        world.set_grip_offset(settle.item, from.lerp(settle.to, s));
+    }
+    tau >= 1.0
+}
+
+/// Taking the item the robot presents: close the hand on it (it lies just above the palm),
+/// wait for the fingers to open, then bring it to the carrying pose while it settles into
+/// the ordinary grip.
+fn take_offered(world: &World, side: Side, item: usize) -> Vec<Step> {
+    let half_h = item_half_height(&world.scene.file.items[item].shape);
+    let back = HandMove {
+        side,
+        to: HandTarget::Carry,
+        from: None,
+        t: 0.0,
+        duration: 0.0,
+        yields: false,
+        held_back: false,
+        settle: Some(Settle {
+            item,
+            from: None,
+            to: grip_offset(half_h),
+        }),
+    };
+    vec![
+        Step::Grasp {
+            side,
+            item,
+            tolerance: HANDOVER_HAND_BELOW_TOOL + 0.06,
+        },
+        Step::AwaitGripperOpen { item, waited: 0.0 },
+        Step::Hand(back),
+    ]
+}
+
+/// Where an item's centre sits relative to the hand in the ordinary grip (the hand closes a
+/// quarter of the item's height above its centre).
+fn grip_offset(half_height: f32) -> Vec3 {
+    -Vec3::Z * (half_height * 0.5)
 }
 
 /// The item the robot holds out near the hand-over point, if any.
@@ -209,19 +319,16 @@ fn walk(world: &mut World, to: Vec2, facing: f32, dt: f32) -> bool {
             let step = (spec.walk_speed * dt).min(d.length());
             pose.position += d.normalize() * step;
         }
-        let rest = [
-            world.human.rest_hand(Side::Left),
-            world.human.rest_hand(Side::Right),
-        ];
-        for (i, hand) in rest.into_iter().enumerate() {
-            if !world
-                .items
-                .iter()
-                .any(|it| matches!(it.held, Some((Holder::Hand(s), _)) if s as usize == i))
-            {
-                world.human.pose.hands[i] = hand;
-            }
+        // Hands walk along: at the sides, or carrying in front.
+        for side in [Side::Left, Side::Right] {
+            let holding = world.held_by(Holder::Hand(side)).is_some();
+            world.human.pose.hands[side_index(side)] = if holding {
+                HandTarget::Carry
+            } else {
+                HandTarget::Rest
+            };
         }
+        world.human.pose.lean = 0.0;
         false
     } else {
         let err = super::trajectory::wrap_angle(facing - pose.facing);
@@ -234,17 +341,6 @@ fn nearest_side(world: &World, point: Vec3) -> Side {
     let l = world.human.shoulder(Side::Left).distance(point);
     let r = world.human.shoulder(Side::Right).distance(point);
     if l <= r { Side::Left } else { Side::Right }
-}
-
-/// Where a hand holds a carried item: in front of the body at waist height.
-fn carry_point(world: &World, side: Side) -> Vec3 {
-    let f = world.human.pose.facing;
-    let (sin_f, cos_f) = crate::math::sin_cos_f32(f);
-    let forward = Vec3::new(cos_f, sin_f, 0.0);
-    let left = Vec3::new(-sin_f, cos_f, 0.0);
-    let lateral = if side == Side::Left { 0.12 } else { -0.12 };
-    let p = world.human.pose.position;
-    Vec3::new(p.x, p.y, 1.05) + forward * 0.32 + left * lateral
 }
 
 fn held_item(world: &World) -> Option<(usize, Side)> {
@@ -285,14 +381,15 @@ fn place_steps(
         .find(|p| world.human.can_reach(side, *p))
         .ok_or(ActionFailure::Unreachable)?;
     // The hand holds the item where it grasped it; put the item's centre just above the spot.
-    let hand = world.human.pose.hands[side as usize];
+    let hand = world.human.hand(side);
     let offset = hand - world.item_pose(item).translation;
     point += Vec3::Z * (item_half_height(&spec.shape) + 0.004) + offset;
     steps.push_back(Step::Look(point));
-    steps.push_back(Step::hand(side, point + Vec3::Z * 0.12));
-    steps.push_back(Step::hand(side, point));
+    steps.push_back(Step::reach(side, point + Vec3::Z * 0.12));
+    steps.push_back(Step::reach(side, point));
     steps.push_back(Step::Release { item });
-    steps.push_back(Step::hand(side, world.human.rest_hand(side)));
+    steps.push_back(Step::reach(side, point + Vec3::Z * 0.12));
+    steps.push_back(Step::hand(side, HandTarget::Rest));
     Ok(())
 }
 
@@ -345,13 +442,18 @@ fn plan(world: &mut World, action: &HumanAction) -> Result<VecDeque<Step>, Actio
             if !world.human.can_reach(side, target) {
                 return Err(ActionFailure::Unreachable);
             }
-            let grip = target + Vec3::Z * (item_half_height(&spec.shape) * 0.5);
+            let half_h = item_half_height(&spec.shape);
+            let grip = target - grip_offset(half_h);
             steps.push_back(Step::Look(target));
-            steps.push_back(Step::hand(side, grip + Vec3::Z * 0.12));
-            steps.push_back(Step::hand(side, grip));
-            steps.push_back(Step::Grasp { side, item: *item });
-            steps.push_back(Step::hand(side, grip + Vec3::Z * 0.12));
-            steps.push_back(Step::hand(side, carry_point(world, side)));
+            steps.push_back(Step::reach(side, grip + Vec3::Z * 0.12));
+            steps.push_back(Step::reach(side, grip));
+            steps.push_back(Step::Grasp {
+                side,
+                item: *item,
+                tolerance: HAND_GRASP + half_h,
+            });
+            steps.push_back(Step::reach(side, grip + Vec3::Z * 0.12));
+            steps.push_back(Step::hand(side, HandTarget::Carry));
         }
         HumanAction::PlaceInKit => {
             let area = world
@@ -367,8 +469,19 @@ fn plan(world: &mut World, action: &HumanAction) -> Result<VecDeque<Step>, Actio
                     "the human already holds an item".into(),
                 ));
             }
+            // The hand is held out at the hand-over point (chest height) while the robot
+            // brings the item; the robot presents it just above the palm.
+            let (side, receive) = world.handover_hand();
+            if !world.human.can_reach(side, receive) {
+                return Err(ActionFailure::Unreachable);
+            }
             steps.push_back(Step::Look(world.handover_point()));
-            steps.push_back(Step::AwaitOffer { waited: 0.0 });
+            let mut out = Step::reach(side, receive);
+            if let Step::Hand(m) = &mut out {
+                m.yields = false;
+            }
+            steps.push_back(out);
+            steps.push_back(Step::AwaitOffer { side, waited: 0.0 });
         }
         HumanAction::Wait { seconds } => steps.push_back(Step::Pause(seconds.max(0.0))),
     }

@@ -3,6 +3,7 @@
 
 mod actions;
 mod arm;
+mod clearance;
 mod demo;
 mod groups;
 mod hash;
@@ -18,8 +19,12 @@ mod world;
 
 pub use actions::{ActionFailure, ActionStatus, GazeTarget, HumanAction, RobotAction};
 pub use arm::ArmBodies;
+pub use clearance::CLEARANCE_M;
 pub use demo::DemoDriver;
-pub use human::{HumanBodies, HumanPose, Side};
+pub use human::{
+    ArmPose, CHEST_BELOW_SHOULDER, FOREARM, HAND_RADIUS, HandTarget, HumanBodies, HumanPose,
+    MAX_LEAN, Side, TORSO_RADIUS, UPPER_ARM,
+};
 pub use human_exec::offered_item;
 pub use placement::AreaZone;
 pub use queries::WorldObservation;

@@ -25,13 +25,43 @@ const GRASP_TOLERANCE: f32 = 0.03;
 
 #[derive(Clone, Debug)]
 enum Step {
-    Motion(Trajectory),
+    /// A timed arm motion; a guarded one waits to start while its path comes into the
+    /// human's clearance zone (see [`World::arm_path_blocked`]).
+    Motion {
+        trajectory: Trajectory,
+        guarded: bool,
+    },
     Fingers(f32),
     Grasp(usize),
     Release(usize),
-    AwaitHumanHolds { item: usize, waited: f32 },
+    AwaitHumanHolds {
+        item: usize,
+        waited: f32,
+    },
     Pause(f32),
 }
+
+impl Step {
+    /// A motion that waits for the human's hand to leave its path.
+    fn guarded(trajectory: Trajectory) -> Self {
+        Step::Motion {
+            trajectory,
+            guarded: true,
+        }
+    }
+
+    /// A motion that goes regardless: those of a hand-over, which end at the human's hand.
+    fn free(trajectory: Trajectory) -> Self {
+        Step::Motion {
+            trajectory,
+            guarded: false,
+        }
+    }
+}
+
+/// How far above the hand-over point the arm comes before lowering the item into the
+/// human's hand, metres.
+const HANDOVER_DROP: f32 = 0.10;
 
 /// A robot action in progress.
 #[derive(Clone, Debug)]
@@ -88,9 +118,17 @@ impl RobotRun {
             self.started = true;
             let mut put_down = None;
             let done = match step {
-                Step::Motion(t) => {
+                Step::Motion {
+                    trajectory,
+                    guarded,
+                } => {
+                    if first_tick && *guarded && world.arm_path_blocked(trajectory) {
+                        // The human's hand is where the arm would go: wait for it.
+                        self.started = false;
+                        return;
+                    }
                     if first_tick {
-                        world.arm.motion = Some((std::mem::take(t), 0.0));
+                        world.arm.motion = Some((std::mem::take(trajectory), 0.0));
                         false
                     } else {
                         world.arm.motion.is_none()
@@ -154,7 +192,7 @@ impl RobotRun {
                 return;
             }
             // A grasp must still hold once the arm has moved: check after each motion.
-            if let Some(Step::Motion(_)) = self.steps.front() {
+            if let Some(Step::Motion { .. }) = self.steps.front() {
                 if let Some(item) = world
                     .items
                     .iter()
@@ -292,7 +330,7 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
                 .push_line(arm, &q, yaw, lift, yaw, &lim)
                 .map_err(unreachable)?;
             q = t.push_joint_move(arm, &q, &q_above, &lim);
-            steps.push_back(Step::Motion(t));
+            steps.push_back(Step::guarded(t));
             let mut down = Trajectory::default();
             q = down
                 .push_line(
@@ -304,7 +342,7 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
                     &lim,
                 )
                 .map_err(unreachable)?;
-            steps.push_back(Step::Motion(down));
+            steps.push_back(Step::guarded(down));
             steps.push_back(Step::Fingers((grasp_half_width - 0.002).max(0.0)));
             steps.push_back(Step::Grasp(item));
             yaw = grasp_yaw;
@@ -320,21 +358,31 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
         q = up
             .push_line(arm, &q, yaw, lifted, yaw, &lim)
             .map_err(unreachable)?;
-        steps.push_back(Step::Motion(up));
+        steps.push_back(Step::guarded(up));
         let Some(area) = destination else {
-            // An offer: carry it to the hand-over point and wait for the human's hand.
+            // An offer: carry it above the hand-over point, lower it straight down into the
+            // human's held-out hand (at chest height, below the hand-over point) and wait
+            // for the hand to take it; then open and go back up and home.
             let mut t = Trajectory::default();
             let handover = world.handover_point();
-            let q_hand = arm
-                .solve_top_down(handover, yaw, &q)
+            let above_hand = handover + Vec3::Z * HANDOVER_DROP;
+            let q_above = arm
+                .solve_top_down(above_hand, yaw, &q)
                 .ok_or(ActionFailure::Unreachable)?;
-            t.push_joint_move(arm, &q, &q_hand, &lim);
-            steps.push_back(Step::Motion(t));
+            let yaw_above = arm.tool_yaw(&q_above);
+            q = t.push_joint_move(arm, &q, &q_above, &lim);
+            let q_hand = t
+                .push_line(arm, &q, yaw_above, handover, yaw_above, &lim)
+                .map_err(unreachable)?;
+            steps.push_back(Step::free(t));
             steps.push_back(Step::AwaitHumanHolds { item, waited: 0.0 });
             steps.push_back(Step::Fingers(grasp_half_width + 0.018));
             let mut back = Trajectory::default();
-            back.push_joint_move(arm, &q_hand, &arm.home, &lim);
-            steps.push_back(Step::Motion(back));
+            let q_up = back
+                .push_line(arm, &q_hand, yaw_above, above_hand, yaw_above, &lim)
+                .map_err(unreachable)?;
+            back.push_joint_move(arm, &q_up, &arm.home, &lim);
+            steps.push_back(Step::free(back));
             return Ok(());
         };
         let (spot, _) = place_point(world, area, item).ok_or(ActionFailure::Blocked)?;
@@ -346,7 +394,7 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
         let yaw_above = arm.tool_yaw(&q_above);
         let mut t = Trajectory::default();
         q = t.push_joint_move(arm, &q, &q_above, &lim);
-        steps.push_back(Step::Motion(t));
+        steps.push_back(Step::guarded(t));
         let mut down = Trajectory::default();
         let place_z = (surface + half_h + 0.004).max(surface + 0.018);
         q = down
@@ -359,7 +407,7 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
                 &lim,
             )
             .map_err(unreachable)?;
-        steps.push_back(Step::Motion(down));
+        steps.push_back(Step::guarded(down));
         steps.push_back(Step::Release(item));
         steps.push_back(Step::Fingers(grasp_half_width + 0.018));
         let mut retreat = Trajectory::default();
@@ -367,7 +415,7 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
             .push_line(arm, &q, yaw_above, above, yaw_above, &lim)
             .map_err(unreachable)?;
         retreat.push_joint_move(arm, &q, &arm.home, &lim);
-        steps.push_back(Step::Motion(retreat));
+        steps.push_back(Step::guarded(retreat));
         Ok(())
     };
 
@@ -389,7 +437,7 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
         RobotAction::Offer { item } => pick_place(item, &mut steps, None)?,
         RobotAction::GestureRequest => {
             // Reach towards the human's side and beckon twice.
-            let target = world.handover_point() + Vec3::new(0.0, 0.0, 0.05);
+            let target = world.gesture_point() + Vec3::new(0.0, 0.0, 0.05);
             let seed = arm.seed_towards(target);
             let q_point = arm
                 .solve_top_down(target, 0.0, &seed)
@@ -405,7 +453,7 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
                 q = t.push_joint_move(arm, &q, &q_point, &lim);
             }
             t.push_joint_move(arm, &q, &arm.home, &lim);
-            steps.push_back(Step::Motion(t));
+            steps.push_back(Step::guarded(t));
         }
         RobotAction::Wait { seconds } => steps.push_back(Step::Pause(seconds.max(0.0))),
         RobotAction::Home => {
@@ -420,7 +468,7 @@ fn plan_steps(world: &World, action: &RobotAction) -> Result<VecDeque<Step>, Act
                 .push_line(arm, &q_now, yaw_now, lift, yaw_now, &lim)
                 .map_err(unreachable)?;
             t.push_joint_move(arm, &q, &arm.home, &lim);
-            steps.push_back(Step::Motion(t));
+            steps.push_back(Step::guarded(t));
         }
     }
     Ok(steps)

@@ -20,6 +20,11 @@ use super::human_exec::HumanRun;
 use super::placement::AreaZone;
 use super::robot_exec::RobotRun;
 
+/// How far below the gripper's tool point the human's hand waits at a hand-over, metres:
+/// the fingertips end 15 mm below the tool point, the hand's ball is 45 mm in radius, and
+/// 10 mm are spare.
+pub const HANDOVER_HAND_BELOW_TOOL: f32 = 0.07;
+
 /// Who holds an item.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Holder {
@@ -376,14 +381,66 @@ impl World {
         }
     }
 
-    /// The hand-over point: above the shared area, towards the human's side.
+    /// Where the human holds out its hand at a hand-over, and with which hand: at chest
+    /// height in front of it, towards the robot, as it stands at the work position nearest
+    /// the shared area (where it goes to take an item from the robot).
+    pub fn handover_hand(&self) -> (Side, Vec3) {
+        let f = &self.scene.file;
+        let shared = self
+            .scene
+            .area_of(crate::scene::Owner::Shared, crate::scene::Role::Resource)
+            .and_then(|a| self.zones.get(a))
+            .map_or(Vec3::ZERO, |z| z.frame.translation);
+        let flat = Vec2::new(shared.x, shared.y);
+        let spot = f
+            .human
+            .work_positions
+            .iter()
+            .map(|w| (Vec2::new(w.at.0, w.at.1), w.facing_deg.to_radians()))
+            .min_by(|a, b| a.0.distance(flat).total_cmp(&b.0.distance(flat)))
+            .unwrap_or((self.human.pose.position, self.human.pose.facing));
+        super::human::handover_hand(&f.human, spot.0, spot.1, self.arm.model.base.translation)
+    }
+
+    /// The hand-over point: where the robot holds an item out (its tool point), just above
+    /// the human's held-out hand ([`World::handover_hand`]), so that the exchange happens at
+    /// chest height where the human's hand is.
     pub fn handover_point(&self) -> Vec3 {
+        self.handover_hand().1 + Vec3::Z * HANDOVER_HAND_BELOW_TOOL
+    }
+
+    /// Where the robot points when it gestures a request: above the shared area, towards
+    /// the human's side.
+    pub fn gesture_point(&self) -> Vec3 {
         let shared = self
             .scene
             .area_of(crate::scene::Owner::Shared, crate::scene::Role::Resource)
             .unwrap_or(0);
         let zone = self.zones[shared];
         zone.frame.translation + Vec3::new(0.0, 0.0, 0.28) + Vec3::Y * (zone.half_size.y * 0.6)
+    }
+
+    /// Moves a held item within its holder's grasp: the grasp joint's offset (item centre
+    /// minus holder frame, in the holder's axes) becomes `offset`; the joint pulls the item
+    /// there over the next steps. For the human's hand (which never rotates) the axes are
+    /// the world's.
+    pub(super) fn set_grip_offset(&mut self, item: usize, offset: Vec3) {
+        let Some((_, joint)) = self.items.get(item).and_then(|i| i.held) else {
+            return;
+        };
+        if let Some(j) = self.physics.impulse_joints.get_mut(joint, true) {
+            let rotation = j.data.local_frame1.rotation;
+            j.data.set_local_frame1(Pose3::from_parts(offset, rotation));
+        }
+    }
+
+    /// The human's reach under way that an arm motion must keep clear of (none while the
+    /// reach holds back for the arm).
+    pub fn human_active_reach(&self) -> Option<(Side, Vec3)> {
+        self.human_run
+            .as_ref()
+            .filter(|r| !r.status.is_done())
+            .and_then(|r| r.active_reach())
     }
 
     fn update_gaze(&mut self, dt: f32) {
