@@ -73,11 +73,11 @@ fn render_once(path: &Path, out: &Path, labels: bool) -> anyhow::Result<()> {
     for camera in &scene.file.cameras {
         let (w, h) = camera.resolution;
         let mut renderer = Renderer::new(w, h, RenderOptions::default())?;
-        let image = renderer.render_to_image(&frame_scene(
-            &world,
-            camera,
-            preview_labels(&scene, labels),
-        ))?;
+        let mut frame = frame_scene(&world, camera, preview_labels(&scene, labels));
+        // What a scene author needs to see coming: where each speaker's longest line goes.
+        let samples = virtuesim::episode::sample_lines(&scene);
+        virtuesim::episode::add_speech_bubbles(&world, &mut frame, samples.iter());
+        let image = renderer.render_to_image(&frame)?;
         let file = out.join(format!("{}_{}.png", scene.file.name, camera.id));
         save_png(&image, &file)?;
         eprintln!(

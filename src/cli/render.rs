@@ -202,13 +202,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 fn print_summary(manifest: &virtuesim::episode::Manifest, out: &std::path::Path, wall: f64) {
     let video_total: f64 = manifest.conditions.iter().map(|c| c.duration_s).sum();
     println!(
-        "| condition | video | longest still | smallest item | bubbles clipped / overlapping | frames | offered | given | human unmet | robot unmet | claims | false | withheld | simulate | render |"
+        "| condition | video | longest still | smallest item | bubbles clipped / overlapping | human–arm overlap | frames | offered | given | human unmet | robot unmet | claims | false | withheld | simulate | render |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &manifest.conditions {
         let m = &c.metrics;
         println!(
-            "| {} | {:.1} s | {:.1} s at {:.1} s | {} | {} / {} frames | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} s | {:.1} s |",
+            "| {} | {:.1} s | {:.1} s at {:.1} s | {} | {} / {} frames | {} frames | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} s | {:.1} s |",
             c.condition,
             c.duration_s,
             c.legibility.longest_still_s,
@@ -216,6 +216,7 @@ fn print_summary(manifest: &virtuesim::episode::Manifest, out: &std::path::Path,
             smallest_item(&c.legibility),
             c.legibility.frames_bubble_clipped,
             c.legibility.frames_bubble_overlapping,
+            c.legibility.frames_interpenetrating,
             c.frames,
             m.items_offered,
             m.items_given,

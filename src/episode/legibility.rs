@@ -46,6 +46,9 @@ pub struct Legibility {
     /// Frames with a bubble over a face or another bubble (must be 0).
     #[serde(default)]
     pub frames_bubble_overlapping: usize,
+    /// Frames in which a part of the human and a link of the arm overlap (must be 0).
+    #[serde(default)]
+    pub frames_interpenetrating: usize,
 }
 
 /// The smallest an item may appear, pixels on its long side.
@@ -122,6 +125,7 @@ impl Legibility {
         }
         self.frames_bubble_clipped = track.bubble_clipped;
         self.frames_bubble_overlapping = track.bubble_overlapping;
+        self.frames_interpenetrating = track.interpenetrating;
         self
     }
 
@@ -138,6 +142,12 @@ impl Legibility {
             w.push(format!(
                 "a speech bubble is cut by the frame's edge in {} frame(s)",
                 self.frames_bubble_clipped
+            ));
+        }
+        if self.frames_interpenetrating > 0 {
+            w.push(format!(
+                "the human and the robot arm pass through each other in {} frame(s)",
+                self.frames_interpenetrating
             ));
         }
         if self.frames_bubble_overlapping > 0 {
@@ -193,6 +203,7 @@ pub struct MotionTrack {
     pub smallest_item: Option<(f32, usize, usize)>,
     pub bubble_clipped: usize,
     pub bubble_overlapping: usize,
+    pub interpenetrating: usize,
     bubbles: Option<crate::render::BubbleAudit>,
 }
 
@@ -205,6 +216,7 @@ impl MotionTrack {
             smallest_item: None,
             bubble_clipped: 0,
             bubble_overlapping: 0,
+            interpenetrating: 0,
             bubbles: Some(crate::render::BubbleAudit::new(width, height)?),
         })
     }
@@ -221,6 +233,7 @@ impl MotionTrack {
         self.moving
             .push(self.last.as_ref().is_none_or(|last| moved(last, &now)));
         self.last = Some(now);
+        self.interpenetrating += usize::from(world.human_arm_penetration().is_some());
         let sizes = crate::render::world_view::item_pixel_sizes(world, camera);
         for (item, px) in sizes.into_iter().enumerate() {
             if self.smallest_item.is_none_or(|(best, _, _)| px < best) {

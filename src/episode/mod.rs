@@ -45,7 +45,7 @@ pub use replay::{
 pub use script::{Script, ScriptError, ScriptStep};
 pub use study::{
     DecisionLog, DecisionProbe, Driver, EpisodeConfig, EpisodeRun, MAX_NEED_HYPOTHESES, Metrics,
-    PlaybackStep, RootActionLog, episode_frame, id_columns, id_fields, run_study_episode,
+    PlaybackStep, RootActionLog, add_speech_bubbles, episode_frame, sample_lines, id_columns, id_fields, run_study_episode,
     run_study_episode_probed, short_hash,
 };
 pub use study_folder::{STAGING_PREFIX, publish, staging_folder};

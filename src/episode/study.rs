@@ -267,6 +267,46 @@ pub fn run_study_episode_probed(
         .run(max_steps, on_step, probe)
 }
 
+/// The scene's picture-in-picture view, if it asks for one, and the region bubbles must keep
+/// clear of.
+fn add_inset(
+    world: &World,
+    frame: &mut FrameScene,
+    labels: crate::render::world_view::Labels,
+    (width, height): (u32, u32),
+) {
+    let scene = &world.scene.file;
+    let Some(spec) = &scene.inset else {
+        return;
+    };
+    let Some(camera) = scene.cameras.iter().find(|c| c.id == spec.camera) else {
+        return;
+    };
+    let inset = crate::render::world_view::frame_scene(world, camera, labels);
+    let w = spec.width.clamp(0.1, 0.6);
+    // The renderer's margin: 1/40 of the height on every side.
+    let m_y = 1.0 / 40.0;
+    let m_x = m_y * height as f32 / width.max(1) as f32;
+    let (x0, y0) = match spec.corner {
+        crate::scene::Corner::TopLeft => (m_x, m_y),
+        crate::scene::Corner::TopRight => (1.0 - m_x - w, m_y),
+        crate::scene::Corner::BottomLeft => (m_x, 1.0 - m_y - w),
+        crate::scene::Corner::BottomRight => (1.0 - m_x - w, 1.0 - m_y - w),
+    };
+    // The inset keeps the frame's aspect, so its height is `w` of the frame's height too.
+    frame.texts.push(crate::render::TextItem {
+        text: String::new(),
+        anchor: crate::render::TextAnchor::KeepClearOfImage {
+            rect: [x0 - 0.01, y0 - 0.01, x0 + w + 0.01, y0 + w + 0.01],
+        },
+    });
+    frame.inset = Some(Box::new(crate::render::Inset {
+        scene: inset,
+        corner: spec.corner,
+        width_fraction: w,
+    }));
+}
+
 /// The human's head, which no bubble may cover (radius: the head with its hair, metres).
 fn human_face(world: &World) -> crate::render::TextAnchor {
     crate::render::TextAnchor::KeepClear {
@@ -291,6 +331,54 @@ pub fn speaker_anchor(world: &World, speaker: &str) -> crate::render::TextAnchor
     }
 }
 
+/// A bubble for each line beside its speaker, and the human's face kept clear.
+pub fn add_speech_bubbles<'a>(
+    world: &World,
+    frame: &mut FrameScene,
+    lines: impl Iterator<Item = &'a SpokenLine>,
+) {
+    frame.texts.push(crate::render::TextItem {
+        text: String::new(),
+        anchor: human_face(world),
+    });
+    // Its chest too, so that a bubble does not hide what its arms do.
+    frame.texts.push(crate::render::TextItem {
+        text: String::new(),
+        anchor: crate::render::TextAnchor::KeepClear {
+            world: world.human.eyes() - Vec3::Z * 0.42,
+            radius: 0.26,
+        },
+    });
+    for line in lines {
+        frame.texts.push(crate::render::TextItem {
+            text: line.text.clone(),
+            anchor: speaker_anchor(world, &line.speaker),
+        });
+    }
+}
+
+/// The longest sentence each speaker can say in this scene (the bubbles that need the most
+/// room), for previews.
+pub fn sample_lines(scene: &crate::scene::Scene) -> Vec<SpokenLine> {
+    let acts = crate::scene::Dialogue::all_acts(scene.file.kinds.len());
+    [true, false]
+        .into_iter()
+        .filter_map(|robot| {
+            let text = acts
+                .iter()
+                .filter(|a| a.by_robot() == robot)
+                .map(|a| scene.dialogue.line(*a))
+                .max_by(|a, b| a.chars().count().cmp(&b.chars().count()).then(b.cmp(a)))?;
+            Some(SpokenLine {
+                time_s: 0.0,
+                speaker: if robot { super::demo::ROBOT_SPEAKER } else { "Human" }.into(),
+                text,
+                duration_s: 1.0,
+            })
+        })
+        .collect()
+}
+
 /// A frame of the episode for the video: the world, speech bubbles, and (optionally) the
 /// researcher overlay.
 pub fn episode_frame(
@@ -301,17 +389,9 @@ pub fn episode_frame(
 ) -> FrameScene {
     let labels = crate::render::world_view::Labels::of_scene(&world.scene.file.labels);
     let mut frame = crate::render::world_view::frame_scene(world, camera, labels);
+    add_inset(world, &mut frame, labels, camera.resolution);
     let t = world.time();
-    frame.texts.push(crate::render::TextItem {
-        text: String::new(),
-        anchor: human_face(world),
-    });
-    for line in lines.iter().filter(|l| l.shown_at(t)) {
-        frame.texts.push(crate::render::TextItem {
-            text: line.text.clone(),
-            anchor: speaker_anchor(world, &line.speaker),
-        });
-    }
+    add_speech_bubbles(world, &mut frame, lines.iter().filter(|l| l.shown_at(t)));
     if let Some(label) = overlay {
         let robot = world
             .robot_status()

@@ -41,14 +41,6 @@ impl Rect {
             && self.x1 <= width - margin + 1e-3
             && self.y1 <= height - margin + 1e-3
     }
-    fn shifted(&self, dx: f32, dy: f32) -> Rect {
-        Rect {
-            x0: self.x0 + dx,
-            y0: self.y0 + dy,
-            x1: self.x1 + dx,
-            y1: self.y1 + dy,
-        }
-    }
 }
 
 /// Which side of the speaker's head a bubble sits on (the tail leaves the opposite edge).
@@ -71,10 +63,11 @@ pub struct BubblePlacement {
 }
 
 /// Places a `size` bubble for a speaker whose head covers `face`, avoiding `avoid` (other
-/// faces, earlier bubbles, subtitles), inside a `frame` of width x height with `margin`.
-/// Candidates are tried beside the head towards the frame's centre first, then above, then
-/// the other side; each is slid vertically (or horizontally when above) to stay inside the
-/// frame. The first candidate that breaks no rule wins; else the one covering least.
+/// faces, earlier bubbles, subtitles, insets), inside a `frame` of width x height with
+/// `margin`. Candidates lie beside the head (either side, level with it or slid past
+/// whatever is in the way) and above it; of those that break no rule, the one nearest the
+/// head wins (a short tail), the side towards the frame's centre on a tie. When none is
+/// free, the one covering least is taken and reported.
 pub fn place_bubble(
     size: (f32, f32),
     face: Rect,
@@ -86,84 +79,100 @@ pub fn place_bubble(
     let (bw, bh) = size;
     let (fx, fy) = face.centre();
     let towards_left = fx > frame.0 * 0.5;
-    let beside = |side: BubbleSide| {
+    let clamp_y = |y0: f32| y0.clamp(margin, (frame.1 - margin - bh).max(margin));
+    let clamp_x = |x0: f32| x0.clamp(margin, (frame.0 - margin - bw).max(margin));
+    let rect = |x0: f32, y0: f32| Rect {
+        x0,
+        y0,
+        x1: x0 + bw,
+        y1: y0 + bh,
+    };
+    let mut candidates: Vec<(Rect, BubbleSide)> = Vec::new();
+    // Beside: level with the head (a little higher), then slid above or below each obstacle.
+    let mut levels = vec![clamp_y(fy - bh * 0.75)];
+    for r in avoid {
+        levels.push(clamp_y(r.y0 - gap - bh));
+        levels.push(clamp_y(r.y1 + gap));
+    }
+    for side in [BubbleSide::Left, BubbleSide::Right] {
         let x0 = match side {
             BubbleSide::Left => face.x0 - gap - bw,
             _ => face.x1 + gap,
         };
-        // Level with the top of the head, the bubble a little higher than the face.
-        let y0 = (fy - bh * 0.75).clamp(margin, (frame.1 - margin - bh).max(margin));
-        Rect {
-            x0,
-            y0,
-            x1: x0 + bw,
-            y1: y0 + bh,
-        }
-    };
-    let above = |lean: f32| {
-        let y1 = face.y0 - gap;
-        let x0 =
-            (fx - bw * 0.5 + lean * bw * 0.5).clamp(margin, (frame.0 - margin - bw).max(margin));
-        Rect {
-            x0,
-            y0: y1 - bh,
-            x1: x0 + bw,
-            y1,
-        }
-    };
-    let (near, far) = if towards_left {
-        (BubbleSide::Left, BubbleSide::Right)
-    } else {
-        (BubbleSide::Right, BubbleSide::Left)
-    };
-    let lean = if towards_left { -1.0 } else { 1.0 };
-    let mut candidates = vec![
-        (beside(near), near),
-        (above(lean), BubbleSide::Above),
-        (above(0.0), BubbleSide::Above),
-        (beside(far), far),
-    ];
-    // Also the near side pushed up or down past whatever is in the way.
-    for r in avoid {
-        let base = beside(near);
-        for dy in [r.y0 - gap - base.y1, r.y1 + gap - base.y0] {
-            candidates.push((base.shifted(0.0, dy), near));
+        for &y0 in &levels {
+            // Only where the tail can still reach the head from the bubble's side.
+            if y0 <= fy && y0 + bh >= fy - face.height() {
+                candidates.push((rect(x0, y0), side));
+            }
         }
     }
-    let mut best: Option<(f32, BubblePlacement)> = None;
+    // Above: centred on the head, leaning either way, or slid past each obstacle.
+    let y0 = face.y0 - gap - bh;
+    let mut xs = vec![fx - bw * 0.5, fx - bw * 0.9, fx - bw * 0.1];
+    for r in avoid {
+        xs.push(r.x0 - gap - bw);
+        xs.push(r.x1 + gap);
+    }
+    for x0 in xs {
+        let x0 = clamp_x(x0);
+        if x0 <= fx && x0 + bw >= fx {
+            candidates.push((rect(x0, y0), BubbleSide::Above));
+        }
+    }
+    let distance = |r: &Rect| {
+        let dx = (r.x0 - fx).max(fx - r.x1).max(0.0);
+        let dy = (r.y0 - fy).max(fy - r.y1).max(0.0);
+        dx.hypot(dy)
+    };
+    let towards = |side: BubbleSide| match side {
+        BubbleSide::Left => towards_left,
+        BubbleSide::Right => !towards_left,
+        BubbleSide::Above => true,
+    };
+    let mut best_free: Option<(f32, BubblePlacement)> = None;
+    let mut best_any: Option<(f32, BubblePlacement)> = None;
     for (rect, side) in candidates {
         let inside = rect.inside(frame.0, frame.1, margin);
-        let covered: f32 = rect.overlap(&face) + avoid.iter().map(|a| rect.overlap(a)).sum::<f32>();
-        let outside = {
-            let clipped = Rect {
-                x0: rect.x0.max(0.0),
-                y0: rect.y0.max(0.0),
-                x1: rect.x1.min(frame.0),
-                y1: rect.y1.min(frame.1),
-            };
-            bw * bh - clipped.width().max(0.0) * clipped.height().max(0.0)
-        };
+        let covered: f32 =
+            rect.overlap(&face) + avoid.iter().map(|a| rect.overlap(a)).sum::<f32>();
         let placement = BubblePlacement {
             rect,
             side,
             clipped: !inside,
             overlapping: covered > 0.0,
         };
+        // Away from the centre costs as much as 40 px more of tail.
+        let reach = distance(&rect) + if towards(side) { 0.0 } else { 40.0 };
         if inside && covered <= 0.0 {
-            return placement;
+            if best_free.as_ref().is_none_or(|(d, _)| reach < *d) {
+                best_free = Some((reach, placement));
+            }
+            continue;
         }
-        // Cutting text off is worse than covering: weigh pixels outside the frame double.
+        let outside = {
+            let seen = Rect {
+                x0: rect.x0.max(0.0),
+                y0: rect.y0.max(0.0),
+                x1: rect.x1.min(frame.0),
+                y1: rect.y1.min(frame.1),
+            };
+            bw * bh - seen.width().max(0.0) * seen.height().max(0.0)
+        };
+        // Cutting text off is worse than covering: pixels outside the frame count double.
         let cost = covered + 2.0 * outside + if inside { 0.0 } else { 1.0 };
-        if best.as_ref().is_none_or(|(c, _)| cost < *c) {
-            best = Some((cost, placement));
+        if best_any.as_ref().is_none_or(|(c, _)| cost < *c) {
+            best_any = Some((cost, placement));
         }
     }
-    best.map(|(_, p)| p).unwrap_or(BubblePlacement {
-        rect: beside(near),
-        side: near,
-        clipped: true,
-        overlapping: true,
-    })
+    best_free
+        .or(best_any)
+        .map(|(_, p)| p)
+        .unwrap_or(BubblePlacement {
+            rect: rect(clamp_x(fx - bw * 0.5), clamp_y(face.y0 - gap - bh)),
+            side: BubbleSide::Above,
+            clipped: true,
+            overlapping: true,
+        })
 }
 
 #[cfg(test)]

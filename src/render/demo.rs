@@ -260,5 +260,6 @@ pub fn demo_scene(t: f32) -> FrameScene {
             },
         ],
         meshes: Default::default(),
+        inset: None,
     }
 }

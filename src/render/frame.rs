@@ -86,6 +86,9 @@ pub enum TextAnchor {
     Bubble { speaker: Vec3, radius: f32 },
     /// Draws nothing: a region (e.g. a face that is not speaking) bubbles keep clear of.
     KeepClear { world: Vec3, radius: f32 },
+    /// Draws nothing: a part of the image bubbles keep clear of (e.g. an inset), as
+    /// fractions of the width and height: (x0, y0, x1, y1).
+    KeepClearOfImage { rect: [f32; 4] },
     /// Small label at a world position (e.g. an area name).
     Label { world: Vec3 },
     /// Researcher overlay, top-left, one line per entry, monospace-ish small text.
@@ -111,4 +114,16 @@ pub struct FrameScene {
     /// The meshes [`Primitive::Mesh`] items refer to (shared between frames: the renderer
     /// uploads a library once, when its key changes).
     pub meshes: Arc<MeshLibrary>,
+    /// A second view drawn in a corner (picture in picture), if any.
+    pub inset: Option<Box<Inset>>,
+}
+
+/// Picture in picture: another camera's view of the same instant in a corner of the frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Inset {
+    /// What the inset shows (its own camera; its texts are drawn too).
+    pub scene: FrameScene,
+    pub corner: crate::scene::Corner,
+    /// Width as a fraction of the frame's width; the height keeps the frame's aspect.
+    pub width_fraction: f32,
 }

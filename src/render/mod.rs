@@ -26,7 +26,9 @@ pub mod world_view;
 
 pub use camera::project;
 pub use error::RenderError;
-pub use frame::{CameraView, DrawItem, FrameScene, Lighting, Primitive, TextAnchor, TextItem};
+pub use frame::{
+    CameraView, DrawItem, FrameScene, Inset, Lighting, Primitive, TextAnchor, TextItem,
+};
 pub use gpu::adapter_summary;
 pub use options::RenderOptions;
 pub use overlay::{BubbleAudit, BubbleReport};

@@ -123,7 +123,9 @@ impl OverlayPainter {
                         self.label(&p.item.text, at);
                     }
                 }
-                TextAnchor::Bubble { .. } | TextAnchor::KeepClear { .. } => {}
+                TextAnchor::Bubble { .. }
+                | TextAnchor::KeepClear { .. }
+                | TextAnchor::KeepClearOfImage { .. } => {}
             }
         }
         // Bubbles last, over labels: each keeps clear of every face and of earlier bubbles.
@@ -137,6 +139,16 @@ impl OverlayPainter {
             })
             .filter_map(|p| p.at.map(|at| Rect::around(at, p.radius_px)))
             .collect();
+        for p in &placed {
+            if let TextAnchor::KeepClearOfImage { rect } = p.item.anchor {
+                avoid.push(Rect {
+                    x0: rect[0] * self.w(),
+                    y0: rect[1] * self.h(),
+                    x1: rect[2] * self.w(),
+                    y1: rect[3] * self.h(),
+                });
+            }
+        }
         if !subtitles.is_empty() {
             avoid.push(Rect {
                 x0: 0.0,

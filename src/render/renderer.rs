@@ -23,6 +23,8 @@ use wgpu::util::DeviceExt;
 struct PendingTexts {
     texts: Vec<TextItem>,
     view_proj: Mat4,
+    /// The inset's pixels (RGBA8), its size and where it goes, drawn over the frame.
+    inset: Option<(image::RgbaImage, u32, u32)>,
 }
 
 /// Draws [`FrameScene`]s into `width` x `height` RGBA8 sRGB images.
@@ -61,6 +63,8 @@ pub struct Renderer {
     /// Next pipelined slot (0 or 1) and whether the other one holds an unread frame.
     pipe_next: usize,
     errors: Arc<Mutex<Vec<String>>>,
+    /// Renders insets (its own device, made on the first frame with an inset).
+    inset_renderer: Option<Box<Renderer>>,
 }
 
 fn texture(
@@ -246,6 +250,7 @@ impl Renderer {
             post: PostProcess::default(),
             readback,
             pending: Default::default(),
+            inset_renderer: None,
             pipe_next: 0,
             errors,
             gpu,
@@ -419,10 +424,47 @@ impl Renderer {
         self.readback.encode_copy(&mut encoder, &self.output, slot);
         let index = self.gpu.queue.submit([encoder.finish()]);
         self.readback.start_map(slot, index);
+        let inset = match &scene.inset {
+            Some(inset) => Some(self.render_inset(inset)?),
+            None => None,
+        };
         let pending = &mut self.pending[slot];
         pending.texts.clone_from(&scene.texts);
         pending.view_proj = view_proj(&scene.camera, self.width as f32 / self.height as f32);
+        pending.inset = inset;
         self.take_gpu_error()
+    }
+
+    /// Renders an inset at its size and says where its top-left corner goes.
+    fn render_inset(
+        &mut self,
+        inset: &super::frame::Inset,
+    ) -> Result<(image::RgbaImage, u32, u32), RenderError> {
+        let even = |v: f32| ((v.round() as u32) / 2 * 2).max(2);
+        let w = even(self.width as f32 * inset.width_fraction.clamp(0.1, 0.6));
+        let h = even(w as f32 * self.height as f32 / self.width as f32);
+        if self
+            .inset_renderer
+            .as_ref()
+            .is_none_or(|r| (r.width, r.height) != (w, h))
+        {
+            self.inset_renderer = Some(Box::new(Renderer::new(w, h, self.options.clone())?));
+        }
+        let Some(renderer) = self.inset_renderer.as_mut() else {
+            return Err(RenderError::Map("inset renderer missing".into()));
+        };
+        let image = renderer.render_to_image(&inset.scene)?;
+        let margin = (self.height / 40).max(2);
+        use crate::scene::Corner;
+        let x = match inset.corner {
+            Corner::TopLeft | Corner::BottomLeft => margin,
+            Corner::TopRight | Corner::BottomRight => self.width.saturating_sub(w + margin),
+        };
+        let y = match inset.corner {
+            Corner::TopLeft | Corner::TopRight => margin,
+            Corner::BottomLeft | Corner::BottomRight => self.height.saturating_sub(h + margin),
+        };
+        Ok((image, x, y))
     }
 
     /// Waits for `slot`'s frame and writes it, post-processed, into `out` (resized).
@@ -451,7 +493,11 @@ impl Renderer {
                     height,
                 };
                 post.run(&src, out, fxaa, overlay);
-            })
+            })?;
+        if let Some((image, x, y)) = &self.pending[slot].inset {
+            paste_framed(out, self.width, self.height, image, *x, *y);
+        }
+        Ok(())
     }
 
     /// Pipelined render for video: submits `scene` (frame N) and, while it renders, waits for
@@ -487,5 +533,31 @@ impl Renderer {
             return Ok(true);
         }
         Ok(false)
+    }
+}
+
+/// Copies `image` into the RGBA8 frame `out` at (x, y) inside a 2 px white frame.
+fn paste_framed(out: &mut [u8], width: u32, height: u32, image: &image::RgbaImage, x: u32, y: u32) {
+    let (w, h) = image.dimensions();
+    let border = 2i64;
+    for row in -border..h as i64 + border {
+        let oy = y as i64 + row;
+        if oy < 0 || oy >= height as i64 {
+            continue;
+        }
+        for col in -border..w as i64 + border {
+            let ox = x as i64 + col;
+            if ox < 0 || ox >= width as i64 {
+                continue;
+            }
+            let at = (oy as usize * width as usize + ox as usize) * 4;
+            let inside = row >= 0 && col >= 0 && row < h as i64 && col < w as i64;
+            let px = if inside {
+                image.get_pixel(col as u32, row as u32).0
+            } else {
+                [255, 255, 255, 255]
+            };
+            out[at..at + 4].copy_from_slice(&px);
+        }
     }
 }

@@ -166,6 +166,7 @@ pub fn frame_scene(world: &World, camera: &CameraSpec, labels: Labels) -> FrameS
         items,
         texts,
         meshes: world.scene.meshes.clone(),
+        inset: None,
     }
 }
 

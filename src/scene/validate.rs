@@ -652,6 +652,22 @@ fn check_human_clear_of_tables(c: &mut Checker, scene: &SceneFile) {
 }
 
 fn check_cameras(c: &mut Checker, scene: &SceneFile) {
+    if let Some(inset) = &scene.inset {
+        if !scene.cameras.iter().any(|cam| cam.id == inset.camera) {
+            c.err(
+                "inset.camera",
+                format!("unknown camera \"{}\"", inset.camera),
+                ids(&scene.cameras, |cam| &cam.id),
+            );
+        }
+        if !(0.15..=0.5).contains(&inset.width) {
+            c.err(
+                "inset.width",
+                format!("an inset {} of the frame's width wide is not usable", inset.width),
+                "give a fraction between 0.15 and 0.5, e.g. 0.3",
+            );
+        }
+    }
     if scene.cameras.is_empty() {
         c.err(
             "cameras",
