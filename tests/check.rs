@@ -206,7 +206,7 @@ fn bad_arguments_are_refused_up_front_with_the_valid_choices_and_nothing_written
         ),
         (
             &["render", "--camera", "nope"],
-            "its cameras: main, overhead",
+            "its cameras: main, closeup",
         ),
         (
             &["check", "--conditions", "assets/conditions/generous.ron"],

@@ -216,7 +216,8 @@ fn study_scene() -> FrameScene {
             TextItem {
                 text: "Thanks!".into(),
                 anchor: TextAnchor::Bubble {
-                    world: head + Vec3::Z * 0.2,
+                    speaker: head,
+                    radius: 0.14,
                 },
             },
             TextItem {
@@ -230,6 +231,8 @@ fn study_scene() -> FrameScene {
                 anchor: TextAnchor::Overlay,
             },
         ],
+        meshes: Default::default(),
+        inset: None,
     }
 }
 
@@ -253,7 +256,116 @@ fn compare(a: &image::RgbaImage, b: &image::RgbaImage) -> (f64, u8, image::RgbaI
 fn golden_study_scene() {
     let mut r = renderer(320, 180);
     let actual = r.render_to_image(&study_scene()).expect("render");
-    let golden_path = golden_dir().join("study_scene_320x180.png");
+    assert_golden(&r, &actual, "study_scene_320x180.png");
+}
+
+/// The default scene as a participant first sees it, at 640x360 (the smallest size the
+/// bubbles must stay readable at): the tool meshes, the area labels, and each speaker's
+/// longest line beside its head, as `virtuesim preview` draws it.
+#[test]
+fn golden_default_scene_with_meshes_labels_and_bubbles() {
+    let scene = std::sync::Arc::new(
+        virtuesim::scene::Scene::load(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/toolkit.ron"),
+        )
+        .expect("default scene"),
+    );
+    let world = virtuesim::world::World::new(scene.clone()).expect("world");
+    let mut camera = scene.file.cameras[0].clone();
+    camera.resolution = (640, 360);
+    let labels = virtuesim::render::world_view::Labels::of_scene(&scene.file.labels);
+    let mut frame = virtuesim::render::world_view::frame_scene(&world, &camera, labels);
+    let samples = virtuesim::episode::sample_lines(&scene);
+    assert_eq!(samples.len(), 2, "one sample line per speaker");
+    virtuesim::episode::add_speech_bubbles(&world, &mut frame, samples.iter());
+    let mut r = renderer(640, 360);
+    let actual = r.render_to_image(&frame).expect("render");
+    assert_golden(&r, &actual, "default_scene_640x360.png");
+    let mut audit = virtuesim::render::BubbleAudit::new(640, 360).expect("audit");
+    let report = audit.audit(&frame);
+    assert_eq!(
+        (report.bubbles, report.clipped, report.overlapping),
+        (2, 0, 0),
+        "both bubbles inside the frame and clear of faces and each other"
+    );
+}
+
+/// Every shipped tool mesh in a row, each with its name, from above the table.
+#[test]
+fn golden_tool_meshes() {
+    let names = [
+        "wrench",
+        "screwdriver",
+        "hex_key",
+        "bolt",
+        "pliers",
+        "tape_measure",
+        "hammer",
+    ];
+    let meshes: Vec<_> = names
+        .iter()
+        .map(|n| {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("assets/meshes/{n}.glb"));
+            virtuesim::scene::mesh_asset::load_mesh(&path)
+                .expect("mesh")
+                .0
+        })
+        .collect();
+    let library = std::sync::Arc::new(virtuesim::scene::MeshLibrary {
+        key: "golden tool meshes".into(),
+        meshes,
+    });
+    let mut items = vec![cuboid(
+        Vec3::new(0.9, 0.3, 0.02),
+        Vec3::new(0.0, 0.0, -0.02),
+        [0.70, 0.62, 0.50],
+    )];
+    let mut texts = Vec::new();
+    for (i, n) in names.iter().enumerate() {
+        let x = -0.75 + 0.25 * i as f32;
+        let h = library.meshes[i].size.z * 0.5;
+        items.push(DrawItem {
+            primitive: Primitive::Mesh { index: i },
+            position: Vec3::new(x, 0.0, h),
+            rotation: Quat::from_rotation_z(std::f32::consts::FRAC_PI_2),
+            colour: [1.0; 4],
+            casts_shadow: true,
+        });
+        texts.push(TextItem {
+            text: n.replace('_', " "),
+            anchor: TextAnchor::Label {
+                world: Vec3::new(x, -0.2, 0.0),
+            },
+        });
+    }
+    let frame = FrameScene {
+        camera: CameraView {
+            eye: Vec3::new(0.0, -0.9, 1.1),
+            target: Vec3::new(0.0, 0.0, 0.0),
+            fov_y_deg: 45.0,
+        },
+        lighting: Lighting {
+            key_direction: Vec3::new(-0.45, 0.35, -1.0),
+            key_colour: Vec3::new(1.05, 1.0, 0.93),
+            ambient: Vec3::new(0.24, 0.26, 0.30),
+            shadow_centre: Vec3::ZERO,
+            shadow_radius: 1.0,
+        },
+        clear_colour: Vec3::new(0.55, 0.68, 0.85),
+        items,
+        texts,
+        meshes: library,
+        inset: None,
+    };
+    let mut r = renderer(640, 360);
+    let actual = r.render_to_image(&frame).expect("render");
+    assert_golden(&r, &actual, "tool_meshes_640x360.png");
+}
+
+/// Compares `actual` with the golden image `name` (blessing it when missing and
+/// `VIRTUESIM_BLESS=1`), writing the actual and a difference image on a mismatch.
+fn assert_golden(r: &Renderer, actual: &image::RgbaImage, name: &str) {
+    let golden_path = golden_dir().join(name);
     if !golden_path.exists() {
         if std::env::var("VIRTUESIM_BLESS").as_deref() == Ok("1") {
             virtuesim::render::save_png(&actual, &golden_path).expect("write golden");
@@ -275,12 +387,13 @@ fn golden_study_scene() {
         actual.dimensions(),
         "golden size differs"
     );
-    let (mean, p99, diff) = compare(&actual, &golden);
+    let (mean, p99, diff) = compare(actual, &golden);
     // Software and hardware rasterizers differ on edges and in filtering: allow a little.
     if mean > 1.5 || p99 > 40 {
         let out = Path::new(env!("CARGO_TARGET_TMPDIR"));
-        let a = out.join("study_scene_actual.png");
-        let d = out.join("study_scene_diff.png");
+        let stem = name.trim_end_matches(".png");
+        let a = out.join(format!("{stem}_actual.png"));
+        let d = out.join(format!("{stem}_diff.png"));
         actual.save(&a).ok();
         diff.save(&d).ok();
         panic!(
@@ -324,6 +437,8 @@ fn orientation_top_left_is_top_left() {
             cube(Vec3::new(2.286, -1.286, 0.0), [0.0, 0.0, 1.0]),
         ],
         texts: vec![],
+        meshes: Default::default(),
+        inset: None,
     };
     let img = r.render_to_image(&scene).expect("render");
     let (w, h) = img.dimensions();

@@ -166,6 +166,10 @@ fn scene_with_dialogue(dir: &Path, dialogue: &str) -> PathBuf {
             &format!("{:?}", urdf.display().to_string()),
         )
         .replace(
+            "\"../meshes/",
+            &format!("\"{}/", common::repo_path("assets/meshes").display()),
+        )
+        .replace(
             "    human_model: (p_ask: 0.0),",
             "    human_model: (p_ask: 0.0),\n    dialogue: \"mine.ron\",",
         );

@@ -45,8 +45,8 @@ pub use replay::{
 pub use script::{Script, ScriptError, ScriptStep};
 pub use study::{
     DecisionLog, DecisionProbe, Driver, EpisodeConfig, EpisodeRun, MAX_NEED_HYPOTHESES, Metrics,
-    PlaybackStep, RootActionLog, add_speech_bubbles, episode_frame, sample_lines, id_columns, id_fields, run_study_episode,
-    run_study_episode_probed, short_hash,
+    PlaybackStep, RootActionLog, add_speech_bubbles, episode_frame, id_columns, id_fields,
+    run_study_episode, run_study_episode_probed, sample_lines, short_hash,
 };
 pub use study_folder::{STAGING_PREFIX, publish, staging_folder};
 pub use study_output::{

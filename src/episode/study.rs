@@ -371,7 +371,12 @@ pub fn sample_lines(scene: &crate::scene::Scene) -> Vec<SpokenLine> {
                 .max_by(|a, b| a.chars().count().cmp(&b.chars().count()).then(b.cmp(a)))?;
             Some(SpokenLine {
                 time_s: 0.0,
-                speaker: if robot { super::demo::ROBOT_SPEAKER } else { "Human" }.into(),
+                speaker: if robot {
+                    super::demo::ROBOT_SPEAKER
+                } else {
+                    "Human"
+                }
+                .into(),
                 text,
                 duration_s: 1.0,
             })

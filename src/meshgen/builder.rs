@@ -151,6 +151,62 @@ impl MeshBuilder {
         }
     }
 
+    /// A flat ring (annulus) around `centre` from `inner` to `outer` radius, `z0` to `z1`
+    /// high, in `n` segments: top, bottom, outer and inner walls, no faces inside.
+    #[allow(clippy::too_many_arguments)]
+    pub fn ring(
+        &mut self,
+        m: Material,
+        centre: [f32; 2],
+        inner: f32,
+        outer: f32,
+        z0: f32,
+        z1: f32,
+        n: u32,
+    ) {
+        let o = circle(centre, outer, n, 0.0, std::f32::consts::TAU);
+        let i = circle(centre, inner, n, 0.0, std::f32::consts::TAU);
+        let at = |p: [f32; 2], z: f32| Vec3::new(p[0], p[1], z);
+        for k in 0..n as usize {
+            self.polygon(
+                m,
+                &[
+                    at(i[k], z1),
+                    at(o[k], z1),
+                    at(o[k + 1], z1),
+                    at(i[k + 1], z1),
+                ],
+            );
+            self.polygon(
+                m,
+                &[
+                    at(i[k + 1], z0),
+                    at(o[k + 1], z0),
+                    at(o[k], z0),
+                    at(i[k], z0),
+                ],
+            );
+            self.polygon(
+                m,
+                &[
+                    at(o[k], z0),
+                    at(o[k + 1], z0),
+                    at(o[k + 1], z1),
+                    at(o[k], z1),
+                ],
+            );
+            self.polygon(
+                m,
+                &[
+                    at(i[k + 1], z0),
+                    at(i[k], z0),
+                    at(i[k], z1),
+                    at(i[k + 1], z1),
+                ],
+            );
+        }
+    }
+
     /// Surface area drawn in each material (m²), in material order.
     pub fn areas(&self) -> Vec<f32> {
         self.parts

@@ -76,16 +76,20 @@ fn v(x: f32, y: f32, z: f32) -> Vec3 {
 fn wrench() -> MeshBuilder {
     let mut m = MeshBuilder::default();
     let t = 0.010;
-    m.cuboid(
-        STEEL,
-        v(0.0, 0.0, t * 0.5),
-        v(0.075, 0.008, t * 0.4),
-        Quat::IDENTITY,
-    );
+    // Steel necks between the grip and the heads (none inside the grip: hidden surface
+    // would count towards the colour a viewer is taken to see).
+    for (x, half) in [(-0.072, 0.006), (0.068, 0.006)] {
+        m.cuboid(
+            STEEL,
+            v(x, 0.0, t * 0.5),
+            v(half, 0.008, t * 0.4),
+            Quat::IDENTITY,
+        );
+    }
     m.cuboid(
         BLUE,
-        v(-0.004, 0.0, t * 0.5),
-        v(0.056, 0.0115, t * 0.5),
+        v(-0.002, 0.0, 0.006),
+        v(0.066, 0.0125, 0.006),
         Quat::IDENTITY,
     );
     // Open end: a block with two prongs around a 19 mm gap.
@@ -104,12 +108,8 @@ fn wrench() -> MeshBuilder {
         );
     }
     // Ring end: sixteen segments of a flat ring.
-    let (outer, inner) = (0.021, 0.0105);
-    let o = circle([-0.092, 0.0], outer, 16, 0.0, std::f32::consts::TAU);
-    let i = circle([-0.092, 0.0], inner, 16, 0.0, std::f32::consts::TAU);
-    for k in 0..16 {
-        m.plate(STEEL, &[i[k], o[k], o[k + 1], i[k + 1]], 0.0, t * 0.9);
-    }
+    let (outer, inner) = (0.019, 0.0095);
+    m.ring(STEEL, [-0.092, 0.0], inner, outer, 0.0, t * 0.9, 16);
     m
 }
 
@@ -302,4 +302,33 @@ fn hammer() -> MeshBuilder {
         );
     }
     m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The module's promise: each tool's identifying colour covers most of its surface.
+    #[test]
+    fn each_tools_identifying_colour_covers_the_largest_part_of_it() {
+        let identity = [
+            ("wrench", BLUE),
+            ("screwdriver", GREEN),
+            ("hex_key", BLACK),
+            ("bolt", ZINC),
+            ("pliers", VERMILLION),
+            ("tape_measure", YELLOW),
+            ("hammer", WOOD),
+        ];
+        for ((name, mesh), (want_name, want)) in all().into_iter().zip(identity) {
+            assert_eq!(name, want_name);
+            let areas = mesh.areas();
+            let (best, _) = areas
+                .iter()
+                .enumerate()
+                .fold((0, 0.0f32), |b, (i, a)| if *a > b.1 { (i, *a) } else { b });
+            let table: Vec<_> = mesh.materials.iter().map(|m| m.name).zip(&areas).collect();
+            assert_eq!(mesh.materials[best], want, "{name}: {table:?}");
+        }
+    }
 }

@@ -133,8 +133,7 @@ pub fn place_bubble(
     let mut best_any: Option<(f32, BubblePlacement)> = None;
     for (rect, side) in candidates {
         let inside = rect.inside(frame.0, frame.1, margin);
-        let covered: f32 =
-            rect.overlap(&face) + avoid.iter().map(|a| rect.overlap(a)).sum::<f32>();
+        let covered: f32 = rect.overlap(&face) + avoid.iter().map(|a| rect.overlap(a)).sum::<f32>();
         let placement = BubblePlacement {
             rect,
             side,

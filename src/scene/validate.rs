@@ -663,7 +663,10 @@ fn check_cameras(c: &mut Checker, scene: &SceneFile) {
         if !(0.15..=0.5).contains(&inset.width) {
             c.err(
                 "inset.width",
-                format!("an inset {} of the frame's width wide is not usable", inset.width),
+                format!(
+                    "an inset {} of the frame's width wide is not usable",
+                    inset.width
+                ),
                 "give a fraction between 0.15 and 0.5, e.g. 0.3",
             );
         }
