@@ -32,8 +32,8 @@ pub struct Legibility {
     /// The longest stretch without motion or speech, seconds, and where it starts.
     pub longest_still_s: f64,
     pub longest_still_from_s: f64,
-    /// The smallest length on screen of any item in any frame, pixels (issue 16: at least
-    /// [`MIN_ITEM_PX`]), which item and when.
+    /// The smallest length on screen of any item lying somewhere (not held) in any frame,
+    /// pixels (issue 16: at least [`MIN_ITEM_PX`]), which item and when.
     #[serde(default)]
     pub smallest_item_px: Option<f64>,
     #[serde(default)]
@@ -236,7 +236,10 @@ impl MotionTrack {
         self.interpenetrating += usize::from(world.human_arm_penetration().is_some());
         let sizes = crate::render::world_view::item_pixel_sizes(world, camera);
         for (item, px) in sizes.into_iter().enumerate() {
-            if self.smallest_item.is_none_or(|(best, _, _)| px < best) {
+            // Items at rest: one in a hand or the gripper is partly hidden by it whatever
+            // its size, and is told by where it came from and goes.
+            let held = world.items.get(item).is_none_or(|i| i.held.is_some());
+            if !held && self.smallest_item.is_none_or(|(best, _, _)| px < best) {
                 self.smallest_item = Some((px, item, index));
             }
         }

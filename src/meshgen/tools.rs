@@ -137,37 +137,18 @@ fn screwdriver() -> MeshBuilder {
     m
 }
 
-/// A 10 mm hex key (L-shaped, black oxide), 13 cm by 4.5 cm.
+/// A 10 mm hex key, long series (L-shaped, black oxide), 15 cm by 5 cm.
 fn hex_key() -> MeshBuilder {
     let mut m = MeshBuilder::default();
     let r = 0.0058;
     let h = r * 0.866;
-    m.prism(
-        BLACK,
-        v(-0.065, -0.015, h),
-        v(0.060 + r, -0.015, h),
-        r,
-        6,
-        false,
-    );
-    m.prism(BLACK, v(0.060, -0.015, h), v(0.060, 0.030, h), r, 6, false);
+    let (x0, x1, y0, y1) = (-0.075, 0.070, -0.017, 0.033);
+    m.prism(BLACK, v(x0, y0, h), v(x1 + r, y0, h), r, 6, false);
+    m.prism(BLACK, v(x1, y0, h), v(x1, y1, h), r, 6, false);
     // Bright ends where the key was cut: they show it is a hex bar.
-    m.prism(
-        STEEL,
-        v(-0.066, -0.015, h),
-        v(-0.065, -0.015, h),
-        r * 0.98,
-        6,
-        false,
-    );
-    m.prism(
-        STEEL,
-        v(0.060, 0.030, h),
-        v(0.060, 0.031, h),
-        r * 0.98,
-        6,
-        false,
-    );
+    let cut = 0.001;
+    m.prism(STEEL, v(x0 - cut, y0, h), v(x0, y0, h), r * 0.98, 6, false);
+    m.prism(STEEL, v(x1, y1, h), v(x1, y1 + cut, h), r * 0.98, 6, false);
     m
 }
 

@@ -66,7 +66,8 @@ pub struct BubblePlacement {
 /// faces, earlier bubbles, subtitles, insets), inside a `frame` of width x height with
 /// `margin`. Candidates lie beside the head (either side, level with it or slid past
 /// whatever is in the way) and above it; of those that break no rule, the one nearest the
-/// head wins (a short tail), the side towards the frame's centre on a tie. When none is
+/// head wins (a short tail), beside before above and the side towards the frame's centre
+/// before the other. When none is
 /// free, the one covering least is taken and reported.
 pub fn place_bubble(
     size: (f32, f32),
@@ -140,8 +141,12 @@ pub fn place_bubble(
             clipped: !inside,
             overlapping: covered > 0.0,
         };
-        // Away from the centre costs as much as 40 px more of tail.
-        let reach = distance(&rect) + if towards(side) { 0.0 } else { 40.0 };
+        // Beside the head is preferred: above it costs as much as 40 px more of tail (else
+        // a bubble level with the head ties with one above it, and rounding picks the one
+        // above, near the frame's top edge); away from the centre costs the same.
+        let reach = distance(&rect)
+            + if towards(side) { 0.0 } else { 40.0 }
+            + if side == BubbleSide::Above { 40.0 } else { 0.0 };
         if inside && covered <= 0.0 {
             if best_free.as_ref().is_none_or(|(d, _)| reach < *d) {
                 best_free = Some((reach, placement));
@@ -200,6 +205,20 @@ mod tests {
         let p = place_bubble((300.0, 80.0), face, &[], FRAME, 8.0, 10.0);
         assert!(p.rect.inside(FRAME.0, FRAME.1, 8.0), "{p:?}");
         assert!(!p.overlapping);
+    }
+
+    /// Regression (issue 16): a bubble level with the head and one above it were about
+    /// equally near, and the one above won, at the frame's top edge. Beside is preferred
+    /// unless it is much farther (here the face is a little wider than tall, so above is
+    /// 5 px nearer).
+    #[test]
+    fn a_bubble_goes_beside_the_head_not_above_it_when_both_are_free() {
+        // The human at the shared table in the default camera, its chest kept clear.
+        let face = Rect { x0: 650.5068, y0: 85.9691, x1: 771.9832, y1: 197.44554 };
+        let chest = Rect { x0: 620.5155, y0: 205.33759, x1: 793.2363, y1: 378.0584 };
+        let p = place_bubble((330.019, 49.247993), face, &[chest], FRAME, 10.8, 23.328);
+        assert_eq!(p.side, BubbleSide::Left, "{p:?}");
+        assert!(p.rect.y0 > 60.0, "{p:?}");
     }
 
     #[test]
