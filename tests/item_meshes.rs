@@ -35,8 +35,11 @@ fn shipped_meshes_are_exactly_what_the_generator_writes() {
     }
 }
 
-/// Length, width and height (metres) a real tool of each kind has, loosely.
-const REAL_SIZES: [(&str, (f32, f32), (f32, f32)); 7] = [
+/// A range of lengths, metres.
+type Span = (f32, f32);
+
+/// Length and width (metres) a real tool of each kind has, loosely.
+const REAL_SIZES: [(&str, Span, Span); 7] = [
     ("wrench", (0.17, 0.26), (0.025, 0.06)),
     ("screwdriver", (0.15, 0.26), (0.02, 0.04)),
     ("hex_key", (0.08, 0.16), (0.03, 0.07)),

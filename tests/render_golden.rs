@@ -368,7 +368,7 @@ fn assert_golden(r: &Renderer, actual: &image::RgbaImage, name: &str) {
     let golden_path = golden_dir().join(name);
     if !golden_path.exists() {
         if std::env::var("VIRTUESIM_BLESS").as_deref() == Ok("1") {
-            virtuesim::render::save_png(&actual, &golden_path).expect("write golden");
+            virtuesim::render::save_png(actual, &golden_path).expect("write golden");
             eprintln!(
                 "blessed {} on {}",
                 golden_path.display(),

@@ -214,8 +214,18 @@ mod tests {
     #[test]
     fn a_bubble_goes_beside_the_head_not_above_it_when_both_are_free() {
         // The human at the shared table in the default camera, its chest kept clear.
-        let face = Rect { x0: 650.5068, y0: 85.9691, x1: 771.9832, y1: 197.44554 };
-        let chest = Rect { x0: 620.5155, y0: 205.33759, x1: 793.2363, y1: 378.0584 };
+        let face = Rect {
+            x0: 650.5068,
+            y0: 85.9691,
+            x1: 771.9832,
+            y1: 197.44554,
+        };
+        let chest = Rect {
+            x0: 620.5155,
+            y0: 205.33759,
+            x1: 793.2363,
+            y1: 378.0584,
+        };
         let p = place_bubble((330.019, 49.247993), face, &[chest], FRAME, 10.8, 23.328);
         assert_eq!(p.side, BubbleSide::Left, "{p:?}");
         assert!(p.rect.y0 > 60.0, "{p:?}");

@@ -393,27 +393,6 @@ impl OverlayPainter {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn an_empty_or_one_character_line_draws_a_bubble_without_panicking() {
-        for (w, h) in [(1280, 720), (320, 180), (16, 16)] {
-            let mut p = OverlayPainter::new(w, h).expect("painter");
-            for text in ["", ".", "a", " ", "Sorry, there are no more bolts."] {
-                for at in [
-                    (w as f32 * 0.5, h as f32 * 0.5),
-                    (0.0, 0.0),
-                    (w as f32, h as f32),
-                ] {
-                    p.bubble(text, Rect::around(at, 10.0), &[]);
-                }
-            }
-        }
-    }
-}
-
 /// Lays out a frame's speech bubbles exactly as the video does, without drawing, and says
 /// how many were clipped or overlapping (the legibility report).
 pub struct BubbleAudit {
@@ -433,5 +412,26 @@ impl BubbleAudit {
         let vp = super::camera::view_proj(&frame.camera, w as f32 / h.max(1) as f32);
         self.painter.update(&frame.texts, &vp);
         self.painter.bubbles
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_empty_or_one_character_line_draws_a_bubble_without_panicking() {
+        for (w, h) in [(1280, 720), (320, 180), (16, 16)] {
+            let mut p = OverlayPainter::new(w, h).expect("painter");
+            for text in ["", ".", "a", " ", "Sorry, there are no more bolts."] {
+                for at in [
+                    (w as f32 * 0.5, h as f32 * 0.5),
+                    (0.0, 0.0),
+                    (w as f32, h as f32),
+                ] {
+                    p.bubble(text, Rect::around(at, 10.0), &[]);
+                }
+            }
+        }
     }
 }
