@@ -129,14 +129,11 @@ fn default_tools_stay_distinguishable_under_simulated_colour_vision_deficiency()
 #[test]
 fn the_colour_check_fails_for_the_first_releases_red_and_green_bars() {
     // The planted violation: the old wrench (red) and screwdriver (green) primitives.
-    let lin = |c: f64| {
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            virtuesim::math::pow((c + 0.055) / 1.055, 2.4)
-        }
+    let lin = |c: (f32, f32, f32)| {
+        let [r, g, b, _] = virtuesim::scene::geometry::linear_rgba(c);
+        [r, g, b].map(f64::from)
     };
-    let old = [[0.80, 0.16, 0.14].map(lin), [0.15, 0.62, 0.30].map(lin)];
+    let old = [lin((0.80, 0.16, 0.14)), lin((0.15, 0.62, 0.30))];
     let (typical, _, _) = closest_pair(&old, None).expect("pair");
     let (deutan, _, _) = closest_pair(&old, Some(Deficiency::Deuteranopia)).expect("pair");
     assert!(

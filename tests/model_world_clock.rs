@@ -258,12 +258,12 @@ fn model_and_world_predict_the_same_next_situation_on_recorded_episodes() {
     one_move.robot_offer_hold = 0;
     one_move.robot_grasp = 0;
     let old_clock = virtuesim::task::TaskModel::from_scene(&scene, one_move).expect("task");
-    for (name, seed) in [
-        ("baseline", 1),
-        ("generous_honest", 1),
-        ("generous", 2),
-        ("honest", 2),
-    ] {
+    // Two seeds per condition: with one episode each, which clock agrees better with a
+    // single story is partly chance (issue 16's geometry gave the old clock 1.0 on one).
+    let episodes = ["baseline", "generous", "honest", "generous_honest"]
+        .into_iter()
+        .flat_map(|name| [(name, 1), (name, 2)]);
+    for (name, seed) in episodes {
         let condition =
             Condition::load(&common::repo_path(&format!("assets/conditions/{name}.ron")))
                 .expect("condition");

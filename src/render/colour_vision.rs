@@ -171,15 +171,12 @@ mod tests {
 
     #[test]
     fn red_and_green_collapse_under_deuteranopia_but_not_for_typical_vision() {
-        let lin = |c: f64| {
-            if c <= 0.04045 {
-                c / 12.92
-            } else {
-                ((c + 0.055) / 1.055).powf(2.4)
-            }
+        let lin = |c: (f32, f32, f32)| {
+            let [r, g, b, _] = crate::scene::geometry::linear_rgba(c);
+            [r, g, b].map(f64::from)
         };
-        let red = [0.80, 0.16, 0.14].map(lin);
-        let green = [0.15, 0.62, 0.30].map(lin);
+        let red = lin((0.80, 0.16, 0.14));
+        let green = lin((0.15, 0.62, 0.30));
         let typical = closest_pair(&[red, green], None).unwrap().0;
         let deutan = closest_pair(&[red, green], Some(Deficiency::Deuteranopia))
             .unwrap()
