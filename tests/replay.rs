@@ -408,14 +408,14 @@ fn the_cli_exits_0_when_identical_1_when_diverged_2_when_damaged() {
 fn replay_renders_a_logged_episode_from_another_camera_without_planning() {
     let dir = std::env::temp_dir().join(format!("virtuesim-replay-render-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let video = dir.join("honest_overhead.mp4");
+    let video = dir.join("honest_closeup.mp4");
     let out = Command::new(env!("CARGO_BIN_EXE_virtuesim"))
         .current_dir(common::repo_path(""))
         .arg("replay")
         .arg(golden_path("honest"))
         .args([
             "--camera",
-            "overhead",
+            "closeup",
             "--resolution",
             "160x90",
             "--no-audio",
