@@ -7,6 +7,7 @@
 //! `episode` → `render` + `video`. `kinematics` and `rng` are leaves used by several stages;
 //! `bench` prints the speed figures.
 
+pub mod analysis;
 pub mod bench;
 pub mod check;
 pub mod cleanup;

@@ -18,7 +18,7 @@ pub fn ln_gamma(x: f64) -> f64 {
         9.984_369_578_019_572e-6,
         1.505_632_735_149_311_6e-7,
     ];
-    if !(x > 0.0) || !x.is_finite() {
+    if !x.is_finite() || x <= 0.0 {
         return f64::NAN;
     }
     if x < 0.5 {
@@ -117,7 +117,7 @@ pub fn f_upper_tail(f: f64, d1: f64, d2: f64) -> f64 {
 
 /// P(T ≤ t) for T ~ t(ν).
 pub fn t_cdf(t: f64, df: f64) -> f64 {
-    if t.is_nan() || !(df > 0.0) {
+    if t.is_nan() || df.is_nan() || df <= 0.0 {
         return f64::NAN;
     }
     if t.is_infinite() {
@@ -129,7 +129,7 @@ pub fn t_cdf(t: f64, df: f64) -> f64 {
 
 /// P(|T| ≥ |t|) for T ~ t(ν): the two-sided p-value of a t statistic.
 pub fn t_two_sided(t: f64, df: f64) -> f64 {
-    if t.is_nan() || !(df > 0.0) {
+    if t.is_nan() || df.is_nan() || df <= 0.0 {
         return f64::NAN;
     }
     if t.is_infinite() {

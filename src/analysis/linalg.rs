@@ -15,6 +15,8 @@ pub fn column_means(rows: &[Vec<f64>], p: usize) -> Vec<f64> {
 }
 
 /// The sample covariance matrix (divisor n − 1) of `rows` around `mean`, row-major p × p.
+// Index loops: the formulas read as written.
+#[allow(clippy::needless_range_loop)]
 pub fn covariance(rows: &[Vec<f64>], mean: &[f64]) -> Vec<Vec<f64>> {
     let p = mean.len();
     let mut s = vec![vec![0.0; p]; p];
@@ -46,6 +48,7 @@ pub struct Singular {
 /// Solves `a x = b` for a symmetric positive definite `a` by Cholesky (a = L Lᵀ). A pivot
 /// at or below 1e-10 of its diagonal entry (or of the largest diagonal entry, for a zero
 /// one) is taken as singular.
+#[allow(clippy::needless_range_loop)]
 pub fn cholesky_solve(a: &[Vec<f64>], b: &[f64]) -> Result<Vec<f64>, Singular> {
     let p = b.len();
     let scale = (0..p).map(|i| a[i][i].abs()).fold(0.0f64, f64::max);
@@ -56,7 +59,7 @@ pub fn cholesky_solve(a: &[Vec<f64>], b: &[f64]) -> Result<Vec<f64>, Singular> {
             d -= l[j][k] * l[j][k];
         }
         let floor = 1e-10 * a[j][j].abs().max(1e-6 * scale);
-        if !(d > floor) || !d.is_finite() || scale == 0.0 {
+        if d.is_nan() || d <= floor || !d.is_finite() || scale == 0.0 {
             return Err(Singular { pivot: j });
         }
         let d = d.sqrt();

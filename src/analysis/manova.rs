@@ -136,7 +136,11 @@ pub fn effects(factorial: &Factorial) -> Vec<Effect> {
 /// ±1 over the effect's factors, divided by 2^(k−1).
 pub fn contrast_weight(effect: u32, condition: u32, factors: usize) -> f64 {
     let negatives = (effect & !condition).count_ones();
-    let sign = if negatives % 2 == 0 { 1.0 } else { -1.0 };
+    let sign = if negatives.is_multiple_of(2) {
+        1.0
+    } else {
+        -1.0
+    };
     sign / (1u64 << (factors - 1)) as f64
 }
 

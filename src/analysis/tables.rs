@@ -8,9 +8,12 @@ use crate::study::StudyDesign;
 
 use super::analyze::Analysis;
 
-/// A number as a CSV cell: empty when it is not finite.
+/// A number as a CSV cell: empty when it is not finite, in exponent form below 1e-4
+/// (p-values), else plain.
 pub fn cell(x: f64) -> String {
-    if x.is_finite() {
+    if x.is_finite() && x != 0.0 && x.abs() < 1e-4 {
+        format!("{x:e}")
+    } else if x.is_finite() {
         format!("{x}")
     } else {
         String::new()

@@ -1,6 +1,7 @@
 //! Command-line parsing and dispatch. Each subcommand lives in its own file and returns
 //! `anyhow::Result`; errors are printed once, here.
 
+mod analyze;
 mod bench;
 mod bench_pomdp;
 mod check;
@@ -41,6 +42,9 @@ enum Command {
     Preview(preview::Args),
     /// Print speed figures (physics, ...); `--json` for one JSON object on stdout.
     Bench(bench::Args),
+    /// The study's statistics from a responses file: exclusions, reliability, the
+    /// within-subjects MANOVA (RQ1) and the confusion matrix of perceived conditions (RQ2).
+    Analyze(analyze::Args),
 }
 
 /// An invalid input (exit code 2), with its message.
@@ -102,6 +106,7 @@ pub fn run() -> ExitCode {
         Command::Replay(args) => replay::run(args),
         Command::Check(args) => check::run(args),
         Command::Preview(args) => preview::run(args),
+        Command::Analyze(args) => analyze::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
