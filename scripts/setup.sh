@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Installs what virtuesim needs on a fresh Debian/Ubuntu machine: the system packages
-# (ffmpeg, espeak-ng, the software Vulkan driver, fonts) and, if missing, a Rust toolchain.
+# (ffmpeg, espeak-ng, the software Vulkan driver, fonts, Chromium and chromedriver for the
+# study page's browser test) and, if missing, a Rust toolchain.
 # Safe to run again: it only installs what is not there yet.
 set -euo pipefail
 
-packages=(ffmpeg espeak-ng mesa-vulkan-drivers libvulkan1 libegl1 libegl-mesa0 fonts-dejavu-core ca-certificates curl pkg-config gcc)
+packages=(ffmpeg espeak-ng mesa-vulkan-drivers libvulkan1 libegl1 libegl-mesa0 fonts-dejavu-core chromium chromium-driver ca-certificates curl pkg-config gcc)
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -28,4 +29,8 @@ if ! command -v cargo >/dev/null 2>&1; then
 fi
 for tool in ffmpeg ffprobe espeak-ng cargo; do
     command -v "$tool" >/dev/null 2>&1 || { echo "setup: $tool is still missing after installation" >&2; exit 1; }
+done
+# Only the browser test (tests/study_browser.rs) needs these: a warning, not a failure.
+for tool in chromium chromedriver; do
+    command -v "$tool" >/dev/null 2>&1 || echo "setup: warning: $tool is missing; the study page's browser test will fail" >&2
 done
