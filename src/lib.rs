@@ -20,6 +20,7 @@ pub mod pomdp;
 pub mod render;
 pub mod rng;
 pub mod scene;
+pub mod study;
 pub mod task;
 pub mod video;
 pub mod virtue;

@@ -8,6 +8,8 @@ mod check;
 mod preview;
 mod render;
 mod replay;
+mod study;
+mod study_simulate;
 mod validate;
 
 use std::process::ExitCode;
@@ -45,6 +47,9 @@ enum Command {
     /// The study's statistics from a responses file: exclusions, reliability, the
     /// within-subjects MANOVA (RQ1) and the confusion matrix of perceived conditions (RQ2).
     Analyze(analyze::Args),
+    /// The participants' study: a study folder from a render, `--serve` to collect
+    /// responses, `--simulate N` for simulated participants and a power analysis.
+    Study(study::Args),
 }
 
 /// An invalid input (exit code 2), with its message.
@@ -107,6 +112,7 @@ pub fn run() -> ExitCode {
         Command::Check(args) => check::run(args),
         Command::Preview(args) => preview::run(args),
         Command::Analyze(args) => analyze::run(args),
+        Command::Study(args) => study::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
