@@ -516,3 +516,70 @@ fn simulated_participants_are_reproducible_and_follow_their_orders() {
         "the file is the last run's"
     );
 }
+
+fn model_file(dir: &Path, constructs: &str) -> PathBuf {
+    let path = dir.join("participants.ron");
+    std::fs::write(
+        &path,
+        format!(
+            "Participants(format: 1, participant_sd: 0.7, sensitivity_sd: 0.3, response_sd: 0.9, inattentive: 0.0,
+             survey_seconds: (mean: 40.0, sd: 5.0), constructs: {{ {constructs} }})"
+        ),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn power_follows_the_simulated_effect_of_each_factor_and_stays_at_alpha_without_one() {
+    use virtuesim::study::participants::PerceptionModel;
+    use virtuesim::study::power::power_analysis;
+    let dir = scratch("power");
+    let mut design = StudyDesign::load(study()).unwrap();
+    // The short render's episodes barely differ: give the generous conditions two items given.
+    for c in &mut design.conditions {
+        let given = if c.levels["generosity"] { 2.0 } else { 0.0 };
+        c.metrics.insert("items_given".into(), Some(given));
+        c.metrics.insert("false_claims".into(), Some(0.0));
+    }
+    let effects = |generosity: &str| {
+        format!(
+            "\"generosity\": (base: 3.0, effects: {{ {generosity} }}), \"honesty\": (base: 5.0), \"competence\": (base: 4.8), \"warmth\": (base: 4.0)"
+        )
+    };
+    let null = PerceptionModel::load(&model_file(&dir, &effects("")), &design).unwrap();
+    let power = power_analysis(&design, &null, 100, 1, |_| {});
+    for row in &power.rows {
+        for (effect, p) in &row.power {
+            assert!(
+                *p <= 0.12,
+                "no simulated effect, yet power {p} for {effect} at {}",
+                row.participants
+            );
+        }
+    }
+    assert!(power.needed.values().all(Option::is_none));
+    let real = PerceptionModel::load(&model_file(&dir, &effects("\"items_given\": 0.5")), &design)
+        .unwrap();
+    let power = power_analysis(&design, &real, 100, 1, |_| {});
+    let needed = power.needed["generosity"].expect("an effect of one scale point is found");
+    assert!(needed <= 24, "needed {needed}");
+    let at = power
+        .rows
+        .iter()
+        .find(|r| r.participants == needed)
+        .unwrap();
+    assert!(
+        at.power["honesty"] <= 0.12 && at.power["generosity×honesty"] <= 0.12,
+        "{:?}",
+        at.power
+    );
+    // A metric the render does not have is named.
+    let err = PerceptionModel::load(&model_file(&dir, &effects("\"items_gven\": 0.5")), &design)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("constructs.generosity.effects.items_gven") && err.contains("items_given"),
+        "{err}"
+    );
+}

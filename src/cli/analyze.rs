@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use virtuesim::analysis::{analyze_named, check_out, summary, write_outputs};
+use virtuesim::study::design::DESIGN_FILE;
 use virtuesim::study::{StudyDesign, read_responses};
 
 use super::invalid;
@@ -13,7 +14,8 @@ use super::invalid;
 pub struct Args {
     /// The responses file (the CSV the study page, `study --serve` or `study --simulate` writes).
     responses: PathBuf,
-    /// The study folder holding study.json (default: the folder of the responses file).
+    /// The study folder holding study.json (default: the folder of the responses file, or the
+    /// one above it).
     #[arg(long)]
     study: Option<PathBuf>,
     /// Output folder (default: <study folder>/analysis); replaced as a whole when complete.
@@ -41,10 +43,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
         )));
     }
-    let study = args
-        .study
-        .clone()
-        .unwrap_or_else(|| folder_of(&args.responses));
+    let study = args.study.clone().unwrap_or_else(|| {
+        // The file's own folder (a simulated run keeps a copy of study.json there), else the
+        // study folder above it (`study --serve` stores responses in <study>/responses/).
+        let folder = folder_of(&args.responses);
+        match folder.parent() {
+            Some(up) if !folder.join(DESIGN_FILE).is_file() && up.join(DESIGN_FILE).is_file() => {
+                up.to_path_buf()
+            }
+            _ => folder,
+        }
+    });
     let out = args.out.clone().unwrap_or_else(|| study.join("analysis"));
     let error = |e: &dyn std::fmt::Display| invalid(format!("error: {e}"));
     check_out(&out).map_err(|e| error(&e))?;

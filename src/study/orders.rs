@@ -40,7 +40,7 @@ mod tests {
     /// Every condition once per row and per position; every ordered pair (a then b) equally often.
     fn assert_balanced(n: usize) {
         let rows = williams_square(n);
-        assert_eq!(rows.len(), if n % 2 == 0 { n } else { 2 * n });
+        assert_eq!(rows.len(), if n.is_multiple_of(2) { n } else { 2 * n });
         let mut follows = vec![vec![0usize; n]; n];
         for row in &rows {
             let mut sorted = row.clone();
@@ -56,7 +56,7 @@ mod tests {
             col.dedup();
             assert_eq!(col.len(), n, "n {n}: position {pos}");
         }
-        let expected = if n % 2 == 0 { 1 } else { 2 };
+        let expected = if n.is_multiple_of(2) { 1 } else { 2 };
         for (a, row) in follows.iter().enumerate() {
             for (b, &count) in row.iter().enumerate() {
                 if a != b {

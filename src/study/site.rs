@@ -399,7 +399,7 @@ fn videos_csv(design: &StudyDesign) -> String {
 
 /// The statements in the order shown, for importing into a survey platform.
 fn survey_csv(survey: &Survey) -> String {
-    let mut out = format!("position,item,construct,reverse,scale_min,scale_max,text\n");
+    let mut out = String::from("position,item,construct,reverse,scale_min,scale_max,text\n");
     for (k, id) in survey.shown_order().iter().enumerate() {
         let (construct, reverse, text) = match survey.item(id) {
             Some(item) => (item.construct.as_str(), item.reverse, item.text.as_str()),
