@@ -1,5 +1,5 @@
-//! `virtuesim validate FILE`: a scene file, or a condition file (told apart by the name of the
-//! file's top-level structure, `Scene(...)` or `Condition(...)`).
+//! `virtuesim validate FILE`: a scene file, a condition file or a survey file (told apart by the
+//! name of the file's top-level structure, `Scene(...)`, `Condition(...)` or `Survey(...)`).
 
 use std::path::PathBuf;
 
@@ -9,7 +9,7 @@ use super::{EXIT_INVALID_INPUT, Reported};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The scene file (or condition file) to check.
+    /// The scene file (or condition or survey file) to check.
     #[arg(default_value = "assets/scenes/toolkit.ron")]
     scene: PathBuf,
 }
@@ -30,6 +30,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.scene.display(),
             c.name,
             weights.join(", ")
+        );
+        return Ok(());
+    }
+    if top_level_structure(&text).as_deref() == Some("Survey") {
+        let s = virtuesim::study::Survey::from_text(&text, &args.scene).map_err(super::invalid)?;
+        println!(
+            "{}: survey \"{}\" is valid ({} statements on {} constructs, scale {}–{}, attention check at position {})",
+            args.scene.display(),
+            s.title,
+            s.items.len(),
+            s.constructs.len(),
+            s.scale.min,
+            s.scale.max,
+            s.attention_check.position
         );
         return Ok(());
     }

@@ -9,15 +9,15 @@ pub fn williams_square(n: usize) -> Vec<Vec<usize>> {
         return Vec::new();
     }
     // First row 0, 1, n−1, 2, n−2, …; row r adds r (mod n).
-    let mut first = Vec::with_capacity(n);
-    let (mut low, mut high) = (0usize, n);
-    for i in 0..n {
-        if i % 2 == 0 {
+    let mut first = vec![0];
+    let (mut low, mut high) = (1usize, n - 1);
+    for i in 1..n {
+        if i % 2 == 1 {
             first.push(low);
             low += 1;
         } else {
-            high -= 1;
             first.push(high);
+            high -= 1;
         }
     }
     let mut rows: Vec<Vec<usize>> = (0..n)
