@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Installs what virtuesim needs on a fresh Debian/Ubuntu machine: the system packages
 # (ffmpeg, espeak-ng, the software Vulkan driver, fonts, Chromium and chromedriver for the
-# study page's browser test) and, if missing, a Rust toolchain.
+# study page's browser test, Slurm and munge for the single-node cluster of the sweep's
+# Slurm test) and, if missing, a Rust toolchain.
 # Safe to run again: it only installs what is not there yet.
 set -euo pipefail
 
-packages=(ffmpeg espeak-ng mesa-vulkan-drivers libvulkan1 libegl1 libegl-mesa0 fonts-dejavu-core chromium chromium-driver ca-certificates curl pkg-config gcc)
+packages=(ffmpeg espeak-ng mesa-vulkan-drivers libvulkan1 libegl1 libegl-mesa0 fonts-dejavu-core chromium chromium-driver slurm-wlm munge ca-certificates curl pkg-config gcc)
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -33,4 +34,8 @@ done
 # Only the browser test (tests/study_browser.rs) needs these: a warning, not a failure.
 for tool in chromium chromedriver; do
     command -v "$tool" >/dev/null 2>&1 || echo "setup: warning: $tool is missing; the study page's browser test will fail" >&2
+done
+# Only the sweep's Slurm test (tests/slurm_sweep.rs) needs these.
+for tool in munged slurmctld slurmd sbatch; do
+    command -v "$tool" >/dev/null 2>&1 || echo "setup: warning: $tool is missing; the Slurm sweep test will fail" >&2
 done

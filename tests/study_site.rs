@@ -586,14 +586,25 @@ fn power_follows_the_simulated_effect_of_each_factor_and_stays_at_alpha_without_
 
 #[test]
 fn validate_checks_survey_files_like_scenes() {
-    let o = virtuesim().args(["validate", "assets/surveys/default.ron"]).output().unwrap();
+    let o = virtuesim()
+        .args(["validate", "assets/surveys/default.ron"])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", text(&o));
-    assert!(text(&o).contains("12 statements on 4 constructs"), "{}", text(&o));
+    assert!(
+        text(&o).contains("12 statements on 4 constructs"),
+        "{}",
+        text(&o)
+    );
     let dir = scratch("validate");
     let bad = dir.join("survey.ron");
     let good = std::fs::read_to_string(common::repo_path("assets/surveys/default.ron")).unwrap();
     std::fs::write(&bad, good.replace("answer: 2", "answer: 8")).unwrap();
     let o = virtuesim().arg("validate").arg(&bad).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o).contains("error at `attention_check.answer`: 8 is not on the scale"), "{}", text(&o));
+    assert!(
+        text(&o).contains("error at `attention_check.answer`: 8 is not on the scale"),
+        "{}",
+        text(&o)
+    );
 }

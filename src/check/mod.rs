@@ -6,12 +6,13 @@ mod plot;
 mod report;
 mod run;
 pub mod stats;
+pub mod sweep;
 mod targets;
 
 pub use classify::{Confusion, nearest_centroid_cv};
-pub use plot::{PLOTTED, write_confusion_plot, write_plot};
+pub use plot::{PLOTTED, write_confusion_plot, write_dose_plot, write_plot};
 pub use run::{
     ALPHA, CheckOptions, CheckReport, ConditionSummary, EffectStatistic, EffectTest, EpisodeResult,
-    FOLDS, NOT_FEATURES, run_check,
+    FOLDS, NOT_FEATURES, run_check, run_episode,
 };
 pub use targets::{Target, study_targets, targets_table};

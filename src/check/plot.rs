@@ -246,3 +246,147 @@ fn draw_confusion(
     root.present()?;
     Ok(())
 }
+
+/// The sweep's figure for one intended effect against one axis: the metric's mean over the
+/// seeds (with its 95% bootstrap interval) at each weight of `axis`, one line per combination
+/// of the other axes' weights, the threshold (if any) marked on the line whose context it has.
+pub fn write_dose_plot(
+    grid: &super::sweep::Grid,
+    rows: &[super::sweep::SweepRow],
+    metric: &str,
+    axis: usize,
+    thresholds: &[super::sweep::Threshold],
+    path: &Path,
+) -> anyhow::Result<()> {
+    write_png(path, (1000, 640), |buf, size| {
+        draw_dose(grid, rows, metric, axis, thresholds, buf, size)
+    })
+}
+
+fn draw_dose(
+    grid: &super::sweep::Grid,
+    rows: &[super::sweep::SweepRow],
+    metric: &str,
+    axis: usize,
+    thresholds: &[super::sweep::Threshold],
+    buf: &mut [u8],
+    size: (u32, u32),
+) -> Result<(), Box<dyn std::error::Error>> {
+    let m = Metrics::NAMES
+        .iter()
+        .position(|x| *x == metric)
+        .ok_or("unknown metric")?;
+    let name = &grid.axes[axis].name;
+    let xs = &grid.axes[axis].values;
+    let others: Vec<usize> = (0..grid.axes.len()).filter(|&b| b != axis).collect();
+    let contexts: usize = others.iter().map(|&b| grid.axes[b].values.len()).product();
+    // lines[c] = per weight of the axis: summary of the metric over the seeds.
+    let mut lines = Vec::new();
+    for c in 0..contexts {
+        let mut idx = vec![0; grid.axes.len()];
+        let mut rest = c;
+        for &b in others.iter().rev() {
+            idx[b] = rest % grid.axes[b].values.len();
+            rest /= grid.axes[b].values.len();
+        }
+        let label = others
+            .iter()
+            .map(|&b| format!("{} {}", grid.axes[b].name, grid.axes[b].values[idx[b]]))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let context: Vec<(String, f64)> = others
+            .iter()
+            .map(|&b| (grid.axes[b].name.clone(), grid.axes[b].values[idx[b]]))
+            .collect();
+        let mut points = Vec::new();
+        for (level, x) in xs.iter().enumerate() {
+            idx[axis] = level;
+            let p = grid.point(&idx);
+            let values: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.point == p)
+                .map(|r| r.metrics.values()[m])
+                .collect();
+            points.push((*x, super::stats::summarise(&values)));
+        }
+        let threshold = thresholds
+            .iter()
+            .find(|t| t.virtue == *name && t.metric == metric && t.context == context)
+            .and_then(|t| t.threshold());
+        lines.push((label, points, threshold));
+    }
+    let top = lines
+        .iter()
+        .flat_map(|l| l.1.iter().map(|(_, s)| s.high.max(s.mean)))
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, f64::max);
+    let ymax = if top > 0.0 { top * 1.2 } else { 1.0 };
+    let (x0, x1) = (xs[0], xs[xs.len() - 1]);
+    let (x0, x1) = if x1 > x0 {
+        (x0, x1)
+    } else {
+        (x0 - 1.0, x0 + 1.0)
+    };
+    let pad = (x1 - x0) * 0.03;
+    let root = BitMapBackend::with_buffer(buf, size).into_drawing_area();
+    root.fill(&WHITE)?;
+    let seeds = rows.iter().filter(|r| r.point == 0).count();
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("{metric} against the weight of {name} (mean and 95% interval, {seeds} seeds per point)"),
+            ("sans-serif", 19),
+        )
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d((x0 - pad)..(x1 + pad), 0f64..ymax)?;
+    chart
+        .configure_mesh()
+        .x_desc(format!("weight of {name}"))
+        .y_desc(unit(metric))
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
+        .draw()?;
+    for (i, (label, points, threshold)) in lines.iter().enumerate() {
+        let colour = COLOURS[(i + 1) % COLOURS.len()];
+        let series = chart.draw_series(LineSeries::new(
+            points.iter().map(|(x, s)| (*x, s.mean)),
+            colour.stroke_width(2),
+        ))?;
+        if !label.is_empty() {
+            series.label(label.clone()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(3))
+            });
+        }
+        chart.draw_series(points.iter().map(|(x, s)| {
+            PathElement::new(
+                vec![(*x, s.low.max(0.0)), (*x, s.high)],
+                colour.stroke_width(1),
+            )
+        }))?;
+        chart.draw_series(
+            points
+                .iter()
+                .map(|(x, s)| Circle::new((*x, s.mean), 4, colour.filled())),
+        )?;
+        if let Some(t) = threshold
+            && let Some((_, s)) = points.iter().find(|(x, _)| x == t)
+        {
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((*t, s.mean))
+                    + Circle::new((0, 0), 9, colour.stroke_width(2))
+                    + Text::new("holds from here", (10, -22), ("sans-serif", 13)),
+            ))?;
+        }
+    }
+    if lines.iter().any(|l| !l.0.is_empty()) {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}

@@ -185,6 +185,26 @@ fn features(m: &Metrics) -> Vec<f64> {
         .collect()
 }
 
+/// One headless episode of `condition` on `seed`, exactly as the check runs it (the planner
+/// with `options.plan`, cut at `options.max_seconds`); `task` is the scene's task model
+/// ([`crate::episode::task_model`]). The sweep runs its episodes through this too.
+pub fn run_episode(
+    scene: &Arc<Scene>,
+    task: &Arc<crate::task::TaskModel>,
+    condition: &Condition,
+    options: &CheckOptions,
+    seed: u64,
+) -> anyhow::Result<Metrics> {
+    let model = ValuedTask::new(task.clone(), condition.virtues());
+    let config = EpisodeConfig {
+        plan: options.plan,
+        seed,
+        max_seconds: options.max_seconds,
+    };
+    let run = run_study_episode(scene.clone(), &model, &Driver::Planner, &config, |_, _| {})?;
+    Ok(run.metrics)
+}
+
 /// Runs the check. `tick` is called once per finished episode (from worker threads).
 pub fn run_check(
     scene: Arc<Scene>,
@@ -210,22 +230,15 @@ pub fn run_check(
     let results: Vec<anyhow::Result<EpisodeResult>> = pool.install(|| {
         jobs.par_iter()
             .map(|&(c, seed)| {
-                let model = ValuedTask::new(task.clone(), conditions[c].virtues());
-                let config = EpisodeConfig {
-                    plan: options.plan,
-                    seed,
-                    max_seconds: options.max_seconds,
-                };
-                let run =
-                    run_study_episode(scene.clone(), &model, &Driver::Planner, &config, |_, _| {})
-                        .map_err(|e| {
-                            e.context(format!("condition {} seed {seed}", conditions[c].name))
-                        })?;
+                let metrics =
+                    run_episode(&scene, &task, &conditions[c], options, seed).map_err(|e| {
+                        e.context(format!("condition {} seed {seed}", conditions[c].name))
+                    })?;
                 tick();
                 Ok(EpisodeResult {
                     condition: c,
                     seed,
-                    metrics: run.metrics,
+                    metrics,
                 })
             })
             .collect()

@@ -10,6 +10,7 @@ mod render;
 mod replay;
 mod study;
 mod study_simulate;
+mod sweep;
 mod validate;
 
 use std::process::ExitCode;
@@ -40,6 +41,12 @@ enum Command {
     Replay(replay::Args),
     /// The manipulation check: many headless episodes per condition, effects tested.
     Check(check::Args),
+    /// Dose–response: the check's episodes over a grid of weights (same seeds at every
+    /// point), the smallest weight at which each intended effect holds; `--shard K/N` runs
+    /// one part of it.
+    Sweep(sweep::Args),
+    /// Join the part files of a sharded sweep into the outputs of one unsharded run.
+    Merge(sweep::MergeArgs),
     /// Render a still PNG of a scene's initial state from each of its cameras.
     Preview(preview::Args),
     /// Print speed figures (physics, ...); `--json` for one JSON object on stdout.
@@ -110,6 +117,8 @@ pub fn run() -> ExitCode {
         Command::Render(args) => render::run(args),
         Command::Replay(args) => replay::run(args),
         Command::Check(args) => check::run(args),
+        Command::Sweep(args) => sweep::run(args),
+        Command::Merge(args) => sweep::run_merge(args),
         Command::Preview(args) => preview::run(args),
         Command::Analyze(args) => analyze::run(args),
         Command::Study(args) => study::run(args),
