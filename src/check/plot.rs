@@ -349,10 +349,10 @@ fn draw_dose(
         .draw()?;
     for (i, (label, points, threshold)) in lines.iter().enumerate() {
         let colour = COLOURS[(i + 1) % COLOURS.len()];
-        let series = chart.draw_series(LineSeries::new(
-            points.iter().map(|(x, s)| (*x, s.mean)),
+        let series = chart.draw_series(std::iter::once(PathElement::new(
+            points.iter().map(|(x, s)| (*x, s.mean)).collect::<Vec<_>>(),
             colour.stroke_width(2),
-        ))?;
+        )))?;
         if !label.is_empty() {
             series.label(label.clone()).legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(3))

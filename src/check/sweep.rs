@@ -572,6 +572,8 @@ pub fn thresholds(grid: &Grid, rows: &[SweepRow]) -> Vec<Threshold> {
                     } else {
                         diffs.iter().sum::<f64>() / diffs.len() as f64
                     };
+                    // (+ 0.0: no "-0" in the files when nothing differs.)
+                    let mean = mean + 0.0;
                     levels.push((axis.values[level], test, mean, holds(&test, mean)));
                 }
                 idx[a] = 0;
