@@ -750,8 +750,8 @@ mod tests {
     #[test]
     fn a_threshold_is_the_smallest_weight_with_a_significant_paired_effect() {
         let g = Grid::parse("generosity=0:2:3").unwrap();
-        // Weight 1 gives one more item in 3 of 10 seeds (mean 0.3 but p too large?), weight 2
-        // one more in every seed.
+        // Weight 1 gives one more item in 3 of 10 seeds (3 non-zero pairs: the test cannot
+        // reach p < 0.05), weight 2 one more in every seed.
         let mut rows = Vec::new();
         for s in 1..=10 {
             rows.push(row(0, s, 0));
@@ -764,7 +764,7 @@ mod tests {
         assert_eq!(items.threshold(), Some(2.0));
         let csv = thresholds_csv("s", &g, 10, &t);
         assert!(
-            csv.contains("s,generosity,items_given,higher,0,10,2,"),
+            csv.contains("s,generosity,items_given,higher,0,,10,2,"),
             "{csv}"
         );
     }
