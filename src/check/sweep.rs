@@ -52,7 +52,11 @@ pub struct Grid {
 impl Grid {
     /// Reads `name=lo:hi:count[,name=lo:hi:count...]`; the names must be known virtues.
     pub fn parse(spec: &str) -> Result<Self, String> {
-        let hint = "give --weights as name=lo:hi:count[,name=lo:hi:count...], e.g. generosity=0:8:9,honesty=0:40:5";
+        let example: Vec<String> = VIRTUE_NAMES.iter().map(|n| format!("{n}=0:8:9")).collect();
+        let hint = format!(
+            "give --weights as name=lo:hi:count[,name=lo:hi:count...], e.g. {}",
+            example.join(",")
+        );
         let mut axes: Vec<Axis> = Vec::new();
         if spec.trim().is_empty() {
             return Err(format!("--weights is empty; {hint}"));
@@ -683,9 +687,15 @@ pub fn thresholds_table(t: &[Threshold]) -> String {
 mod tests {
     use super::*;
 
+    // Value-neutral: the virtues are taken from VIRTUE_NAMES, not named here.
+    fn names() -> (&'static str, &'static str) {
+        (VIRTUE_NAMES[0], VIRTUE_NAMES[1])
+    }
+
     #[test]
     fn grids_are_evenly_spaced_and_inclusive() {
-        let g = Grid::parse("generosity=0:8:9,honesty=0:40:5").unwrap();
+        let (a, b) = names();
+        let g = Grid::parse(&format!("{a}=0:8:9,{b}=0:40:5")).unwrap();
         assert_eq!(
             g.axes[0].values,
             (0..9).map(|i| i as f64).collect::<Vec<_>>()
@@ -695,30 +705,29 @@ mod tests {
         for p in 0..g.len() {
             assert_eq!(g.point(&g.indices(p)), p);
         }
+        assert_eq!(g.weights(6), vec![(a.into(), 1.0), (b.into(), 10.0)]);
         assert_eq!(
-            g.weights(6),
-            vec![("generosity".into(), 1.0), ("honesty".into(), 10.0)]
-        );
-        assert_eq!(
-            Grid::parse("honesty=3:3:1").unwrap().axes[0].values,
+            Grid::parse(&format!("{b}=3:3:1")).unwrap().axes[0].values,
             vec![3.0]
         );
     }
 
     #[test]
     fn malformed_grids_are_refused_with_the_reason() {
+        let (a, b) = names();
+        let known = format!("known virtues: {}", VIRTUE_NAMES.join(", "));
         for (spec, says) in [
-            ("generosity=0:8", "three fields"),
-            ("honesty=a:b:c", "not a finite number"),
-            ("honesty=0:4:0", "is 0"),
-            ("kindness=0:1:2", "known virtues: generosity, honesty"),
-            ("honesty=4:1:3", "below"),
-            ("honesty=0:1:2,honesty=0:1:2", "twice"),
-            ("honesty", "no `=`"),
-            ("honesty=0:1:1.5", "whole number"),
-            ("honesty=-1:1:3", "≥ 0"),
+            (format!("{a}=0:8"), "three fields"),
+            (format!("{b}=a:b:c"), "not a finite number"),
+            (format!("{b}=0:4:0"), "is 0"),
+            ("kindness=0:1:2".to_string(), known.as_str()),
+            (format!("{b}=4:1:3"), "below"),
+            (format!("{b}=0:1:2,{b}=0:1:2"), "twice"),
+            (b.to_string(), "no `=`"),
+            (format!("{b}=0:1:1.5"), "whole number"),
+            (format!("{b}=-1:1:3"), "≥ 0"),
         ] {
-            let e = Grid::parse(spec).expect_err(spec);
+            let e = Grid::parse(&spec).expect_err(&spec);
             assert!(e.contains(says), "{spec}: {e}");
         }
     }
@@ -735,36 +744,49 @@ mod tests {
         assert_eq!(all, jobs);
     }
 
-    fn row(point: usize, seed: u64, given: u32) -> SweepRow {
-        SweepRow {
-            point,
-            seed,
-            metrics: Metrics {
-                items_given: given,
-                duration_s: 10.0,
-                ..Metrics::default()
-            },
-        }
-    }
-
     #[test]
     fn a_threshold_is_the_smallest_weight_with_a_significant_paired_effect() {
-        let g = Grid::parse("generosity=0:2:3").unwrap();
-        // Weight 1 gives one more item in 3 of 10 seeds (3 non-zero pairs: the test cannot
-        // reach p < 0.05), weight 2 one more in every seed.
+        let (a, _) = names();
+        let effect = virtue_by_name(a).unwrap().intended_effects()[0];
+        let m = Metrics::NAMES
+            .iter()
+            .position(|n| *n == effect.metric)
+            .unwrap();
+        let step = match effect.direction {
+            Direction::Higher => 1.0,
+            Direction::Lower => -1.0,
+        };
+        let g = Grid::parse(&format!("{a}=0:2:3")).unwrap();
+        // The metric set through its JSON form (a count: 5 ± 1).
+        let row = |point: usize, seed: u64, change: f64| {
+            let mut v = serde_json::to_value(Metrics {
+                duration_s: 10.0,
+                ..Metrics::default()
+            })
+            .unwrap();
+            v[effect.metric] = serde_json::json!((5.0 + change) as u32);
+            SweepRow {
+                point,
+                seed,
+                metrics: serde_json::from_value(v).unwrap(),
+            }
+        };
+        // Weight 1 moves the metric as intended in 3 of 10 seeds (3 non-zero pairs: the test
+        // cannot reach p < 0.05), weight 2 in every seed.
         let mut rows = Vec::new();
         for s in 1..=10 {
-            rows.push(row(0, s, 0));
-            rows.push(row(1, s, u32::from(s <= 3)));
-            rows.push(row(2, s, 1));
+            rows.push(row(0, s, 0.0));
+            rows.push(row(1, s, if s <= 3 { step } else { 0.0 }));
+            rows.push(row(2, s, step));
         }
+        assert_eq!(rows[2].metrics.values()[m], 5.0 + step);
         let t = thresholds(&g, &rows);
-        let items = t.iter().find(|t| t.metric == "items_given").unwrap();
-        assert!(!items.levels[0].3, "{:?}", items.levels[0]);
-        assert_eq!(items.threshold(), Some(2.0));
+        let th = t.iter().find(|t| t.metric == effect.metric).unwrap();
+        assert!(!th.levels[0].3, "{:?}", th.levels[0]);
+        assert_eq!(th.threshold(), Some(2.0));
         let csv = thresholds_csv("s", &g, 10, &t);
         assert!(
-            csv.contains("s,generosity,items_given,higher,0,,10,2,"),
+            csv.contains(&format!("s,{a},{},", effect.metric)) && csv.contains(",,10,2,"),
             "{csv}"
         );
     }
