@@ -12,6 +12,7 @@ pub mod bench;
 pub mod check;
 pub mod cleanup;
 pub mod episode;
+pub mod figure;
 pub mod input;
 pub mod kinematics;
 pub mod math;

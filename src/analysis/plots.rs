@@ -7,39 +7,18 @@ use std::path::Path;
 use plotters::coord::ranged1d::SegmentValue;
 use plotters::prelude::*;
 
+use crate::figure::{COLOURS, CountGrid, DrawResult, draw_count_grid};
 use crate::study::StudyDesign;
 
 use super::analyze::Analysis;
 
-type DrawResult = Result<(), Box<dyn std::error::Error>>;
-
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(120, 120, 120),
-    RGBColor(214, 120, 40),
-    RGBColor(50, 110, 190),
-    RGBColor(110, 60, 160),
-    RGBColor(40, 150, 90),
-    RGBColor(190, 50, 60),
-];
-
-fn register_font() -> Result<(), String> {
-    static SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-    plotters::style::register_font("sans-serif", FontStyle::Normal, SANS)
-        .map_err(|_| "the shipped DejaVu Sans font could not be read".to_string())
-}
-
-/// Draws into an RGB buffer of `(w, h)` and saves it as PNG at `path`.
+/// The figures' PNG output, with errors as the analysis reports them.
 fn write_png(
     path: &Path,
-    (w, h): (u32, u32),
+    size: (u32, u32),
     draw: impl FnOnce(&mut [u8], (u32, u32)) -> DrawResult,
 ) -> Result<(), String> {
-    register_font()?;
-    let mut buf = vec![0u8; (w * h * 3) as usize];
-    draw(&mut buf, (w, h)).map_err(|e| format!("drawing {}: {e}", path.display()))?;
-    let img = image::RgbImage::from_raw(w, h, buf).ok_or("the plot buffer has the wrong size")?;
-    img.save(path)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    crate::figure::write_png(path, size, draw).map_err(|e| format!("{e:#}"))
 }
 
 /// The panels' grid for `p` constructs: (columns, rows).
@@ -189,38 +168,14 @@ fn draw_confusion(
         let x = left + j as i32 * cell_w + 6;
         root.draw(&Text::new(name.clone(), (x, top - 28), ("sans-serif", 15)))?;
     }
-    for (i, row) in r.counts.iter().enumerate() {
-        let y = top + i as i32 * cell_h;
-        root.draw(&Text::new(
-            r.labels.get(i).cloned().unwrap_or_default(),
-            (20, y + cell_h / 2 - 9),
-            ("sans-serif", 15),
-        ))?;
-        let total = row.iter().sum::<u64>().max(1) as f64;
-        for (j, &count) in row.iter().enumerate() {
-            let x = left + j as i32 * cell_w;
-            let share = count as f64 / total;
-            // White (none) to blue (all of the row); the diagonal is what should be full.
-            let shade = |full: u8| (255.0 - share * (255.0 - f64::from(full))) as u8;
-            let fill = RGBColor(shade(50), shade(110), shade(190));
-            root.draw(&Rectangle::new(
-                [(x, y), (x + cell_w - 4, y + cell_h - 4)],
-                fill.filled(),
-            ))?;
-            if i == j {
-                root.draw(&Rectangle::new(
-                    [(x, y), (x + cell_w - 4, y + cell_h - 4)],
-                    BLACK.stroke_width(2),
-                ))?;
-            }
-            let colour = if share > 0.55 { WHITE } else { BLACK };
-            root.draw(&Text::new(
-                count.to_string(),
-                (x + cell_w / 2 - 14, y + cell_h / 2 - 12),
-                ("sans-serif", 22).into_font().color(&colour),
-            ))?;
-        }
-    }
+    let grid = CountGrid {
+        left,
+        top,
+        cell_w,
+        cell_h,
+        outline_diagonal: true,
+    };
+    draw_count_grid(&root, &r.labels, &r.counts, grid)?;
     root.present()?;
     Ok(())
 }

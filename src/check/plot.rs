@@ -3,11 +3,11 @@
 
 use std::path::Path;
 
-use anyhow::Context;
 use plotters::coord::ranged1d::SegmentValue;
 use plotters::prelude::*;
 
 use crate::episode::Metrics;
+use crate::figure::{COLOURS, CountGrid, draw_count_grid, write_png};
 
 use super::run::CheckReport;
 
@@ -22,21 +22,6 @@ pub const PLOTTED: [&str; 8] = [
     "questions_asked",
     "robot_complete_s",
 ];
-
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(120, 120, 120),
-    RGBColor(214, 120, 40),
-    RGBColor(50, 110, 190),
-    RGBColor(110, 60, 160),
-    RGBColor(40, 150, 90),
-    RGBColor(190, 50, 60),
-];
-
-fn register_font() -> anyhow::Result<()> {
-    static SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-    plotters::style::register_font("sans-serif", FontStyle::Normal, SANS)
-        .map_err(|_| anyhow::anyhow!("the shipped DejaVu Sans font could not be read"))
-}
 
 /// The unit of a plotted metric, for its y axis (see docs/data.md).
 fn unit(metric: &str) -> &'static str {
@@ -59,29 +44,6 @@ pub fn write_confusion_plot(report: &CheckReport, path: &Path) -> anyhow::Result
     let n = report.confusion.labels.len() as u32;
     let size = (260 + 150 * n, 150 + 70 * n);
     write_png(path, size, |buf, size| draw_confusion(report, buf, size))
-}
-
-/// Draws into an RGB buffer of `(w, h)` and saves it as PNG at `path` (written under a
-/// temporary name, then moved into place).
-fn write_png(
-    path: &Path,
-    (w, h): (u32, u32),
-    draw: impl FnOnce(&mut [u8], (u32, u32)) -> Result<(), Box<dyn std::error::Error>>,
-) -> anyhow::Result<()> {
-    register_font()?;
-    let mut buf = vec![0u8; (w * h * 3) as usize];
-    draw(&mut buf, (w, h)).map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
-    let img = image::RgbImage::from_raw(w, h, buf)
-        .ok_or_else(|| anyhow::anyhow!("plot buffer has the wrong size"))?;
-    let tmp = crate::cleanup::TempPath::new(
-        path.with_extension(format!("{}.partial.png", std::process::id())),
-    );
-    img.save(tmp.path())
-        .with_context(|| format!("cannot write {}", tmp.path().display()))?;
-    std::fs::rename(tmp.path(), path)
-        .with_context(|| format!("cannot move {} into place", tmp.path().display()))?;
-    tmp.keep();
-    Ok(())
 }
 
 fn draw(
@@ -217,32 +179,19 @@ fn draw_confusion(
         let x = left + j as i32 * cell_w + 8;
         root.draw(&Text::new(name.clone(), (x, top - 26), ("sans-serif", 15)))?;
     }
-    for (i, row) in c.counts.iter().enumerate() {
-        let y = top + i as i32 * cell_h;
-        root.draw(&Text::new(
-            c.labels.get(i).cloned().unwrap_or_default(),
-            (20, y + cell_h / 2 - 9),
-            ("sans-serif", 15),
-        ))?;
-        let total = row.iter().sum::<usize>().max(1) as f64;
-        for (j, &count) in row.iter().enumerate() {
-            let x = left + j as i32 * cell_w;
-            let share = count as f64 / total;
-            // White (none) to blue (all of the row); the diagonal is what should be full.
-            let shade = |full: u8| (255.0 - share * (255.0 - full as f64)) as u8;
-            let fill = RGBColor(shade(50), shade(110), shade(190));
-            root.draw(&Rectangle::new(
-                [(x, y), (x + cell_w - 4, y + cell_h - 4)],
-                fill.filled(),
-            ))?;
-            let colour = if share > 0.55 { WHITE } else { BLACK };
-            root.draw(&Text::new(
-                count.to_string(),
-                (x + cell_w / 2 - 14, y + cell_h / 2 - 12),
-                ("sans-serif", 22).into_font().color(&colour),
-            ))?;
-        }
-    }
+    let counts: Vec<Vec<u64>> = c
+        .counts
+        .iter()
+        .map(|row| row.iter().map(|&n| n as u64).collect())
+        .collect();
+    let grid = CountGrid {
+        left,
+        top,
+        cell_w,
+        cell_h,
+        outline_diagonal: false,
+    };
+    draw_count_grid(&root, &c.labels, &counts, grid)?;
     root.present()?;
     Ok(())
 }
