@@ -12,12 +12,14 @@
 //! fail (they are never skipped).
 
 mod common;
+
+use common::{output_text as text, virtuesim};
 #[path = "common/webdriver.rs"]
 mod webdriver;
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Stdio};
 use std::sync::OnceLock;
 use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant};
@@ -34,20 +36,6 @@ impl<T> Must<T> for Result<T, String> {
     fn must(self, what: &str) -> T {
         self.unwrap_or_else(|e| panic!("{what}: {e}"))
     }
-}
-
-fn virtuesim() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_virtuesim"));
-    c.current_dir(common::repo_path(""));
-    c
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
 }
 
 /// Where the screenshots go: `target/study-browser/`.

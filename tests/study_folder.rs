@@ -4,6 +4,8 @@
 
 mod common;
 
+use common::{output_text as text, virtuesim};
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -28,12 +30,6 @@ fn render_args(out: &Path, seconds: &str) -> Vec<String> {
     .collect()
 }
 
-fn virtuesim() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_virtuesim"));
-    c.current_dir(common::repo_path(""));
-    c
-}
-
 fn render(out: &Path, extra: &[&str]) -> Output {
     virtuesim()
         .args(render_args(out, "4"))
@@ -41,14 +37,6 @@ fn render(out: &Path, extra: &[&str]) -> Output {
         .args(extra)
         .output()
         .expect("run virtuesim render")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
 }
 
 /// Every file in `dir` (hidden ones included) with its contents.

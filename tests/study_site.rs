@@ -5,28 +5,16 @@
 
 mod common;
 
+use common::{output_text as text, virtuesim};
+
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Output, Stdio};
 use std::sync::OnceLock;
 
 use virtuesim::study::design::StudyDesign;
 use virtuesim::study::{parse_responses, read_responses, write_responses};
-
-fn virtuesim() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_virtuesim"));
-    c.current_dir(common::repo_path(""));
-    c
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!(

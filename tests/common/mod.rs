@@ -29,3 +29,19 @@ pub fn area(scene: &Scene, id: &str) -> usize {
         .area_index(id)
         .unwrap_or_else(|| panic!("no area {id}"))
 }
+
+/// The virtuesim binary of this build, run from the repository root.
+pub fn virtuesim() -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_virtuesim"));
+    c.current_dir(repo_path(""));
+    c
+}
+
+/// A finished command's stdout and stderr together, for assertions and failure messages.
+pub fn output_text(o: &std::process::Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
