@@ -13,6 +13,7 @@ pub mod check;
 pub mod cleanup;
 pub mod episode;
 pub mod figure;
+pub mod infer;
 pub mod input;
 pub mod kinematics;
 pub mod math;

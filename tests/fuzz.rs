@@ -208,6 +208,9 @@ const TOKENS: &[&str] = &[
     "check",
     "replay",
     "validate",
+    "infer",
+    "sweep",
+    "merge",
     "--seeds",
     "--sims",
     "--max-seconds",
@@ -255,6 +258,13 @@ const TOKENS: &[&str] = &[
     "--no-audio",
     "--overlay",
     "--demo",
+    "--weights",
+    "generosity=0:1:2",
+    "honesty=0:1:2,honesty=0:2:2",
+    "--beta-max",
+    "--replan-check",
+    "--shard",
+    "1/2",
 ];
 
 #[test]
@@ -284,6 +294,18 @@ fn random_command_lines_exit_0_1_or_2_and_never_panic_or_hang() {
                 .iter()
                 .map(|s| s.to_string()),
             );
+            args.push(out.join(i.to_string()).to_string_lossy().into_owned());
+        }
+        // `sweep` (given --weights) runs episodes and `infer` (given logs) plans: with few
+        // simulations, short episodes and a coarse likelihood grid.
+        let short: &[&str] = match args.first().map(String::as_str) {
+            Some("infer") => &["--sims", "20", "--resolution", "3", "--replan-check", "0"],
+            Some("sweep") => &["--sims", "20", "--seeds", "1", "--max-seconds", "0.5"],
+            _ => &[],
+        };
+        if !short.is_empty() {
+            args.extend(short.iter().map(|s| s.to_string()));
+            args.push("--out".into());
             args.push(out.join(i.to_string()).to_string_lossy().into_owned());
         }
         let started = Instant::now();

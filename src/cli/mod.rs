@@ -5,6 +5,8 @@ mod analyze;
 mod bench;
 mod bench_pomdp;
 mod check;
+mod infer;
+mod infer_round_trip;
 mod preview;
 mod render;
 mod replay;
@@ -47,6 +49,9 @@ enum Command {
     Sweep(sweep::Args),
     /// Join the part files of a sharded sweep into the outputs of one unsharded run.
     Merge(sweep::MergeArgs),
+    /// The virtue weights (and a rationality) that best explain the robot's actions in
+    /// episode logs, with 95% intervals; `--round-trip` infers them back from fresh episodes.
+    Infer(infer::Args),
     /// Render a still PNG of a scene's initial state from each of its cameras.
     Preview(preview::Args),
     /// Print speed figures (physics, ...); `--json` for one JSON object on stdout.
@@ -119,6 +124,7 @@ pub fn run() -> ExitCode {
         Command::Check(args) => check::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => sweep::run_merge(args),
+        Command::Infer(args) => infer::run(args),
         Command::Preview(args) => preview::run(args),
         Command::Analyze(args) => analyze::run(args),
         Command::Study(args) => study::run(args),

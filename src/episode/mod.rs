@@ -39,8 +39,8 @@ pub use model_run::{
 pub use out_lock::{LOCK_FILE, LockError, OutputLock};
 pub use record::record_episode;
 pub use replay::{
-    DecisionStability, Divergence, ReplayMode, ReplayReport, config_for_log, decision_stability,
-    model_for_log, playback_driver, replay, stability_summary,
+    DecisionStability, Divergence, ReplayMode, ReplayReport, checked_model, config_for_log,
+    decision_stability, model_for_log, playback_driver, replay, stability_summary,
 };
 pub use script::{Script, ScriptError, ScriptStep};
 pub use study::{

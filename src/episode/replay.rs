@@ -181,19 +181,13 @@ pub fn playback_driver(log: &EpisodeLog) -> Driver {
     )
 }
 
-/// Re-simulates `log` in `scene` and compares. `on_step` sees the world after every step
-/// (for re-rendering). Errors: a log that cannot drive this scene (unknown virtue, a script
-/// log with [`ReplayMode::Replan`], a planner failure).
-pub fn replay(
-    log: &EpisodeLog,
-    scene: Arc<Scene>,
-    mode: ReplayMode,
-    on_step: impl FnMut(&World, &[SpokenLine]),
-) -> anyhow::Result<(ReplayReport, EpisodeRun)> {
-    let started = std::time::Instant::now();
+/// The planner's model for `log` after every check that the log can drive `scene`: its
+/// digest, its header (scene, task model and agent hashes) and every decision's action. The
+/// error names the field that disagrees and what to do.
+pub fn checked_model(log: &EpisodeLog, scene: &Scene) -> anyhow::Result<ValuedTask> {
     check_digest(log)?;
-    let model = model_for_log(log, &scene)?;
-    check_header(log, &scene, &model)?;
+    let model = model_for_log(log, scene)?;
+    check_header(log, scene, &model)?;
     if let Some((i, d)) = log
         .decisions
         .iter()
@@ -207,6 +201,20 @@ pub fn replay(
             model.task.spec.kinds()
         );
     }
+    Ok(model)
+}
+
+/// Re-simulates `log` in `scene` and compares. `on_step` sees the world after every step
+/// (for re-rendering). Errors: a log that cannot drive this scene (unknown virtue, a script
+/// log with [`ReplayMode::Replan`], a planner failure).
+pub fn replay(
+    log: &EpisodeLog,
+    scene: Arc<Scene>,
+    mode: ReplayMode,
+    on_step: impl FnMut(&World, &[SpokenLine]),
+) -> anyhow::Result<(ReplayReport, EpisodeRun)> {
+    let started = std::time::Instant::now();
+    let model = checked_model(log, &scene)?;
     let driver = match mode {
         ReplayMode::Playback => playback_driver(log),
         ReplayMode::Replan => {
@@ -446,9 +454,7 @@ pub fn decision_stability(
             log.driver
         );
     }
-    check_digest(log)?;
-    let model = model_for_log(log, &scene)?;
-    check_header(log, &scene, &model)?;
+    let model = checked_model(log, &scene)?;
     let config = config_for_log(log);
     let mut beliefs = Vec::new();
     run_study_episode_probed(
