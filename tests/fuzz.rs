@@ -299,12 +299,12 @@ fn random_command_lines_exit_0_1_or_2_and_never_panic_or_hang() {
         // `sweep` (given --weights) runs episodes and `infer` (given logs) plans: with few
         // simulations, short episodes and a coarse likelihood grid.
         let short: &[&str] = match args.first().map(String::as_str) {
-            Some("infer") => &["--sims", "20", "--resolution", "3", "--replan-check", "0"],
+            Some("infer") => &["--sims", "20", "--resolution", "3"],
             Some("sweep") => &["--sims", "20", "--seeds", "1", "--max-seconds", "0.5"],
             _ => &[],
         };
-        if !short.is_empty() {
-            args.extend(short.iter().map(|s| s.to_string()));
+        args.extend(short.iter().map(|s| s.to_string()));
+        if args.first().map(String::as_str) == Some("sweep") {
             args.push("--out".into());
             args.push(out.join(i.to_string()).to_string_lossy().into_owned());
         }

@@ -210,6 +210,9 @@ fn bad_input_is_exit_2_with_what_to_do() {
     refused(&[&log_s, "--sims", "0"], "--sims 0");
     refused(&[&log_s, "--beta-max=-1"], "--beta-max");
     refused(&[&log_s, "--round-trip"], "leave out the LOGs");
+    // Round-trip settings without --round-trip would be silently unused.
+    refused(&[&log_s, "--seeds", "3"], "--round-trip");
+    refused(&[&log_s, "--out", "/tmp/x"], "--round-trip");
     let dir = scratch("damaged");
     let bytes = std::fs::read(&log).expect("log");
     let cut = dir.join("cut.log.json");

@@ -50,21 +50,21 @@ pub struct Args {
     #[arg(long)]
     pub(super) round_trip: bool,
     /// Round trip: episodes per condition.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 10, requires = "round_trip")]
     pub(super) seeds: u64,
     /// Round trip: seed of the first episode.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, requires = "round_trip")]
     pub(super) first_seed: u64,
     /// Round trip: episode length limit in simulated seconds.
-    #[arg(long, default_value_t = 90.0)]
+    #[arg(long, default_value_t = 90.0, requires = "round_trip")]
     pub(super) max_seconds: f64,
     /// Round trip: episodes per condition re-planned at weights between the references, to
     /// compare with generalised policy improvement (0: none).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, requires = "round_trip")]
     pub(super) replan_check: u64,
     /// Round trip: output folder for its logs and round_trip.json (default:
     /// videos/<scene>/infer-round-trip/).
-    #[arg(long)]
+    #[arg(long, requires = "round_trip")]
     pub(super) out: Option<PathBuf>,
 }
 
