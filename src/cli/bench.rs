@@ -55,7 +55,8 @@ enum Which {
         #[arg(long)]
         json: bool,
     },
-    /// The generic planners on Tiger and RockSample(7,8) (see the README's table).
+    /// The generic planners on Tiger and RockSample(7,8) (see the README's table); with
+    /// `--problem` one row with generic leaf estimates only (see docs/pomdp_bench.md).
     Pomdp(PomdpArgs),
 }
 
@@ -74,6 +75,24 @@ pub struct PomdpArgs {
     pub seed: u64,
     #[arg(long)]
     pub json: bool,
+    /// Run one row on this problem: tiger, tiger3, rocksample or tag (episodes default 100).
+    #[arg(long)]
+    pub problem: Option<String>,
+    /// Planner of the one-row run: pomcp, pftdpw or despot.
+    #[arg(long, default_value = "despot")]
+    pub planner: String,
+    /// Leaf estimate of the one-row run: random, or mdp (the underlying MDP's value).
+    #[arg(long, default_value = "mdp")]
+    pub leaf: String,
+    /// DESPOT scenarios K (one-row run).
+    #[arg(long, default_value_t = 500)]
+    pub scenarios: usize,
+    /// DESPOT regularisation λ (one-row run).
+    #[arg(long, default_value_t = 0.0)]
+    pub lambda: f64,
+    /// Steps per episode (one-row run).
+    #[arg(long, default_value_t = 100)]
+    pub max_steps: usize,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {

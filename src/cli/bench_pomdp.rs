@@ -1,12 +1,17 @@
-//! `virtuesim bench pomdp`: Tiger and RockSample(7,8) with POMCP and PFT-DPW.
+//! `virtuesim bench pomdp`: Tiger and RockSample(7,8) with POMCP and PFT-DPW, or one row
+//! (`--problem`, `--planner`) with generic leaf estimates only.
 
 use std::io::IsTerminal;
 
+use virtuesim::pomdp::bench::single::{SingleOptions, run_single};
 use virtuesim::pomdp::bench::{BenchOptions, run as run_bench};
 
 use super::bench::PomdpArgs;
 
 pub fn run(args: PomdpArgs) -> anyhow::Result<()> {
+    if let Some(problem) = &args.problem {
+        return run_one(problem, &args);
+    }
     let mut opts = BenchOptions {
         sims: args.sims,
         budget_ms: args.budget_ms,
@@ -27,6 +32,49 @@ pub fn run(args: PomdpArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string(&report)?);
     } else {
         println!("{report}");
+    }
+    Ok(())
+}
+
+/// One row (`--problem`): generic leaf estimates only.
+fn run_one(problem: &str, args: &PomdpArgs) -> anyhow::Result<()> {
+    let opts = SingleOptions {
+        problem: problem.parse()?,
+        planner: args.planner.parse()?,
+        leaf: args.leaf.parse()?,
+        sims: args.sims,
+        budget_ms: args.budget_ms,
+        episodes: args.episodes.unwrap_or(100),
+        max_steps: args.max_steps,
+        seed: args.seed,
+        scenarios: args.scenarios,
+        lambda: args.lambda,
+        ..SingleOptions::default()
+    };
+    let chatty = std::io::stderr().is_terminal() && !args.json;
+    let report = run_single(&opts, |line| {
+        if chatty {
+            eprintln!("{line}");
+        }
+    })?;
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        let r = &report.row;
+        println!(
+            "{} {} ({}): {:.2} ± {:.2} over {} episodes, {:.2} ms/decision, {} depletions, \
+             reference {:?}, MDP solved in {:.0} ms",
+            r.planner,
+            r.problem,
+            r.budget,
+            r.mean_discounted_return,
+            r.standard_error,
+            r.episodes,
+            r.mean_decision_ms,
+            r.depletions,
+            r.reference,
+            report.mdp_solve_ms
+        );
     }
     Ok(())
 }

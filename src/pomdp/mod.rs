@@ -87,10 +87,18 @@ pub use belief::{
 pub use diagnostics::{ActionStats, Diagnostics};
 pub use error::PomdpError;
 pub use model::{Pomdp, Step};
+pub use planner::bounds::{
+    BlindDefault, DefaultPolicy, FnDefault, MdpUpper, QmdpDefault, RandomDefault, TrivialUpper,
+    UpperBound,
+};
+pub use planner::despot::{Despot, DespotConfig};
+pub use planner::mdp::{EnumerableStates, FnRollout, MdpLeaf, MdpValue, Transition};
 pub use planner::pft_dpw::{Backup, PftDpwConfig, Pftdpw, RootAllocation};
 pub use planner::pomcp::{Pomcp, PomcpConfig};
 pub use planner::rollout::{RolloutPolicy, UniformRollout};
 pub use planner::{Budget, auto_exploration, horizon_depth};
 pub use policy::{Decision, FnPolicy, PlaybackPolicy, Policy, RandomPolicy};
 pub use reward::{BeliefReward, MAX_REWARD_COMPONENTS, Reward};
-pub use simulate::{BeliefFeatures, BeliefSummary, History, HistoryStep, Simulator, mean_and_se};
+pub use simulate::{
+    BeliefFeatures, BeliefSummary, History, HistoryStep, InitialBelief, Simulator, mean_and_se,
+};

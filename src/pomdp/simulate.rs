@@ -59,6 +59,12 @@ impl<S, A: Clone, O> History<S, A, O> {
 /// Type of a user function summarising a belief into numbers for the history.
 pub type BeliefFeatures<S> = Arc<dyn Fn(&WeightedParticles<S>) -> Vec<f64>>;
 
+/// A user function building the agent's first belief from the true start state (for
+/// problems where part of the start is observed, e.g. the robot's cell in Tag) and the
+/// filter's particle count.
+pub type InitialBelief<S> =
+    Arc<dyn Fn(&S, usize, &mut SimRng) -> WeightedParticles<S> + Send + Sync>;
+
 /// Runs episodes. The seed is split into independent streams (world, agent, filter) with
 /// [`SimRng::fork`], so changing the planner's draws never changes the world's.
 pub struct Simulator<P: Pomdp> {
@@ -68,6 +74,9 @@ pub struct Simulator<P: Pomdp> {
     pub record_diagnostics: bool,
     pub belief_reward: Option<Arc<dyn BeliefReward<P::State, P::Action>>>,
     pub belief_features: Option<BeliefFeatures<P::State>>,
+    /// The agent's first belief given the true start state. `None`: `n_particles` draws
+    /// from `initial_state` (the start state is then not observed at all).
+    pub initial_belief: Option<InitialBelief<P::State>>,
 }
 
 impl<P: Pomdp> Simulator<P> {
@@ -78,6 +87,7 @@ impl<P: Pomdp> Simulator<P> {
             record_diagnostics: false,
             belief_reward: None,
             belief_features: None,
+            initial_belief: None,
         }
     }
 
@@ -119,7 +129,10 @@ impl<P: Pomdp> Simulator<P> {
         policy.reset();
         let gamma = problem.discount();
         let mut state = problem.initial_state(&mut world);
-        let mut belief = self.filter.initial_belief(problem, &mut filt);
+        let mut belief = match &self.initial_belief {
+            Some(f) => f(&state, self.filter.n_particles.max(1), &mut filt),
+            None => self.filter.initial_belief(problem, &mut filt),
+        };
         let mut reinvigorated = false;
         let mut steps = Vec::new();
         let mut disc = 1.0;

@@ -7,6 +7,7 @@
 
 pub mod baselines;
 pub mod scores;
+pub mod single;
 
 pub use baselines::{ExitImmediately, ListenTwiceThenOpen, ThresholdTiger};
 pub use scores::{EpisodeScore, score_rock_sample, score_tiger};
@@ -20,7 +21,7 @@ use crate::pomdp::planner::pomcp::{Pomcp, PomcpConfig};
 use crate::pomdp::policy::Policy;
 use crate::pomdp::problems::rock_sample::{RockRolloutMode, RockSample, RockSampleRollout};
 use crate::pomdp::problems::tiger::{Tiger, TigerRollout};
-use crate::pomdp::simulate::{History, Simulator, mean_and_se};
+use crate::pomdp::simulate::{History, InitialBelief, Simulator, mean_and_se};
 use crate::rng::SimRng;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -32,6 +33,8 @@ use std::time::Duration;
 pub enum PlannerKind {
     Pomcp,
     PftDpw,
+    /// AR-DESPOT; only in one-row runs ([`single`]): the default table has no DESPOT rows.
+    Despot,
 }
 
 impl PlannerKind {
@@ -39,6 +42,7 @@ impl PlannerKind {
         match self {
             Self::Pomcp => "pomcp",
             Self::PftDpw => "pft-dpw",
+            Self::Despot => "despot",
         }
     }
 }
@@ -49,6 +53,7 @@ impl std::str::FromStr for PlannerKind {
         match s.to_ascii_lowercase().as_str() {
             "pomcp" => Ok(Self::Pomcp),
             "pft-dpw" | "pftdpw" | "pft" => Ok(Self::PftDpw),
+            "despot" | "ar-despot" => Ok(Self::Despot),
             other => Err(PomdpError::InvalidConfig(format!(
                 "unknown planner {other:?}"
             ))),
@@ -119,10 +124,12 @@ pub fn default_sims(planner: PlannerKind, problem: &str) -> u64 {
         (PlannerKind::PftDpw, "tiger") => 300,
         (PlannerKind::Pomcp, _) => 20_000,
         (PlannerKind::PftDpw, _) => 40_000,
+        (PlannerKind::Despot, _) => single::DEFAULT_TRIALS,
     }
 }
 
-/// Simulations per decision of the throughput rows (see [`BenchOptions::throughput_rows`]).
+/// Simulations per decision of the throughput rows (see [`BenchOptions::throughput_rows`]);
+/// [`BenchOptions::sims`] overrides it.
 pub const THROUGHPUT_SIMS: u64 = 1000;
 
 /// UCB constant used for Tiger with POMCP in the bench. With the belief-aware
@@ -233,6 +240,10 @@ pub struct BenchRow {
     pub paired_difference: Option<(f64, f64)>,
     /// The same paired difference on the belief-expected returns.
     pub paired_expected_difference: Option<(f64, f64)>,
+    /// Belief updates that found no particle explaining the observation and reinvigorated
+    /// (see [`crate::pomdp::UpdateReport::reinvigorated`]), over all episodes. Hazard: the
+    /// update after an episode's last step is not recorded, so not counted.
+    pub depletions: u64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -308,6 +319,7 @@ struct Tally {
     decisions: u64,
     sims: u64,
     plan_ms: f64,
+    depletions: u64,
 }
 
 /// What one episode contributed to a [`Tally`].
@@ -317,6 +329,7 @@ struct EpisodeResult {
     decisions: u64,
     sims: u64,
     plan_ms: f64,
+    depletions: u64,
 }
 
 /// What every row of one problem shares: the problem, how its episodes are scored, their
@@ -327,6 +340,8 @@ struct Episodes<'a, P: Pomdp> {
     max_steps: usize,
     filter: &'a ParticleFilter,
     rng: &'a SimRng,
+    /// The agent's first belief given the true start (see [`Simulator::initial_belief`]).
+    initial_belief: Option<InitialBelief<P::State>>,
 }
 
 impl<P: Pomdp + Sync> Episodes<'_, P> {
@@ -350,6 +365,7 @@ impl<P: Pomdp + Sync> Episodes<'_, P> {
             max_steps,
             filter,
             rng,
+            ref initial_belief,
         } = *self;
         let mut t = Tally {
             returns: Vec::with_capacity(episodes),
@@ -359,10 +375,12 @@ impl<P: Pomdp + Sync> Episodes<'_, P> {
             decisions: 0,
             sims: 0,
             plan_ms: 0.0,
+            depletions: 0,
         };
         let one = |e: usize| -> Result<EpisodeResult, PomdpError> {
             let mut sim = Simulator::<P>::new(max_steps, filter.clone());
             sim.record_diagnostics = true;
+            sim.initial_belief = initial_belief.clone();
             let mut policy = make()?;
             let mut r = rng.fork(e as u64);
             let h = sim.run_episode(problem, &mut policy, &mut r)?;
@@ -372,6 +390,7 @@ impl<P: Pomdp + Sync> Episodes<'_, P> {
                 decisions: h.steps.len() as u64,
                 sims: 0,
                 plan_ms: 0.0,
+                depletions: h.steps.iter().filter(|s| s.belief.reinvigorated).count() as u64,
             };
             for d in h.steps.iter().filter_map(|s| s.diagnostics.as_ref()) {
                 out.sims += d.simulations;
@@ -394,6 +413,7 @@ impl<P: Pomdp + Sync> Episodes<'_, P> {
                 t.decisions += r.decisions;
                 t.sims += r.sims;
                 t.plan_ms += r.plan_ms;
+                t.depletions += r.depletions;
             }
             done += batch;
             let (m, se) = mean_and_se(&t.returns);
@@ -453,6 +473,7 @@ fn row(
         paired_difference: baseline.and_then(|b| paired(&t.returns, &b.returns)),
         paired_expected_difference: baseline
             .and_then(|b| paired(&t.expected_returns, &b.expected_returns)),
+        depletions: t.depletions,
     }
 }
 
@@ -498,6 +519,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         max_steps: t_steps,
         filter: &filter,
         rng: &t_rng,
+        initial_belief: None,
     };
     let rock_episodes = Episodes {
         problem: &rock,
@@ -505,6 +527,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         max_steps: r_steps,
         filter: &filter,
         rng: &r_rng,
+        initial_belief: None,
     };
 
     let mut tiger_base = None;
@@ -552,6 +575,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
             r
         };
         let (t, desc) = match pk {
+            PlannerKind::Despot => continue,
             PlannerKind::Pomcp => {
                 let cfg = PomcpConfig {
                     budget,
@@ -611,6 +635,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         let name = format!("rs78/{}", pk.name());
         let rollout = || rock_rollout(&rock);
         let (t, desc) = match pk {
+            PlannerKind::Despot => continue,
             PlannerKind::Pomcp => {
                 let cfg = PomcpConfig {
                     budget,
@@ -648,10 +673,9 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
     }
 
     if opts.throughput_rows {
-        let cfg = PomcpConfig::with_simulations(THROUGHPUT_SIMS);
-        let desc = format!(
-            "{THROUGHPUT_SIMS} sims, c auto, uniformly random rollouts (speed vs pomdp_py)"
-        );
+        let n = opts.sims.unwrap_or(THROUGHPUT_SIMS).max(1);
+        let cfg = PomcpConfig::with_simulations(n);
+        let desc = format!("{n} sims, c auto, uniformly random rollouts (speed vs pomdp_py)");
         if t_eps > 0 {
             let make = || Pomcp::new(tiger.clone(), cfg.clone());
             let t = tiger_episodes.run(

@@ -1,5 +1,10 @@
-//! Online planners: POMCP and PFT-DPW, and what they share.
+//! Online planners: POMCP, PFT-DPW and AR-DESPOT, and what they share (budgets, UCB,
+//! generic leaf estimates and bounds in [`mdp`] and [`bounds`]).
 
+pub mod bounds;
+pub mod despot;
+pub(crate) mod despot_tree;
+pub mod mdp;
 pub mod pft_dpw;
 pub mod pomcp;
 pub mod rollout;

@@ -490,3 +490,30 @@ impl RolloutPolicy<RockState, RockAction, RockObservation> for RockSampleRollout
         }
     }
 }
+
+/// States are `(x, y, rock qualities)`; transitions are sampled (they are deterministic, so
+/// one sample per pair is exact).
+impl crate::pomdp::planner::mdp::EnumerableStates for RockSample {
+    fn states(&self) -> Vec<RockState> {
+        let k = self.rocks.len();
+        let mut out = Vec::with_capacity((self.size as usize * self.size as usize) << k);
+        for y in 0..self.size {
+            for x in 0..self.size {
+                for good in 0..(1u32 << k) {
+                    out.push(RockState {
+                        x,
+                        y,
+                        good: good as u16,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    fn state_index(&self, s: &RockState) -> Option<usize> {
+        let k = self.rocks.len();
+        (s.x < self.size && s.y < self.size && (s.good as usize) < (1 << k))
+            .then(|| ((s.y as usize * self.size as usize + s.x as usize) << k) + s.good as usize)
+    }
+}

@@ -364,3 +364,16 @@ impl crate::pomdp::planner::rollout::RolloutPolicy<TigerState, TigerAction, Tige
         }
     }
 }
+
+impl crate::pomdp::planner::mdp::EnumerableStates for Tiger {
+    fn states(&self) -> Vec<TigerState> {
+        vec![TigerState::TigerLeft, TigerState::TigerRight]
+    }
+
+    fn state_index(&self, s: &TigerState) -> Option<usize> {
+        Some(match s {
+            TigerState::TigerLeft => 0,
+            TigerState::TigerRight => 1,
+        })
+    }
+}

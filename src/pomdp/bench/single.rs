@@ -1,0 +1,347 @@
+//! One bench row: a (problem, planner, budget) with generic leaf estimates only, as
+//! `virtuesim bench pomdp --problem P --planner Q --sims K --episodes N` runs it.
+//!
+//! No problem-specific help reaches the planner: POMCP and PFT-DPW use the automatic
+//! exploration constant and either uniformly random rollouts (`--leaf random`) or the
+//! underlying MDP's value at the leaves (`--leaf mdp`, [`MdpLeaf`]); DESPOT uses either a
+//! random default policy with the trivial upper bound (`random`) or the QMDP default policy
+//! with the MDP upper bound (`mdp`, the default). The MDP is solved once per row, before the
+//! episodes (its time is reported apart, not in the time per decision).
+
+use super::{
+    BenchRow, EpisodeScore, Episodes, PlannerKind, Tally, row, score_rock_sample, score_tiger,
+};
+use crate::pomdp::belief::ParticleFilter;
+use crate::pomdp::error::PomdpError;
+use crate::pomdp::planner::Budget;
+use crate::pomdp::planner::bounds::{
+    BlindDefault, MdpUpper, QmdpDefault, RandomDefault, TrivialUpper,
+};
+use crate::pomdp::planner::despot::{Despot, DespotConfig};
+use crate::pomdp::planner::mdp::{EnumerableStates, MdpLeaf, MdpValue};
+use crate::pomdp::planner::pft_dpw::{PftDpwConfig, Pftdpw};
+use crate::pomdp::planner::pomcp::{Pomcp, PomcpConfig};
+use crate::pomdp::problems::rock_sample::RockSample;
+use crate::pomdp::problems::tag::Tag;
+use crate::pomdp::problems::tiger::Tiger;
+use crate::pomdp::problems::tiger_n::TigerDoors;
+use crate::pomdp::simulate::{History, InitialBelief};
+use crate::rng::SimRng;
+use serde::Serialize;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// DESPOT trials per decision when no budget is given.
+pub const DEFAULT_TRIALS: u64 = 1000;
+
+/// The bench problems of one-row runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum ProblemKind {
+    Tiger,
+    Tiger3,
+    RockSample,
+    Tag,
+}
+
+impl std::str::FromStr for ProblemKind {
+    type Err = PomdpError;
+    fn from_str(s: &str) -> Result<Self, PomdpError> {
+        match s.to_ascii_lowercase().as_str() {
+            "tiger" => Ok(Self::Tiger),
+            "tiger3" => Ok(Self::Tiger3),
+            "rocksample" | "rs78" => Ok(Self::RockSample),
+            "tag" => Ok(Self::Tag),
+            o => Err(PomdpError::InvalidConfig(format!("unknown problem {o:?}"))),
+        }
+    }
+}
+
+/// How leaves are valued (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum LeafKind {
+    Random,
+    Mdp,
+    /// DESPOT: the best blind policy's value as lower bound, the MDP as upper bound.
+    /// POMCP / PFT-DPW: as `Mdp`.
+    Blind,
+}
+
+impl std::str::FromStr for LeafKind {
+    type Err = PomdpError;
+    fn from_str(s: &str) -> Result<Self, PomdpError> {
+        match s.to_ascii_lowercase().as_str() {
+            "random" => Ok(Self::Random),
+            "mdp" | "qmdp" => Ok(Self::Mdp),
+            "blind" => Ok(Self::Blind),
+            o => Err(PomdpError::InvalidConfig(format!("unknown leaf {o:?}"))),
+        }
+    }
+}
+
+/// Settings of one row.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SingleOptions {
+    pub problem: ProblemKind,
+    pub planner: PlannerKind,
+    pub leaf: LeafKind,
+    /// Simulations (DESPOT: trials) per decision; takes precedence over `budget_ms`.
+    pub sims: Option<u64>,
+    pub budget_ms: Option<u64>,
+    pub episodes: usize,
+    /// Steps per episode (Tiger) or cap (others).
+    pub max_steps: usize,
+    pub seed: u64,
+    pub filter_particles: usize,
+    /// DESPOT's scenarios `K`.
+    pub scenarios: usize,
+    /// DESPOT's λ.
+    pub lambda: f64,
+}
+
+impl Default for SingleOptions {
+    fn default() -> Self {
+        Self {
+            problem: ProblemKind::Tiger3,
+            planner: PlannerKind::Despot,
+            leaf: LeafKind::Mdp,
+            sims: None,
+            budget_ms: None,
+            episodes: 100,
+            max_steps: 100,
+            seed: 1,
+            filter_particles: 1000,
+            scenarios: 500,
+            lambda: 0.0,
+        }
+    }
+}
+
+/// The row and what it took.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SingleReport {
+    pub options: SingleOptions,
+    pub row: BenchRow,
+    /// Time to solve the MDP once for the row (0 with random leaves).
+    pub mdp_solve_ms: f64,
+    pub total_seconds: f64,
+}
+
+impl SingleOptions {
+    fn budget(&self) -> (Budget, String) {
+        match (self.sims, self.budget_ms) {
+            (Some(n), _) => (Budget::Simulations(n.max(1)), format!("{n} sims")),
+            (None, Some(ms)) => (
+                Budget::WallTime(Duration::from_millis(ms.max(1))),
+                format!("{ms} ms"),
+            ),
+            (None, None) => (
+                Budget::Simulations(DEFAULT_TRIALS),
+                format!("{DEFAULT_TRIALS} sims"),
+            ),
+        }
+    }
+}
+
+/// Runs one row (see the module docs). Errors only on an invalid configuration.
+pub fn run_single(
+    opts: &SingleOptions,
+    mut progress: impl FnMut(&str),
+) -> Result<SingleReport, PomdpError> {
+    let start = Instant::now();
+    let (row, mdp_ms) = match opts.problem {
+        ProblemKind::Tiger => {
+            let t = Tiger::default();
+            let score = |h: &History<_, _, _>| score_tiger(&t, h);
+            run_problem(&t, "tiger", opts, &score, None, &mut progress)?
+        }
+        ProblemKind::Tiger3 => {
+            let t = TigerDoors::new(3);
+            run_problem(
+                &t,
+                "tiger3",
+                opts,
+                &realised::<_, _, _>,
+                None,
+                &mut progress,
+            )?
+        }
+        ProblemKind::RockSample => {
+            let r = RockSample::rs_7_8();
+            let score = |h: &History<_, _, _>| score_rock_sample(&r, h);
+            run_problem(&r, "rocksample(7,8)", opts, &score, None, &mut progress)?
+        }
+        ProblemKind::Tag => {
+            let init: InitialBelief<_> =
+                Arc::new(|s, n, _: &mut SimRng| Tag::belief_given_start(s, n));
+            run_problem(
+                &Tag,
+                "tag",
+                opts,
+                &realised::<_, _, _>,
+                Some(init),
+                &mut progress,
+            )?
+        }
+    };
+    Ok(SingleReport {
+        options: opts.clone(),
+        row,
+        mdp_solve_ms: mdp_ms,
+        total_seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// The realised return as the score (problems without an exact-belief scorer).
+fn realised<S, A, O>(h: &History<S, A, O>) -> EpisodeScore {
+    EpisodeScore {
+        belief_expected_return: h.discounted_return,
+        regret: None,
+        suboptimal_decisions: 0,
+    }
+}
+
+type Score<'a, P> = super::Scorer<'a, P>;
+
+fn run_problem<P>(
+    problem: &P,
+    name: &str,
+    opts: &SingleOptions,
+    score: &Score<'_, P>,
+    initial_belief: Option<InitialBelief<P::State>>,
+    progress: &mut dyn FnMut(&str),
+) -> Result<(BenchRow, f64), PomdpError>
+where
+    P: EnumerableStates + Clone + Sync,
+    P::Action: Send + Sync,
+{
+    let root = SimRng::seed_from_u64(opts.seed);
+    let filter = ParticleFilter::new(opts.filter_particles.max(1));
+    let rng = root.fork(600);
+    let episodes = Episodes {
+        problem,
+        score,
+        max_steps: opts.max_steps,
+        filter: &filter,
+        rng: &rng,
+        initial_belief,
+    };
+    let t0 = Instant::now();
+    let mdp = (opts.leaf != LeafKind::Random).then(|| {
+        let v = MdpValue::solve(problem, 1, 1e-6, 10_000, &mut root.fork(601));
+        Arc::new(if opts.leaf == LeafKind::Blind {
+            v.with_blind(1e-6, 10_000)
+        } else {
+            v
+        })
+    });
+    let mdp_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let (budget, label) = opts.budget();
+    let label = format!("{label}, leaf {:?}", opts.leaf);
+    let n = opts.episodes;
+    let tag = format!("{name}/{}", opts.planner.name());
+    let t: Tally = match (opts.planner, mdp) {
+        (PlannerKind::Pomcp, None) => {
+            let cfg = PomcpConfig {
+                budget,
+                ..PomcpConfig::default()
+            };
+            episodes.run(
+                &|| Pomcp::new(problem.clone(), cfg.clone()),
+                n,
+                &tag,
+                progress,
+            )?
+        }
+        (PlannerKind::Pomcp, Some(v)) => {
+            let cfg = PomcpConfig {
+                budget,
+                ..PomcpConfig::default()
+            };
+            let make = || {
+                let leaf = MdpLeaf::new(problem.clone(), v.clone());
+                Pomcp::with_rollout(problem.clone(), cfg.clone(), leaf)
+            };
+            episodes.run(&make, n, &tag, progress)?
+        }
+        (PlannerKind::PftDpw, None) => {
+            let cfg = PftDpwConfig {
+                budget,
+                ..PftDpwConfig::default()
+            };
+            episodes.run(
+                &|| Pftdpw::new(problem.clone(), cfg.clone()),
+                n,
+                &tag,
+                progress,
+            )?
+        }
+        (PlannerKind::PftDpw, Some(v)) => {
+            let cfg = PftDpwConfig {
+                budget,
+                ..PftDpwConfig::default()
+            };
+            let make = || {
+                let leaf = MdpLeaf::new(problem.clone(), v.clone());
+                Pftdpw::with_rollout(problem.clone(), cfg.clone(), leaf)
+            };
+            episodes.run(&make, n, &tag, progress)?
+        }
+        (PlannerKind::Despot, None) => {
+            let cfg = despot_config(opts, budget);
+            let make =
+                || Despot::with_bounds(problem.clone(), cfg.clone(), RandomDefault, TrivialUpper);
+            episodes.run(&make, n, &tag, progress)?
+        }
+        (PlannerKind::Despot, Some(v)) if opts.leaf == LeafKind::Blind => {
+            let cfg = despot_config(opts, budget);
+            let make = || {
+                let (lo, up) = (BlindDefault::new(v.clone()), MdpUpper::new(v.clone()));
+                Despot::with_bounds(problem.clone(), cfg.clone(), lo, up)
+            };
+            episodes.run(&make, n, &tag, progress)?
+        }
+        (PlannerKind::Despot, Some(v)) => {
+            let cfg = despot_config(opts, budget);
+            let make = || {
+                let (lo, up) = (QmdpDefault::new(v.clone()), MdpUpper::new(v.clone()));
+                Despot::with_bounds(problem.clone(), cfg.clone(), lo, up)
+            };
+            episodes.run(&make, n, &tag, progress)?
+        }
+    };
+    let label = if opts.planner == PlannerKind::Despot {
+        format!("{label}, K={}, λ={}", opts.scenarios, opts.lambda)
+    } else {
+        label
+    };
+    Ok((
+        row(
+            opts.planner.name(),
+            name,
+            label,
+            &t,
+            reference(opts.problem),
+            None,
+        ),
+        mdp_ms,
+    ))
+}
+
+fn despot_config(opts: &SingleOptions, budget: Budget) -> DespotConfig {
+    DespotConfig {
+        budget,
+        scenarios: opts.scenarios.max(1),
+        lambda: opts.lambda,
+        ..DespotConfig::default()
+    }
+}
+
+/// Published reference values (see `docs/pomdp_bench.md`).
+fn reference(p: ProblemKind) -> Option<f64> {
+    Some(match p {
+        ProblemKind::Tiger => 19.26,
+        ProblemKind::Tiger3 => 37.63,
+        ProblemKind::RockSample => 21.42,
+        ProblemKind::Tag => -6.26,
+    })
+}

@@ -1,0 +1,233 @@
+//! DESPOT's bounds, chosen per problem without domain code: the default policy whose value
+//! over a node's scenarios is the lower bound, and the upper bound on a state's value.
+//!
+//! Lower bounds ([`DefaultPolicy`]): the policy acts on the *set* of scenario states that
+//! share a history (the node's particle belief, equally weighted), so one action is taken in
+//! all of them and the bound is the value of a real policy, hence a valid lower bound:
+//! * [`RandomDefault`]: uniformly random actions. Needs nothing; on problems where random
+//!   play is ruinous (Tiger's doors) the bound is very loose and the search does all the work.
+//! * [`QmdpDefault`]: the QMDP action over the set (needs [`EnumerableStates`]). Cheap and
+//!   belief-aware, never gathers information for its own sake.
+//! * [`FnDefault`]: any closure over the states (a heuristic the researcher has).
+//!
+//! Upper bounds ([`UpperBound`]):
+//! * [`TrivialUpper`]: `r_max · (1 − γ^n)/(1 − γ)` from [`Pomdp::reward_range`]. Valid for
+//!   any problem; loose, so the search explores broadly.
+//! * [`MdpUpper`]: the underlying MDP's value (a fully informed agent does at least as
+//!   well as any belief-based one). Tight where the hidden state matters little.
+//!
+//! Hazard: an "upper bound" that is not one (a heuristic below the true value) makes DESPOT
+//! stop exploring branches too early; it then still acts, but on a pruned search.
+
+use crate::pomdp::model::Pomdp;
+use crate::pomdp::planner::mdp::{EnumerableStates, MdpValue};
+use crate::rng::SimRng;
+use std::sync::Arc;
+
+/// DESPOT's default policy π0: an action for a set of scenario states that share a history.
+pub trait DefaultPolicy<P: Pomdp> {
+    /// An action from `legal` (never empty) for the states `states` (never empty, equally
+    /// likely). Randomness only from `rng`.
+    fn action(
+        &mut self,
+        problem: &P,
+        states: &[P::State],
+        legal: &[P::Action],
+        rng: &mut SimRng,
+    ) -> P::Action;
+
+    /// The policy's expected discounted return from `states` (mean over them), if known in
+    /// closed form, with the index in `legal` of its first action; DESPOT then uses it instead
+    /// of simulating the policy. `None` (the default): simulate.
+    fn closed_form(
+        &mut self,
+        _problem: &P,
+        _states: &[P::State],
+        _legal: &[P::Action],
+        _steps_left: usize,
+    ) -> Option<(f64, usize)> {
+        None
+    }
+}
+
+/// Uniformly random legal actions.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RandomDefault;
+
+impl<P: Pomdp> DefaultPolicy<P> for RandomDefault {
+    fn action(
+        &mut self,
+        _: &P,
+        _: &[P::State],
+        legal: &[P::Action],
+        rng: &mut SimRng,
+    ) -> P::Action {
+        legal[rng.below(legal.len())].clone()
+    }
+}
+
+/// The QMDP action `argmax_a mean_s Q_MDP(s, a)` over the states (first of equals).
+#[derive(Clone, Debug)]
+pub struct QmdpDefault<A> {
+    values: Arc<MdpValue<A>>,
+}
+
+impl<A> QmdpDefault<A> {
+    pub fn new(values: Arc<MdpValue<A>>) -> Self {
+        Self { values }
+    }
+}
+
+impl<P: EnumerableStates> DefaultPolicy<P> for QmdpDefault<P::Action> {
+    fn action(
+        &mut self,
+        problem: &P,
+        states: &[P::State],
+        legal: &[P::Action],
+        _: &mut SimRng,
+    ) -> P::Action {
+        let idx: Vec<Option<usize>> = states.iter().map(|s| problem.state_index(s)).collect();
+        let mut best = (f64::NEG_INFINITY, 0);
+        for (j, a) in legal.iter().enumerate() {
+            let v: f64 = idx
+                .iter()
+                .map(|i| i.and_then(|i| self.values.q_at(i, a)).unwrap_or(f64::MIN))
+                .sum();
+            if v > best.0 {
+                best = (v, j);
+            }
+        }
+        legal[best.1].clone()
+    }
+}
+
+/// The best blind policy (one action forever, Hauskrecht 1997) for the states: a valid
+/// lower bound in closed form, no rollouts (needs [`MdpValue::with_blind`]). Cheapest of
+/// the lower bounds per node, loosest where acting on observations matters. Hazard: the
+/// values are infinite-horizon; a blind policy whose rewards are positive beyond the
+/// remaining depth is then credited with them.
+#[derive(Clone, Debug)]
+pub struct BlindDefault<A> {
+    values: Arc<MdpValue<A>>,
+}
+
+impl<A> BlindDefault<A> {
+    pub fn new(values: Arc<MdpValue<A>>) -> Self {
+        Self { values }
+    }
+}
+
+impl<P: EnumerableStates> DefaultPolicy<P> for BlindDefault<P::Action> {
+    fn action(
+        &mut self,
+        problem: &P,
+        states: &[P::State],
+        legal: &[P::Action],
+        rng: &mut SimRng,
+    ) -> P::Action {
+        match self.closed_form(problem, states, legal, usize::MAX) {
+            Some((_, j)) => legal[j].clone(),
+            None => legal[rng.below(legal.len())].clone(),
+        }
+    }
+
+    fn closed_form(
+        &mut self,
+        problem: &P,
+        states: &[P::State],
+        legal: &[P::Action],
+        _steps_left: usize,
+    ) -> Option<(f64, usize)> {
+        let mut best: Option<(f64, usize)> = None;
+        'actions: for (j, a) in legal.iter().enumerate() {
+            let mut sum = 0.0;
+            for s in states {
+                match problem
+                    .state_index(s)
+                    .and_then(|i| self.values.blind_at(i, a))
+                {
+                    Some(v) => sum += v,
+                    None => continue 'actions,
+                }
+            }
+            let v = sum / states.len().max(1) as f64;
+            if best.is_none_or(|(b, _)| v > b) {
+                best = Some((v, j));
+            }
+        }
+        best
+    }
+}
+
+/// A default policy from a closure `(states, legal, rng) -> action`.
+pub struct FnDefault<F> {
+    f: F,
+}
+
+impl<F> FnDefault<F> {
+    pub fn new(f: F) -> Self {
+        Self { f }
+    }
+}
+
+impl<P, F> DefaultPolicy<P> for FnDefault<F>
+where
+    P: Pomdp,
+    F: FnMut(&[P::State], &[P::Action], &mut SimRng) -> P::Action,
+{
+    fn action(
+        &mut self,
+        _: &P,
+        states: &[P::State],
+        legal: &[P::Action],
+        rng: &mut SimRng,
+    ) -> P::Action {
+        (self.f)(states, legal, rng)
+    }
+}
+
+/// An upper bound on the optimal value from one state.
+pub trait UpperBound<P: Pomdp> {
+    /// At least the best expected discounted return from `state` over `steps_left` steps.
+    fn upper(&self, problem: &P, state: &P::State, steps_left: usize) -> f64;
+}
+
+/// `r_max · (1 − γ^n)/(1 − γ)` (`r_max · n` for γ = 1), `r_max` from the reward range.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TrivialUpper;
+
+impl<P: Pomdp> UpperBound<P> for TrivialUpper {
+    fn upper(&self, problem: &P, _: &P::State, steps_left: usize) -> f64 {
+        let rmax = problem.reward_range().1;
+        let g = problem.discount();
+        if g >= 1.0 {
+            return rmax * steps_left as f64;
+        }
+        let n = steps_left.min(i32::MAX as usize) as i32;
+        rmax * (1.0 - crate::math::powi(g, n)) / (1.0 - g)
+    }
+}
+
+/// The underlying MDP's (infinite-horizon) value. Hazard: with negative rewards an
+/// infinite-horizon value can be below a short horizon's; it is capped at
+/// [`TrivialUpper`] only from above, so keep `max_depth` near the effective horizon.
+#[derive(Clone, Debug)]
+pub struct MdpUpper<A> {
+    values: Arc<MdpValue<A>>,
+}
+
+impl<A> MdpUpper<A> {
+    pub fn new(values: Arc<MdpValue<A>>) -> Self {
+        Self { values }
+    }
+}
+
+impl<P: EnumerableStates> UpperBound<P> for MdpUpper<P::Action> {
+    fn upper(&self, problem: &P, state: &P::State, steps_left: usize) -> f64 {
+        if steps_left == 0 {
+            return 0.0;
+        }
+        let v = self.values.value(problem, state);
+        v.min(TrivialUpper.upper(problem, state, steps_left))
+    }
+}

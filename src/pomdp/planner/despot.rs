@@ -1,0 +1,463 @@
+//! AR-DESPOT (Ye, Somani, Hsu & Lee 2017, "DESPOT: Online POMDP Planning with
+//! Regularization", JAIR 58): anytime regularised search over a determinised sparse tree.
+//!
+//! Each decision samples `K` scenarios from the belief: a start state and a random stream.
+//! A scenario's draw at depth `d` is the same whichever action is taken there, so the tree
+//! (the DESPOT) holds only the histories the scenarios produce, and all actions of a node
+//! are compared on common random numbers. Every belief node `b` (its scenarios `Φ_b`, depth
+//! `Δ(b)`) carries bounds on its regularised weighted discounted utility, in root units:
+//! * lower `ℓ(b)`, initialised to `ℓ0(b)`: the default policy's value over `Φ_b`
+//!   ([`DefaultPolicy`]), weighted by `|Φ_b|/K · γ^Δ(b)`;
+//! * upper `μ(b)`, initialised to `max(ℓ0(b), |Φ_b|/K · γ^Δ(b) · U0(b) − λ)` with `U0` the
+//!   mean [`UpperBound`] of the node's states.
+//!
+//! A trial descends by the action of highest upper bound and the child of largest weighted
+//! excess uncertainty `E(b) = μ(b) − ℓ(b) − ξ · |Φ_b|/K · (μ(b0) − ℓ(b0))`, expanding leaves,
+//! until `E ≤ 0` or the depth limit; the path is then backed up:
+//! `μ(b) = max(ℓ0(b), max_a ρ(b,a) + Σ_z μ(b'))`, likewise `ℓ`, with
+//! `ρ(b,a) = Σ_{φ∈Φ_b} γ^Δ(b) R(s_φ, a)/K − λ`. Trials run until the [`Budget`] (a number
+//! of trials, or wall time) is spent or the root's gap closes. The action returned is the
+//! root action of highest lower bound (the default policy's first action if that is better).
+//!
+//! λ (`lambda`) charges every policy node, which favours small policies (regularisation,
+//! the paper's guard against overfitting the K scenarios); 0 gives plain anytime DESPOT.
+//! Not implemented: the paper's explicit pruning of blocked nodes (`Prune`) — with λ > 0
+//! its effect on the chosen action is obtained by the `max(ℓ0, …)` in the backups, at the
+//! cost of some trials spent below blocked nodes.
+//!
+//! Belief rewards ([`BeliefReward`]): at the root exact on the belief given to `decide`;
+//! below, on the node's scenario states (equally weighted, the DESPOT's own belief), both
+//! evaluated once per (node, action) at expansion. Rollouts of the default policy and the
+//! upper bounds do not include them unless the term gives a
+//! [`BeliefReward::reward_range`], whose bounds are then added per remaining step to the
+//! lower and upper bound (keeping them bounds).
+//!
+//! Diagnostics per root action: `visits` are trials that went through the action, `value`
+//! and `components` are the lower bound's policy value (unregularised), split by reward
+//! component.
+//!
+//! Determinism: scenarios, streams and default-policy draws all come from the `rng` given to
+//! `decide`; with [`Budget::Simulations`] (trials) the same seed gives the same decision.
+
+use crate::pomdp::belief::WeightedParticles;
+use crate::pomdp::diagnostics::{ActionStats, Diagnostics};
+use crate::pomdp::error::PomdpError;
+use crate::pomdp::model::{Pomdp, component_count};
+use crate::pomdp::planner::bounds::{DefaultPolicy, RandomDefault, TrivialUpper, UpperBound};
+use crate::pomdp::planner::despot_tree::{Group, QNode, Tree, VNode, partition, stream};
+use crate::pomdp::planner::{Budget, horizon_depth};
+use crate::pomdp::policy::{Decision, Policy};
+use crate::pomdp::reward::{BeliefReward, Reward};
+use crate::rng::SimRng;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// DESPOT settings. `Default`: 500 scenarios, 1000 trials, ξ = 0.95, λ = 0, depth from
+/// `horizon_epsilon`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DespotConfig {
+    /// Trials ([`Budget::Simulations`]) or wall time per decision.
+    pub budget: Budget,
+    /// `K`, the number of sampled scenarios.
+    pub scenarios: usize,
+    /// Depth `D` of the tree and of default-policy rollouts. `None`:
+    /// [`horizon_depth`]`(γ, horizon_epsilon)`.
+    pub max_depth: Option<usize>,
+    pub horizon_epsilon: f64,
+    /// ξ in (0, 1]: the target gap at a node relative to the root's.
+    pub xi: f64,
+    /// λ ≥ 0: regularisation per policy node.
+    pub lambda: f64,
+    /// Stop a decision early once the root's gap `μ(b0) − ℓ(b0)` is below this.
+    pub gap_tolerance: f64,
+}
+
+impl Default for DespotConfig {
+    fn default() -> Self {
+        Self {
+            budget: Budget::Simulations(1000),
+            scenarios: 500,
+            max_depth: None,
+            horizon_epsilon: 0.01,
+            xi: 0.95,
+            lambda: 0.0,
+            gap_tolerance: 1e-6,
+        }
+    }
+}
+
+impl DespotConfig {
+    pub fn with_trials(n: u64) -> Self {
+        Self {
+            budget: Budget::Simulations(n),
+            ..Self::default()
+        }
+    }
+}
+
+/// The AR-DESPOT planner (see the module docs). `L` gives the lower bound, `U` the upper.
+pub struct Despot<P: Pomdp, L = RandomDefault, U = TrivialUpper> {
+    pub(crate) problem: P,
+    pub(crate) config: DespotConfig,
+    pub(crate) lower: L,
+    pub(crate) upper: U,
+    pub(crate) belief_reward: Option<Arc<dyn BeliefReward<P::State, P::Action>>>,
+    pub(crate) tree: Tree<P>,
+    pub(crate) seeds: Vec<u64>,
+    pub(crate) n_comp: usize,
+    pub(crate) depth_limit: usize,
+    pub(crate) gamma: f64,
+    /// Per remaining step: belief-reward bounds added to the bounds ((0, 0) without).
+    pub(crate) br_range: (f64, f64),
+}
+
+impl<P: Pomdp> Despot<P, RandomDefault, TrivialUpper> {
+    /// DESPOT with random default policy and the trivial upper bound.
+    pub fn new(problem: P, config: DespotConfig) -> Result<Self, PomdpError> {
+        Self::with_bounds(problem, config, RandomDefault, TrivialUpper)
+    }
+}
+
+impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
+    /// DESPOT with the given bounds. Errors on an invalid configuration.
+    pub fn with_bounds(
+        problem: P,
+        config: DespotConfig,
+        lower: L,
+        upper: U,
+    ) -> Result<Self, PomdpError> {
+        config.budget.validate()?;
+        let bad = |m: &str| Err(PomdpError::InvalidConfig(m.into()));
+        if config.scenarios == 0 {
+            return bad("DESPOT scenarios 0");
+        }
+        if !(config.xi > 0.0 && config.xi <= 1.0) {
+            return bad("DESPOT xi not in (0, 1]");
+        }
+        if !(config.lambda >= 0.0 && config.lambda.is_finite()) {
+            return bad("DESPOT lambda negative");
+        }
+        if config.max_depth == Some(0) {
+            return bad("max_depth 0");
+        }
+        let gamma = problem.discount();
+        if !(gamma > 0.0 && gamma <= 1.0) {
+            return bad("discount not in (0, 1]");
+        }
+        Ok(Self {
+            n_comp: component_count(&problem),
+            problem,
+            config,
+            lower,
+            upper,
+            belief_reward: None,
+            tree: Tree::default(),
+            seeds: Vec::new(),
+            depth_limit: 1,
+            gamma,
+            br_range: (0.0, 0.0),
+        })
+    }
+
+    /// Adds a belief-dependent reward (see the module docs for how DESPOT evaluates it).
+    pub fn with_belief_reward(mut self, br: Arc<dyn BeliefReward<P::State, P::Action>>) -> Self {
+        self.br_range = br.reward_range().unwrap_or((0.0, 0.0));
+        self.belief_reward = Some(br);
+        self
+    }
+
+    pub fn config(&self) -> &DespotConfig {
+        &self.config
+    }
+
+    /// Changes the budget for later decisions.
+    pub fn set_budget(&mut self, budget: Budget) -> Result<(), PomdpError> {
+        budget.validate()?;
+        self.config.budget = budget;
+        Ok(())
+    }
+
+    /// `Σ_{t<n} γ^t`.
+    fn discount_sum(&self, n: usize) -> f64 {
+        if self.gamma >= 1.0 {
+            return n as f64;
+        }
+        (1.0 - crate::math::powi(self.gamma, n.min(i32::MAX as usize) as i32)) / (1.0 - self.gamma)
+    }
+
+    /// Value of the default policy from `group` (weighted, root units), its first action.
+    fn default_value(
+        &mut self,
+        group: Group<P::State, P::Observation>,
+        rng: &mut SimRng,
+    ) -> (Reward, Option<usize>) {
+        let k = self.seeds.len() as f64;
+        let mut total = Reward::zero(self.n_comp);
+        let mut first = None;
+        let mut legal = Vec::new();
+        if group.depth < self.depth_limit && !group.states.is_empty() {
+            self.problem.legal_actions(&group.states[0], &mut legal);
+            let left = self.depth_limit - group.depth;
+            if !legal.is_empty()
+                && let Some((v, j)) =
+                    self.lower
+                        .closed_form(&self.problem, &group.states, &legal, left)
+            {
+                let w = crate::math::powi(self.gamma, group.depth as i32) / k;
+                return (total.with(0, v * w * group.states.len() as f64), Some(j));
+            }
+        }
+        let mut stack = vec![group];
+        while let Some(g) = stack.pop() {
+            if g.depth >= self.depth_limit || g.states.is_empty() {
+                continue;
+            }
+            legal.clear();
+            self.problem.legal_actions(&g.states[0], &mut legal);
+            if legal.is_empty() {
+                continue;
+            }
+            let a = self.lower.action(&self.problem, &g.states, &legal, rng);
+            if first.is_none() {
+                first = legal.iter().position(|b| *b == a);
+            }
+            let w = crate::math::powi(self.gamma, g.depth as i32) / k;
+            let mut steps = Vec::with_capacity(g.states.len());
+            for (s, &sc) in g.states.iter().zip(&g.scen) {
+                let st = self
+                    .problem
+                    .step(s, &a, &mut stream(self.seeds[sc as usize], g.depth));
+                total.add_scaled(&st.reward, w);
+                steps.push((sc, st));
+            }
+            stack.extend(partition(steps, g.depth + 1));
+        }
+        (total, first)
+    }
+
+    /// Creates a belief node for `group` below action node `parent` with its initial bounds.
+    pub(crate) fn new_node(
+        &mut self,
+        group: Group<P::State, P::Observation>,
+        parent: u32,
+        rng: &mut SimRng,
+    ) -> u32 {
+        let k = self.seeds.len() as f64;
+        let depth = group.depth;
+        let left = self.depth_limit.saturating_sub(depth);
+        let weight = group.states.len() as f64 / k * crate::math::powi(self.gamma, depth as i32);
+        let u_mean = group
+            .states
+            .iter()
+            .map(|s| self.upper.upper(&self.problem, s, left))
+            .sum::<f64>()
+            / group.states.len().max(1) as f64;
+        let br_steps = self.discount_sum(left);
+        let node = VNode::new(depth, parent, group.scen.clone());
+        let states = group.states.clone();
+        let (mut l0, default_first) = self.default_value(group, rng);
+        l0.add_scaled(&Reward::scalar(self.br_range.0 * br_steps), weight);
+        let u0 = weight * (u_mean + self.br_range.1 * br_steps) - self.config.lambda;
+        let id = self.tree.push_v(node, states);
+        let v = &mut self.tree.v[id as usize];
+        v.l0 = l0.total();
+        v.l0_parts = l0;
+        v.lower = v.l0;
+        v.lower_parts = l0;
+        v.upper = if left == 0 { v.l0 } else { u0.max(v.l0) };
+        v.default_first = default_first;
+        id
+    }
+
+    /// Expands belief node `id`: every legal action, its scenarios stepped, children grouped
+    /// by observation. `root_belief` (at the root only) is used for the belief reward.
+    pub(crate) fn expand(
+        &mut self,
+        id: u32,
+        root_belief: Option<&WeightedParticles<P::State>>,
+        rng: &mut SimRng,
+    ) {
+        let k = self.seeds.len() as f64;
+        let depth = self.tree.v[id as usize].depth;
+        let mut legal = Vec::new();
+        self.problem
+            .legal_actions(&self.tree.states[id as usize][0], &mut legal);
+        let first = self.tree.q.len() as u32;
+        let w = crate::math::powi(self.gamma, depth as i32) / k;
+        let weight = self.tree.states[id as usize].len() as f64 * w;
+        for a in legal {
+            let mut rho = Reward::zero(self.n_comp);
+            let mut steps = Vec::with_capacity(self.tree.states[id as usize].len());
+            for (i, s) in self.tree.states[id as usize].iter().enumerate() {
+                let sc = self.tree.v[id as usize].scen[i];
+                let st = self
+                    .problem
+                    .step(s, &a, &mut stream(self.seeds[sc as usize], depth));
+                rho.add_scaled(&st.reward, w);
+                steps.push((sc, st));
+            }
+            if let Some(br) = self.belief_reward.clone() {
+                let r = match root_belief {
+                    Some(b) => br.belief_reward(b, &a),
+                    None => br.belief_reward(
+                        &WeightedParticles::uniform(self.tree.states[id as usize].clone()),
+                        &a,
+                    ),
+                };
+                rho.add_scaled(&r, weight);
+            }
+            let qi = self.tree.q.len() as u32;
+            self.tree.q.push(QNode::new(a, id, rho));
+            for g in partition(steps, depth + 1) {
+                // `partition` always records the observation.
+                let Some(obs) = g.observation.clone() else {
+                    continue;
+                };
+                let c = self.new_node(g, qi, rng);
+                self.tree.q[qi as usize].children.push((obs, c));
+            }
+            let lambda = self.config.lambda;
+            self.tree.refresh_q(qi, lambda);
+        }
+        let v = &mut self.tree.v[id as usize];
+        v.first = first;
+        v.n = self.tree.q.len() as u32 - first;
+        v.expanded = true;
+    }
+
+    /// One trial: descend from the root, expanding leaves, then back up. Returns the leaf.
+    fn trial(&mut self, rng: &mut SimRng) -> u32 {
+        let root_gap = self.tree.v[0].upper - self.tree.v[0].lower;
+        let xi_gap = self.config.xi * root_gap;
+        let mut cur = 0u32;
+        loop {
+            let v = &self.tree.v[cur as usize];
+            if v.depth >= self.depth_limit {
+                break;
+            }
+            if !v.expanded {
+                self.expand(cur, None, rng);
+            }
+            let Some(qi) = self.tree.best_upper_action(cur) else {
+                break;
+            };
+            self.tree.q[qi as usize].visits += 1;
+            let Some(next) = self.tree.best_weu_child(qi, xi_gap, self.seeds.len()) else {
+                break;
+            };
+            cur = next;
+            if self.tree.weu(cur, xi_gap, self.seeds.len()) <= 0.0 {
+                break;
+            }
+        }
+        self.tree.backup(cur, self.config.lambda);
+        cur
+    }
+
+    /// Plans from `belief` (see the module docs).
+    ///
+    /// Errors: [`PomdpError::EmptyBelief`] without mass, [`PomdpError::NoLegalActions`] if
+    /// the first scenario's state has none.
+    pub fn plan(
+        &mut self,
+        belief: &WeightedParticles<P::State>,
+        rng: &mut SimRng,
+    ) -> Result<Decision<P::Action>, PomdpError> {
+        let start = Instant::now();
+        let k = self.config.scenarios;
+        let roots = belief.resample(k, rng)?;
+        self.depth_limit = self
+            .config
+            .max_depth
+            .unwrap_or_else(|| horizon_depth(self.gamma, self.config.horizon_epsilon));
+        self.seeds = (0..k).map(|_| rng.next_u64()).collect();
+        self.tree = Tree::default();
+        let group = Group {
+            observation: None,
+            depth: 0,
+            scen: (0..k as u32).collect(),
+            states: roots.particles().to_vec(),
+        };
+        let mut legal = Vec::new();
+        self.problem.legal_actions(&group.states[0], &mut legal);
+        if legal.is_empty() {
+            return Err(PomdpError::NoLegalActions);
+        }
+        self.new_node(group, u32::MAX, rng);
+        self.expand(0, Some(belief), rng);
+        self.tree.backup(0, self.config.lambda);
+        let mut trials = 0u64;
+        while !self.config.budget.exhausted(trials, start) {
+            let root = &self.tree.v[0];
+            if root.upper - root.lower <= self.config.gap_tolerance {
+                break;
+            }
+            self.trial(rng);
+            trials += 1;
+        }
+        Ok(self.decision(trials, start))
+    }
+
+    fn decision(&self, trials: u64, start: Instant) -> Decision<P::Action> {
+        let root = &self.tree.v[0];
+        let mut actions = Vec::with_capacity(root.n as usize);
+        let mut chosen = 0;
+        let mut best = f64::NEG_INFINITY;
+        for (i, qi) in (root.first..root.first + root.n).enumerate() {
+            let q = &self.tree.q[qi as usize];
+            if q.lower > best {
+                best = q.lower;
+                chosen = i;
+            }
+            actions.push(ActionStats {
+                action: q.action.clone(),
+                visits: q.visits,
+                value: q.lower_parts.total(),
+                std_error: None,
+                components: q.lower_parts.components()[..self.n_comp].to_vec(),
+                tree_values: Vec::new(),
+                tree_components: Vec::new(),
+            });
+        }
+        if root.l0 > best
+            && let Some(d) = root.default_first
+        {
+            chosen = d;
+        }
+        let diagnostics = Diagnostics {
+            planner: "despot".into(),
+            component_names: self
+                .problem
+                .reward_component_names()
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            chosen,
+            simulations: trials,
+            tree_nodes: self.tree.v.len(),
+            reused_nodes: 0,
+            max_depth: self.tree.v.iter().map(|v| v.depth).max().unwrap_or(0),
+            exploration: self.config.xi,
+            wall_time_ms: start.elapsed().as_secs_f64() * 1e3,
+            actions,
+        };
+        Decision {
+            action: diagnostics.actions[chosen].action.clone(),
+            diagnostics: Some(diagnostics),
+        }
+    }
+}
+
+impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Policy<P> for Despot<P, L, U> {
+    fn decide(
+        &mut self,
+        belief: &WeightedParticles<P::State>,
+        rng: &mut SimRng,
+    ) -> Result<Decision<P::Action>, PomdpError> {
+        self.plan(belief, rng)
+    }
+
+    fn name(&self) -> String {
+        "despot".into()
+    }
+}
