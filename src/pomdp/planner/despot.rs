@@ -39,7 +39,7 @@
 //! Determinism: scenarios, streams and default-policy draws all come from the `rng` given to
 //! `decide`; with [`Budget::Simulations`] (trials) the same seed gives the same decision.
 
-use crate::pomdp::belief::WeightedParticles;
+use crate::pomdp::belief::{CumulativeSampler, WeightedParticles};
 use crate::pomdp::diagnostics::{ActionStats, Diagnostics};
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::model::{Pomdp, component_count};
@@ -365,7 +365,13 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
     ) -> Result<Decision<P::Action>, PomdpError> {
         let start = Instant::now();
         let k = self.config.scenarios;
-        let roots = belief.resample(k, rng)?;
+        // Independent draws, not systematic resampling: on a belief whose particles come in
+        // a periodic order, evenly spaced pointers alias (a uniform 3-door belief listed
+        // 0, 1, 2, 0, … gave K/2 scenarios on two doors and none on the third).
+        let sampler = CumulativeSampler::new(belief.weights()).ok_or(PomdpError::EmptyBelief)?;
+        let roots: Vec<P::State> = (0..k)
+            .map(|_| belief.particles()[sampler.draw(rng)].clone())
+            .collect();
         self.depth_limit = self
             .config
             .max_depth
@@ -376,7 +382,7 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
             observation: None,
             depth: 0,
             scen: (0..k as u32).collect(),
-            states: roots.particles().to_vec(),
+            states: roots,
         };
         let mut legal = Vec::new();
         self.problem.legal_actions(&group.states[0], &mut legal);
@@ -387,7 +393,14 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
         self.expand(0, Some(belief), rng);
         self.tree.backup(0, self.config.lambda);
         let mut trials = 0u64;
-        while !self.config.budget.exhausted(trials, start) {
+        // Trials are costly (each may expand dozens of nodes), so wall time is checked after
+        // every trial, not every 16 as in the UCT planners.
+        let budget = self.config.budget;
+        let spent = |trials: u64| match budget {
+            Budget::WallTime(d) => trials > 0 && start.elapsed() >= d,
+            b => b.exhausted(trials, start),
+        };
+        while !spent(trials) {
             let root = &self.tree.v[0];
             if root.upper - root.lower <= self.config.gap_tolerance {
                 break;

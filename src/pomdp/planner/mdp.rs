@@ -163,8 +163,8 @@ impl<A: Clone + Eq> MdpValue<A> {
             let mut v = vec![0.0; n];
             for _ in 0..max_sweeps {
                 let mut change: f64 = 0.0;
-                for s in 0..n {
-                    let Some(j) = pos[s] else { continue };
+                for (s, p) in pos.iter().enumerate() {
+                    let Some(j) = *p else { continue };
                     let x: f64 = model[s][j]
                         .iter()
                         .map(|t| {
@@ -185,9 +185,9 @@ impl<A: Clone + Eq> MdpValue<A> {
                     break;
                 }
             }
-            for s in 0..n {
-                if let Some(j) = pos[s] {
-                    blind[s][j] = v[s];
+            for ((p, row), x) in pos.iter().zip(&mut blind).zip(&v) {
+                if let Some(j) = *p {
+                    row[j] = *x;
                 }
             }
         }
