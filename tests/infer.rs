@@ -115,25 +115,19 @@ fn a_wizard_of_oz_log_is_inferred_from_the_operators_choices() {
         .expect("pilot script");
     let condition =
         virtuesim::virtue::Condition::without_virtues(&script.name, "wizard-of-oz", &script.path);
-    let model = virtuesim::virtue::ValuedTask::new(std::sync::Arc::new(task), condition.virtues());
     let config = EpisodeConfig {
         plan: PlanConfig::default(),
         seed: 1,
         max_seconds: 30.0,
     };
-    let driver = Driver::Script(script);
-    let run =
-        virtuesim::episode::run_study_episode(scene.clone(), &model, &driver, &config, |_, _| {})
-            .expect("scripted episode");
-    let log = EpisodeLog::from_run(
-        &run,
+    let log = virtuesim::episode::record_episode(
         &scene,
-        &virtuesim::episode::model_hash(&model.task),
-        &condition.name,
-        &condition.weights,
-        driver.name(),
+        &std::sync::Arc::new(task),
+        &condition,
+        &Driver::Script(script),
         &config,
-    );
+    )
+    .expect("scripted episode");
     let dir = scratch("woz");
     let path = dir.join("pilot.log.json");
     std::fs::write(&path, log.to_json().expect("json")).expect("write");

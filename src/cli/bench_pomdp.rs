@@ -22,12 +22,7 @@ pub fn run(args: PomdpArgs) -> anyhow::Result<()> {
         opts.episodes_tiger = n;
         opts.episodes_rock = (n / 5).max(200);
     }
-    let chatty = std::io::stderr().is_terminal() && !args.json;
-    let report = run_bench(&opts, |line| {
-        if chatty {
-            eprintln!("{line}");
-        }
-    })?;
+    let report = run_bench(&opts, progress_lines(args.json))?;
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
     } else {
@@ -51,12 +46,7 @@ fn run_one(problem: &str, args: &PomdpArgs) -> anyhow::Result<()> {
         lambda: args.lambda,
         ..SingleOptions::default()
     };
-    let chatty = std::io::stderr().is_terminal() && !args.json;
-    let report = run_single(&opts, |line| {
-        if chatty {
-            eprintln!("{line}");
-        }
-    })?;
+    let report = run_single(&opts, progress_lines(args.json))?;
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
     } else {
@@ -77,4 +67,14 @@ fn run_one(problem: &str, args: &PomdpArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// Prints the bench's progress lines on a terminal, and never with `--json`.
+fn progress_lines(json: bool) -> impl Fn(&str) {
+    let chatty = std::io::stderr().is_terminal() && !json;
+    move |line| {
+        if chatty {
+            eprintln!("{line}");
+        }
+    }
 }

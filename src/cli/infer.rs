@@ -11,7 +11,6 @@ use virtuesim::infer::{Fit, FitOptions, LogDecisions, ReferenceGrid, References,
 use virtuesim::scene::Scene;
 use virtuesim::virtue::{Condition, VIRTUE_NAMES, load_conditions};
 
-use super::validate::load_scene;
 use super::{check_episode_seconds, check_out_folder, check_simulations, invalid};
 
 #[derive(clap::Args)]
@@ -167,18 +166,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for p in &args.logs {
         logs.push(EpisodeLog::load(p).map_err(invalid)?);
     }
-    let scene_path = args
-        .scene
-        .clone()
-        .unwrap_or_else(|| logs[0].scene_path.clone());
-    if !scene_path.exists() {
-        return Err(invalid(format!(
-            "{}: the log's scene {} does not exist here\n    hint: give the scene with --scene PATH",
-            args.logs[0].display(),
-            scene_path.display()
-        )));
-    }
-    let scene = Arc::new(load_scene(&scene_path)?);
+    let scene = Arc::new(super::replay::scene_of_log(
+        &args.logs[0],
+        &logs[0],
+        args.scene.as_deref(),
+    )?);
     // Every log is checked against the scene before any planning starts.
     for (p, log) in args.logs.iter().zip(&logs) {
         checked_model(log, &scene).map_err(|e| {

@@ -75,6 +75,24 @@ fn print_stability(log: &std::path::Path, rows: &[DecisionStability]) {
     );
 }
 
+/// The scene a log is used in: `scene` if given, else the one the log records (which must
+/// exist here; exit 2 with a hint if not).
+pub fn scene_of_log(
+    path: &std::path::Path,
+    log: &EpisodeLog,
+    scene: Option<&std::path::Path>,
+) -> anyhow::Result<virtuesim::scene::Scene> {
+    let scene_path = scene.map_or_else(|| log.scene_path.clone(), PathBuf::from);
+    if !scene_path.exists() {
+        return Err(invalid(format!(
+            "{}: the log's scene {} does not exist here\n    hint: give the scene with --scene PATH",
+            path.display(),
+            scene_path.display()
+        )));
+    }
+    load_scene(&scene_path)
+}
+
 /// A replay that could not run (a log that does not fit the scene, a planner or video
 /// failure): exit 2, so that exit 1 always means "diverged".
 fn cannot_replay(e: anyhow::Error) -> anyhow::Error {
@@ -83,15 +101,7 @@ fn cannot_replay(e: anyhow::Error) -> anyhow::Error {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let log = EpisodeLog::load(&args.log).map_err(invalid)?;
-    let scene_path = args.scene.clone().unwrap_or_else(|| log.scene_path.clone());
-    if !scene_path.exists() {
-        return Err(invalid(format!(
-            "{}: the log's scene {} does not exist here\n    hint: give the scene with --scene PATH",
-            args.log.display(),
-            scene_path.display()
-        )));
-    }
-    let scene = Arc::new(load_scene(&scene_path)?);
+    let scene = Arc::new(scene_of_log(&args.log, &log, args.scene.as_deref())?);
     if args.replan && args.render.is_some() {
         return Err(invalid(
             "--render re-renders the recorded decisions; leave out --replan",

@@ -10,8 +10,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::episode::{
-    Driver, EpisodeConfig, EpisodeLog, PlanConfig, checked_model, model_hash, planner,
-    run_study_episode,
+    Driver, EpisodeConfig, EpisodeLog, PlanConfig, checked_model, planner, record_episode,
 };
 use crate::pomdp::Policy;
 use crate::rng::SimRng;
@@ -74,33 +73,6 @@ impl ConditionTrip {
     }
 }
 
-/// Makes one planner episode of `condition` and its log.
-pub fn make_log(
-    scene: &Arc<Scene>,
-    task: &Arc<crate::task::TaskModel>,
-    condition: &Condition,
-    plan: PlanConfig,
-    max_seconds: f64,
-    seed: u64,
-) -> anyhow::Result<EpisodeLog> {
-    let model = ValuedTask::new(task.clone(), condition.virtues());
-    let config = EpisodeConfig {
-        plan,
-        seed,
-        max_seconds,
-    };
-    let run = run_study_episode(scene.clone(), &model, &Driver::Planner, &config, |_, _| {})?;
-    Ok(EpisodeLog::from_run(
-        &run,
-        scene,
-        &model_hash(task),
-        &condition.name,
-        &condition.weights,
-        Driver::Planner.name(),
-        &config,
-    ))
-}
-
 /// The true weights of `condition` for the inferred terms.
 fn true_weights(condition: &Condition, refs: &References) -> Vec<f64> {
     refs.terms.iter().map(|t| condition.weight(t)).collect()
@@ -122,15 +94,13 @@ pub fn make_logs(
     let logs: Vec<anyhow::Result<(usize, EpisodeLog)>> = jobs
         .par_iter()
         .map(|&(c, seed)| {
-            let log = make_log(
-                scene,
-                &task,
-                &conditions[c],
-                options.plan,
-                options.max_seconds,
+            let config = EpisodeConfig {
+                plan: options.plan,
                 seed,
-            )
-            .map_err(|e| e.context(format!("condition {} seed {seed}", conditions[c].name)))?;
+                max_seconds: options.max_seconds,
+            };
+            let log = record_episode(scene, &task, &conditions[c], &Driver::Planner, &config)
+                .map_err(|e| e.context(format!("condition {} seed {seed}", conditions[c].name)))?;
             tick();
             Ok((c, log))
         })
