@@ -1,16 +1,17 @@
 //! Particle beliefs and the particle filter.
 
+use std::sync::Arc;
 use virtuesim::pomdp::problems::tiger::{
     Tiger, TigerAction, TigerObservation, TigerState, prob_tiger_left,
 };
 use virtuesim::pomdp::{
-    ParticleFilter, Pomdp, PomdpError, Reinvigoration, Reward, Step, UpdateMethod,
-    WeightedParticles,
+    FilterMethod, ParticleFilter, Pomdp, PomdpError, RandomPolicy, Reinvigoration, Reward,
+    Simulator, Step, UpdateMethod, WeightedParticles,
 };
 use virtuesim::rng::SimRng;
 
 fn b0(n: usize, rng: &mut SimRng) -> WeightedParticles<TigerState> {
-    ParticleFilter::new(n).initial_belief(&Tiger::default(), rng)
+    ParticleFilter::new(n, FilterMethod::Importance).initial_belief(&Tiger::default(), rng)
 }
 
 #[test]
@@ -19,7 +20,7 @@ fn importance_weighting_moves_mass_towards_the_heard_side() {
     let tiger = Tiger::default();
     let pf = ParticleFilter {
         resample_below_ess_fraction: 0.0,
-        ..ParticleFilter::new(4000)
+        ..ParticleFilter::new(4000, FilterMethod::Importance)
     };
     let b = b0(4000, &mut rng);
     let (b1, rep) = pf
@@ -99,7 +100,7 @@ impl Pomdp for NoLikelihoodTiger {
 fn rejection_filter_matches_bayes() {
     let mut rng = SimRng::seed_from_u64(2);
     let p = NoLikelihoodTiger(Tiger::default());
-    let pf = ParticleFilter::new(4000);
+    let pf = ParticleFilter::new(4000, FilterMethod::Rejection);
     let b = pf.initial_belief(&p, &mut rng);
     let (b1, rep) = pf
         .update(
@@ -115,6 +116,38 @@ fn rejection_filter_matches_bayes() {
     assert!(rep.accepted > 0 && rep.proposals >= rep.accepted);
     let pl = prob_tiger_left(&b1);
     assert!((pl - 0.15).abs() < 0.03, "P(left | hear right) = {pl}");
+}
+
+/// The method is the user's choice: `Importance` on a problem without likelihoods is an
+/// error that says what to do, not a silent switch to rejection; `Detect` still switches.
+#[test]
+fn importance_without_likelihoods_is_an_error_and_detect_falls_back_to_rejection() {
+    let mut rng = SimRng::seed_from_u64(2);
+    let p = NoLikelihoodTiger(Tiger::default());
+    let listen = (TigerAction::Listen, TigerObservation::HearRight);
+    let pf = ParticleFilter::new(500, FilterMethod::Importance);
+    let b = pf.initial_belief(&p, &mut rng);
+    match pf.update(&p, &b, &listen.0, &listen.1, &mut rng) {
+        Err(PomdpError::InvalidConfig(m)) => assert!(m.contains("Rejection"), "{m}"),
+        other => panic!("expected an InvalidConfig error, got {other:?}"),
+    }
+    let detect = ParticleFilter::new(500, FilterMethod::Detect);
+    let (_, rep) = detect
+        .update(&p, &b, &listen.0, &listen.1, &mut rng)
+        .unwrap();
+    assert_eq!(rep.method, UpdateMethod::Rejection);
+    // Rejection chosen on a problem that has likelihoods is honoured too.
+    let tiger = Tiger::default();
+    let rej = ParticleFilter::new(500, FilterMethod::Rejection);
+    let bt = rej.initial_belief(&tiger, &mut rng);
+    let (_, rep) = rej
+        .update(&tiger, &bt, &listen.0, &listen.1, &mut rng)
+        .unwrap();
+    assert_eq!(rep.method, UpdateMethod::Rejection);
+    let (_, rep) = detect
+        .update(&tiger, &bt, &listen.0, &listen.1, &mut rng)
+        .unwrap();
+    assert_eq!(rep.method, UpdateMethod::Importance);
 }
 
 /// A hidden coin whose observation reveals it exactly; the "flip" action is a no-op for the
@@ -153,7 +186,7 @@ impl Pomdp for Revealing {
 #[test]
 fn depletion_reinvigorates_from_the_prior_and_reports_it() {
     let mut rng = SimRng::seed_from_u64(3);
-    let pf = ParticleFilter::new(200);
+    let pf = ParticleFilter::new(200, FilterMethod::Importance);
     // A belief certain the coin is `true`, then the observation says `false`.
     let b = WeightedParticles::uniform(vec![true; 200]);
     let (b1, rep) = pf.update(&Revealing, &b, &0, &false, &mut rng).unwrap();
@@ -169,7 +202,7 @@ fn depletion_reinvigorates_from_the_prior_and_reports_it() {
             &b,
             &0,
             &false,
-            &Reinvigoration::Perturb(&flip),
+            &Reinvigoration::Perturb(Arc::new(flip)),
             &mut rng,
         )
         .unwrap();
@@ -183,7 +216,7 @@ fn depletion_reinvigorates_from_the_prior_and_reports_it() {
 #[test]
 fn empty_and_zero_weight_beliefs_are_errors_not_panics() {
     let mut rng = SimRng::seed_from_u64(4);
-    let pf = ParticleFilter::new(10);
+    let pf = ParticleFilter::new(10, FilterMethod::Importance);
     let empty: WeightedParticles<bool> = WeightedParticles::default();
     assert_eq!(
         pf.update(&Revealing, &empty, &0, &true, &mut rng)
@@ -201,7 +234,7 @@ fn empty_and_zero_weight_beliefs_are_errors_not_panics() {
     assert_eq!(zero.ess(), 0.0);
     assert!(zero.sample(&mut rng).is_none());
     assert!(WeightedParticles::new(vec![true], vec![]).is_err());
-    let pf0 = ParticleFilter::new(0);
+    let pf0 = ParticleFilter::new(0, FilterMethod::Importance);
     let one = WeightedParticles::uniform(vec![true]);
     assert!(matches!(
         pf0.update(&Revealing, &one, &0, &true, &mut rng),
@@ -237,4 +270,76 @@ fn cumulative_sampler_index_at_is_a_stratified_inverse_cdf() {
     assert_eq!(counts, [100, 0, 300]);
     assert_eq!(s.index_at(-1.0), 0);
     assert_eq!(s.index_at(2.0), 2);
+}
+
+/// A coin that never changes and is seen exactly; the start is always `false`. The second
+/// field marks where a particle came from (0: the prior; a perturbation sets 7).
+struct MarkedCoin;
+
+impl Pomdp for MarkedCoin {
+    type State = (bool, u8);
+    type Action = u8;
+    type Observation = bool;
+    fn initial_state(&self, _rng: &mut SimRng) -> (bool, u8) {
+        (false, 0)
+    }
+    fn step(&self, s: &(bool, u8), _a: &u8, _rng: &mut SimRng) -> Step<(bool, u8), bool> {
+        Step {
+            next_state: *s,
+            observation: s.0,
+            reward: Reward::scalar(0.0),
+            terminal: false,
+        }
+    }
+    fn legal_actions(&self, _s: &(bool, u8), out: &mut Vec<u8>) {
+        out.push(0);
+    }
+    fn discount(&self) -> f64 {
+        0.9
+    }
+    fn reward_range(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    fn observation_likelihood(
+        &self,
+        _: &(bool, u8),
+        _: &u8,
+        n: &(bool, u8),
+        o: &bool,
+    ) -> Option<f64> {
+        Some(if n.0 == *o { 1.0 } else { 0.0 })
+    }
+}
+
+/// The Simulator passes its recovery strategy to the filter (it used to hard-code the prior):
+/// an agent that starts certain of the wrong side is depleted by the first observation and
+/// recovers through the perturbation when one is given, through the prior otherwise.
+#[test]
+fn simulator_recovers_from_depletion_with_the_strategy_it_is_given() {
+    let wrong_start: virtuesim::pomdp::simulate::InitialBelief<(bool, u8)> =
+        Arc::new(|s, n, _| WeightedParticles::uniform(vec![(!s.0, 1); n]));
+    let marker: virtuesim::pomdp::simulate::BeliefFeatures<(bool, u8)> =
+        Arc::new(|b| vec![b.expectation(|s| s.1 as f64).unwrap_or(-1.0)]);
+    let run = |sim: Simulator<MarkedCoin>| {
+        let mut policy = RandomPolicy::new(MarkedCoin);
+        let mut sim = sim.with_initial_belief(wrong_start.clone());
+        sim.belief_features = Some(marker.clone());
+        sim.run_episode(&MarkedCoin, &mut policy, &mut SimRng::seed_from_u64(9))
+            .unwrap()
+    };
+    let filter = ParticleFilter::new(50, FilterMethod::Importance);
+    let prior = run(Simulator::new(3, filter.clone()));
+    let flip: virtuesim::pomdp::Perturbation<(bool, u8)> = Arc::new(|s, _| (!s.0, 7));
+    let perturbed =
+        run(Simulator::new(3, filter).with_reinvigoration(Reinvigoration::Perturb(flip)));
+    for (h, marked) in [(&prior, 0.0), (&perturbed, 7.0)] {
+        assert_eq!(h.steps[0].belief.features, vec![1.0], "the wrong start");
+        assert!(h.steps[1].belief.reinvigorated, "the first update depletes");
+        let got = h.steps[1].belief.features[0];
+        assert!(
+            (got - marked).abs() < 1e-9,
+            "marker {got}, expected {marked}"
+        );
+        assert!(!h.steps[2].belief.reinvigorated);
+    }
 }

@@ -1,6 +1,7 @@
 //! Interfaces: errors instead of panics, playback, belief rewards, bench smoke test.
 
 use std::sync::Arc;
+use virtuesim::pomdp::FilterMethod;
 use virtuesim::pomdp::bench::{self, BenchOptions, PlannerKind};
 use virtuesim::pomdp::problems::tiger::{Tiger, TigerRollout};
 use virtuesim::pomdp::{
@@ -12,7 +13,7 @@ use virtuesim::rng::SimRng;
 #[test]
 fn playback_replays_a_recorded_history_exactly() {
     let tiger = Tiger::default();
-    let sim = Simulator::<Tiger>::new(25, ParticleFilter::new(200));
+    let sim = Simulator::<Tiger>::new(25, ParticleFilter::new(200, FilterMethod::Importance));
     let mut p = Pomcp::with_rollout(
         tiger.clone(),
         PomcpConfig::with_simulations(300),
@@ -190,7 +191,7 @@ impl BeliefReward<bool, HAct> for Certainty {
 #[test]
 fn belief_reward_makes_pft_dpw_gather_or_avoid_information() {
     let mut rng = SimRng::seed_from_u64(6);
-    let b = ParticleFilter::new(200).initial_belief(&Hidden, &mut rng);
+    let b = ParticleFilter::new(200, FilterMethod::Importance).initial_belief(&Hidden, &mut rng);
     let plan = |sign: f64, rng: &mut SimRng| {
         let cfg = PftDpwConfig {
             max_depth: Some(6),
@@ -223,7 +224,7 @@ fn belief_reward_makes_pft_dpw_gather_or_avoid_information() {
     let d = p.plan(&b, &mut rng).unwrap().diagnostics.unwrap();
     assert!(d.actions.iter().all(|a| a.value.is_finite()));
     // The simulator counts the belief reward in the realised return.
-    let sim = Simulator::<Hidden>::new(5, ParticleFilter::new(100))
+    let sim = Simulator::<Hidden>::new(5, ParticleFilter::new(100, FilterMethod::Importance))
         .with_belief_reward(Arc::new(Certainty(1.0)));
     let h = sim.run_episode(&Hidden, &mut p, &mut rng).unwrap();
     assert!(h.discounted_components[1] < 0.0 && h.discounted_components[0] == 0.0);

@@ -2,6 +2,7 @@
 //! against the public trait (Tiger with 3 doors, Tag).
 
 use std::sync::Arc;
+use virtuesim::pomdp::FilterMethod;
 use virtuesim::pomdp::bench::PlannerKind;
 use virtuesim::pomdp::bench::single::{LeafKind, ProblemKind, SingleOptions, run_single};
 use virtuesim::pomdp::problems::tag::{TAG_CELLS, Tag, TagAction, TagState};
@@ -9,7 +10,8 @@ use virtuesim::pomdp::problems::tiger::Tiger;
 use virtuesim::pomdp::problems::tiger_n::{DoorAction, TigerDoors};
 use virtuesim::pomdp::{
     BlindDefault, Despot, DespotConfig, EnumerableStates, MdpUpper, MdpValue, ParticleFilter,
-    Policy, Pomdp, QmdpDefault, Reward, Simulator, WeightedParticles, mean_and_se,
+    Policy, Pomdp, QmdpBeliefLeaf, QmdpDefault, Reward, RolloutPolicy, Simulator,
+    WeightedParticles, mean_and_se,
 };
 use virtuesim::rng::SimRng;
 
@@ -183,7 +185,7 @@ fn despot_is_deterministic_given_the_seed_and_its_lower_bound_only_rises_with_tr
 
 #[test]
 fn despot_beats_listening_forever_on_tiger3_episodes() {
-    let sim = Simulator::<TigerDoors>::new(20, ParticleFilter::new(300));
+    let sim = Simulator::<TigerDoors>::new(20, ParticleFilter::new(300, FilterMethod::Importance));
     let mut rng = SimRng::seed_from_u64(13);
     let mut p = tiger3_despot(100);
     let returns: Vec<f64> = (0..30)
@@ -238,7 +240,7 @@ fn qmdp_default_policy_and_random_bounds_plan_on_two_door_tiger() {
     .unwrap();
     let mut r = Despot::new(t.clone(), cfg).unwrap();
     let mut rng = SimRng::seed_from_u64(8);
-    let b = ParticleFilter::new(200).initial_belief(&t, &mut rng);
+    let b = ParticleFilter::new(200, FilterMethod::Importance).initial_belief(&t, &mut rng);
     for p in [&mut q as &mut dyn Policy<Tiger>, &mut r] {
         let d = p.decide(&b, &mut rng).unwrap();
         assert_eq!(
@@ -259,6 +261,9 @@ fn one_row_bench_runs_every_problem_and_reports_depletions() {
             LeafKind::Random,
         ),
         (ProblemKind::Tiger, PlannerKind::PftDpw, LeafKind::Random),
+        (ProblemKind::Tag, PlannerKind::Pomcp, LeafKind::Belief),
+        (ProblemKind::Tiger3, PlannerKind::PftDpw, LeafKind::Belief),
+        (ProblemKind::RockSample, PlannerKind::Despot, LeafKind::Mdp),
     ] {
         let opts = SingleOptions {
             problem,
@@ -269,6 +274,7 @@ fn one_row_bench_runs_every_problem_and_reports_depletions() {
             max_steps: 8,
             scenarios: 30,
             filter_particles: 200,
+            default_steps: (leaf == LeafKind::Mdp).then_some(3),
             ..SingleOptions::default()
         };
         let rep = run_single(&opts, |_| {}).unwrap();
@@ -277,5 +283,155 @@ fn one_row_bench_runs_every_problem_and_reports_depletions() {
         assert!(rep.row.mean_discounted_return.is_finite());
         let json = serde_json::to_string(&rep).unwrap();
         assert!(json.contains("\"depletions\""), "{json}");
+    }
+}
+
+/// A QMDP default policy cut after 0 steps is valued entirely by its tail, the best blind
+/// policy: every root value equals the blind lower bound's. Cut after some steps the bound
+/// is that of a real policy (QMDP then blind), so it is at least the blind one at the root
+/// (QMDP opens no door at an uncertain belief, blind policies listen forever).
+#[test]
+fn despot_default_steps_hand_over_to_the_tail_value() {
+    let v = tiger3_values();
+    let run = |lower: &mut dyn FnMut(DespotConfig) -> Vec<f64>, steps| {
+        lower(DespotConfig {
+            scenarios: 200,
+            default_steps: steps,
+            ..DespotConfig::with_trials(30)
+        })
+    };
+    let b = belief_of(&[0, 1, 2]);
+    let values = |d: virtuesim::pomdp::Decision<DoorAction>| -> Vec<f64> {
+        d.diagnostics
+            .unwrap()
+            .actions
+            .iter()
+            .map(|a| a.value)
+            .collect()
+    };
+    let mut qmdp = |cfg: DespotConfig| {
+        let mut p = Despot::with_bounds(
+            TigerDoors::new(3),
+            cfg,
+            QmdpDefault::new(v.clone()),
+            MdpUpper::new(v.clone()),
+        )
+        .unwrap();
+        values(p.decide(&b, &mut SimRng::seed_from_u64(3)).unwrap())
+    };
+    let cut0 = run(&mut qmdp, Some(0));
+    let cut5 = run(&mut qmdp, Some(5));
+    let mut blind = |cfg: DespotConfig| {
+        let mut p = Despot::with_bounds(
+            TigerDoors::new(3),
+            cfg,
+            BlindDefault::new(v.clone()),
+            MdpUpper::new(v.clone()),
+        )
+        .unwrap();
+        values(p.decide(&b, &mut SimRng::seed_from_u64(3)).unwrap())
+    };
+    let blind_values = run(&mut blind, None);
+    assert_eq!(cut0.len(), blind_values.len());
+    for (a, b) in cut0.iter().zip(&blind_values) {
+        assert!(
+            (a - b).abs() < 1e-9,
+            "cut at 0 {cut0:?} vs blind {blind_values:?}"
+        );
+    }
+    let best = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        best(&cut5) >= best(&blind_values) - 1e-9,
+        "{cut5:?} vs {blind_values:?}"
+    );
+}
+
+/// The generic belief-tracking leaf follows Bayes' rule along the simulated history and
+/// values the leaf at QMDP's value of that belief, not at one sampled state's.
+#[test]
+fn qmdp_belief_leaf_tracks_the_belief_and_values_it_by_qmdp() {
+    let t = TigerDoors::new(3);
+    let v = tiger3_values();
+    let mut leaf = QmdpBeliefLeaf::new(t.clone(), v.clone());
+    leaf.begin_search(&belief_of(&[0, 1, 2]));
+    assert!(RolloutPolicy::<u8, DoorAction, Option<u8>>::follows_tree(
+        &leaf
+    ));
+    let qmdp = |b: &[f64]| -> f64 {
+        let mut legal = Vec::new();
+        t.legal_actions(&0, &mut legal);
+        legal
+            .iter()
+            .map(|a| (0..3).map(|i| b[i] * v.q_at(i, a).unwrap()).sum::<f64>())
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    RolloutPolicy::<u8, DoorAction, Option<u8>>::start(&mut leaf, &0);
+    let uniform = leaf.belief_value().unwrap();
+    assert!((uniform - qmdp(&[1.0 / 3.0; 3])).abs() < 1e-9);
+    // One listen heard at door 0: Bayes gives 0.85 / (0.85 + 2 · 0.075) = 0.85 there.
+    let o = Some(0u8);
+    let hit = t
+        .observation_likelihood(&0, &DoorAction::Listen, &0, &o)
+        .unwrap();
+    let miss = t
+        .observation_likelihood(&1, &DoorAction::Listen, &1, &o)
+        .unwrap();
+    RolloutPolicy::<u8, DoorAction, Option<u8>>::observe(&mut leaf, &DoorAction::Listen, &o);
+    let p0 = hit / (hit + 2.0 * miss);
+    assert!((p0 - 0.85).abs() < 1e-9, "{p0}");
+    let expected = qmdp(&[p0, (1.0 - p0) / 2.0, (1.0 - p0) / 2.0]);
+    assert!((leaf.belief_value().unwrap() - expected).abs() < 1e-9);
+    assert!(
+        leaf.belief_value().unwrap() != uniform,
+        "the update changed nothing"
+    );
+    // A new simulation starts again from the root belief.
+    RolloutPolicy::<u8, DoorAction, Option<u8>>::start(&mut leaf, &0);
+    assert!((leaf.belief_value().unwrap() - uniform).abs() < 1e-12);
+    // Less optimistic than one sampled state's V_MDP.
+    assert!(
+        uniform < v.value_at(0) - 1.0,
+        "{uniform} vs {}",
+        v.value_at(0)
+    );
+}
+
+/// The blind bound's fast path (flat rows, one kind check per state) gives what summing
+/// `blind_at` per action gives, for states that share their actions and for states that do
+/// not (RockSample's legal actions depend on the cell).
+#[test]
+fn blind_bound_fast_path_equals_the_per_action_sum() {
+    use virtuesim::pomdp::DefaultPolicy;
+    use virtuesim::pomdp::problems::rock_sample::{RockSample, RockState};
+    let rs = RockSample::rs_7_8();
+    let v = Arc::new(
+        MdpValue::solve(&rs, 1, 1e-6, 10_000, &mut SimRng::seed_from_u64(1))
+            .with_blind(1e-6, 10_000),
+    );
+    let at = |x, y, good| RockState { x, y, good };
+    let same_cell: Vec<RockState> = (0..40).map(|g| at(2, 0, g * 5)).collect();
+    let mixed: Vec<RockState> = (0..40).map(|g| at((g % 3) as u8, 0, g * 5)).collect();
+    for states in [&same_cell, &mixed] {
+        let mut legal = Vec::new();
+        rs.legal_actions(&states[0], &mut legal);
+        let got = BlindDefault::new(v.clone())
+            .closed_form(&rs, states, &legal, usize::MAX)
+            .expect("a blind value");
+        let mut best: Option<(f64, usize)> = None;
+        for (j, a) in legal.iter().enumerate() {
+            let per: Option<f64> = states
+                .iter()
+                .map(|s| v.blind_at(rs.state_index(s).unwrap(), a))
+                .sum();
+            if let Some(sum) = per {
+                let mean = sum / states.len() as f64;
+                if best.is_none_or(|(b, _)| mean > b) {
+                    best = Some((mean, j));
+                }
+            }
+        }
+        let want = best.expect("some action legal everywhere");
+        assert_eq!(got.1, want.1, "{:?} vs {want:?}", got);
+        assert!((got.0 - want.0).abs() < 1e-9, "{:?} vs {want:?}", got);
     }
 }

@@ -1,5 +1,6 @@
 //! RockSample: both planners must clearly beat walking straight to the exit.
 
+use virtuesim::pomdp::FilterMethod;
 use virtuesim::pomdp::problems::rock_sample::{
     RockAction, RockRolloutMode, RockSample, RockSampleRollout, RockState,
 };
@@ -14,7 +15,7 @@ fn evaluate(
     episodes: usize,
     seed: u64,
 ) -> (f64, f64) {
-    let sim = Simulator::<RockSample>::new(60, ParticleFilter::new(300));
+    let sim = Simulator::<RockSample>::new(60, ParticleFilter::new(300, FilterMethod::Importance));
     let mut rng = SimRng::seed_from_u64(seed);
     let returns: Vec<f64> = (0..episodes)
         .map(|_| {
@@ -110,7 +111,7 @@ fn pft_dpw_beats_exit_immediately_on_rocksample_4_4() {
 fn reward_components_sum_to_values() {
     let rs = RockSample::rs_7_8();
     let mut rng = SimRng::seed_from_u64(8);
-    let b = ParticleFilter::new(200).initial_belief(&rs, &mut rng);
+    let b = ParticleFilter::new(200, FilterMethod::Importance).initial_belief(&rs, &mut rng);
     let ro = RockSampleRollout::new(rs.clone(), RockRolloutMode::Observed);
     let d1 = Pomcp::with_rollout(rs.clone(), PomcpConfig::with_simulations(2000), ro.clone())
         .unwrap()
@@ -148,7 +149,7 @@ fn reward_components_sum_to_values() {
         assert!(json.contains("\"Check(0)\""), "{json}");
     }
     // Episode returns split by component too.
-    let sim = Simulator::<RockSample>::new(30, ParticleFilter::new(100));
+    let sim = Simulator::<RockSample>::new(30, ParticleFilter::new(100, FilterMethod::Importance));
     let mut p = Pomcp::new(rs.clone(), PomcpConfig::with_simulations(300)).unwrap();
     let h = sim.run_episode(&rs, &mut p, &mut rng).unwrap();
     let sum: f64 = h.discounted_components.iter().sum();

@@ -1,5 +1,6 @@
 //! Tiger: both planners must beat a fixed listen-twice-then-open policy, deterministically.
 
+use virtuesim::pomdp::FilterMethod;
 use virtuesim::pomdp::bench::ListenTwiceThenOpen;
 use virtuesim::pomdp::problems::tiger::{Tiger, TigerAction, TigerRollout, TigerState};
 use virtuesim::pomdp::{
@@ -12,7 +13,7 @@ const EPISODES: usize = 60;
 const STEPS: usize = 30;
 
 fn evaluate(policy: &mut dyn Policy<Tiger>, seed: u64) -> (f64, f64) {
-    let sim = Simulator::<Tiger>::new(STEPS, ParticleFilter::new(300));
+    let sim = Simulator::<Tiger>::new(STEPS, ParticleFilter::new(300, FilterMethod::Importance));
     let mut rng = SimRng::seed_from_u64(seed);
     let returns: Vec<f64> = (0..EPISODES)
         .map(|_| {
@@ -98,7 +99,7 @@ fn decisions_are_sensible_at_key_beliefs() {
 
 #[test]
 fn same_seed_same_history() {
-    let sim = Simulator::<Tiger>::new(20, ParticleFilter::new(200));
+    let sim = Simulator::<Tiger>::new(20, ParticleFilter::new(200, FilterMethod::Importance));
     let run = |seed: u64, pft: bool| {
         let mut rng = SimRng::seed_from_u64(seed);
         let h = if pft {
@@ -137,7 +138,8 @@ fn wall_time_budget_runs_and_reports() {
     )
     .unwrap();
     let mut rng = SimRng::seed_from_u64(1);
-    let b = ParticleFilter::new(100).initial_belief(&Tiger::default(), &mut rng);
+    let b = ParticleFilter::new(100, FilterMethod::Importance)
+        .initial_belief(&Tiger::default(), &mut rng);
     let d = p.plan(&b, &mut rng).unwrap().diagnostics.unwrap();
     assert!(d.simulations > 0);
     assert!(d.wall_time_ms >= 19.0, "{}", d.wall_time_ms);
@@ -199,7 +201,7 @@ fn tiger_model_matches_exact_values() {
 /// episodes its mean is far above the old ≈11 and near V* ≈ 19.3.
 #[test]
 fn pomcp_is_near_optimal_on_tiger() {
-    let sim = Simulator::<Tiger>::new(100, ParticleFilter::new(500));
+    let sim = Simulator::<Tiger>::new(100, ParticleFilter::new(500, FilterMethod::Importance));
     let cfg = PomcpConfig {
         exploration: Some(virtuesim::pomdp::bench::TIGER_EXPLORATION),
         ..PomcpConfig::with_simulations(300)
@@ -365,7 +367,7 @@ fn pft_dpw_opt_ins_settle_the_close_call_at_net_two() {
 fn belief_expected_return_has_the_realised_mean_with_less_noise() {
     use virtuesim::pomdp::bench::{ThresholdTiger, score_tiger};
     let tiger = Tiger::default();
-    let sim = Simulator::<Tiger>::new(100, ParticleFilter::new(200));
+    let sim = Simulator::<Tiger>::new(100, ParticleFilter::new(200, FilterMethod::Importance));
     let root = SimRng::seed_from_u64(5);
     let (mut realised, mut expected, mut regret) = (Vec::new(), Vec::new(), 0.0);
     for e in 0..600 {

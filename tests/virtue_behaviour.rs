@@ -6,7 +6,7 @@ mod common;
 use std::sync::Arc;
 
 use virtuesim::episode::{PlanConfig, initial_belief, planner, run_model_episode};
-use virtuesim::pomdp::{ParticleFilter, Policy, Reinvigoration, WeightedParticles};
+use virtuesim::pomdp::{FilterMethod, ParticleFilter, Policy, Reinvigoration, WeightedParticles};
 use virtuesim::rng::SimRng;
 use virtuesim::task::{GazeAt, Loc, Place, TaskAction, TaskModel, TaskObservation, TaskState};
 use virtuesim::virtue::{Condition, ValuedTask};
@@ -266,7 +266,7 @@ fn looking_at_and_walking_towards_the_robots_area_raises_the_belief_in_a_need() 
         b.probability(|s| s.human_unmet(&task.spec) > 0)
             .unwrap_or(0.0)
     };
-    let filter = ParticleFilter::new(400);
+    let filter = ParticleFilter::new(400, FilterMethod::Importance);
     // A human walks to the shared table in about two seconds, so the robot waits twice
     // (3 s) and sees it there after the first wait or still at its bench.
     let update = |path: [(Place, GazeAt); 2], rng: &mut SimRng| {

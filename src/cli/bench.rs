@@ -81,8 +81,10 @@ pub struct PomdpArgs {
     /// Planner of the one-row run: pomcp, pftdpw or despot.
     #[arg(long, default_value = "despot")]
     pub planner: String,
-    /// Leaf estimate of the one-row run: random, or mdp (the underlying MDP's value).
-    #[arg(long, default_value = "mdp")]
+    /// Leaf estimate of the one-row run: random, mdp (the underlying MDP's value; DESPOT:
+    /// QMDP default policy), blind (DESPOT: best blind policy) or belief (POMCP, PFT-DPW:
+    /// QMDP's value of the leaf's belief). See docs/pomdp_bench.md.
+    #[arg(long, default_value = "blind")]
     pub leaf: String,
     /// DESPOT scenarios K (one-row run).
     #[arg(long, default_value_t = 500)]
@@ -90,6 +92,10 @@ pub struct PomdpArgs {
     /// DESPOT regularisation λ (one-row run).
     #[arg(long, default_value_t = 0.0)]
     pub lambda: f64,
+    /// DESPOT: simulate the default policy this many steps below a new node, then value the
+    /// rest by its tail (the best blind policy for `--leaf mdp`); default: to the depth limit.
+    #[arg(long)]
+    pub default_steps: Option<usize>,
     /// Steps per episode (one-row run).
     #[arg(long, default_value_t = 100)]
     pub max_steps: usize,

@@ -44,6 +44,7 @@ fn run_one(problem: &str, args: &PomdpArgs) -> anyhow::Result<()> {
         seed: args.seed,
         scenarios: args.scenarios,
         lambda: args.lambda,
+        default_steps: args.default_steps,
         ..SingleOptions::default()
     };
     let report = run_single(&opts, progress_lines(args.json))?;

@@ -3,10 +3,11 @@
 //! the planning benchmark.
 
 use serde::Serialize;
+use std::sync::Arc;
 
 use crate::pomdp::{
-    Backup, Diagnostics, ParticleFilter, PftDpwConfig, Pftdpw, Policy, PomdpError, Reinvigoration,
-    RootAllocation, WeightedParticles,
+    Backup, Diagnostics, FilterMethod, ParticleFilter, PftDpwConfig, Pftdpw, Policy, PomdpError,
+    Reinvigoration, RootAllocation, WeightedParticles,
 };
 use crate::rng::SimRng;
 use crate::task::{TaskAction, TaskObservation, TaskRollout, TaskState};
@@ -142,15 +143,15 @@ pub fn run_model_episode(
     let root = SimRng::seed_from_u64(seed);
     let (mut world, mut agent, mut filt) = (root.fork(1), root.fork(2), root.fork(3));
     let mut planner = planner(model, config.simulations)?;
-    let filter = ParticleFilter::new(config.particles);
+    let filter = ParticleFilter::new(config.particles, FilterMethod::Importance);
     let mut belief = initial_belief(model, &start, config.particles, &mut filt);
     let task = model.task.clone();
     // Depletion: keep what was seen, redraw the latent K_h.
-    let perturb = move |s: &TaskState, r: &mut SimRng| {
+    let perturb = Reinvigoration::Perturb(Arc::new(move |s: &TaskState, r: &mut SimRng| {
         let mut n = s.clone();
         n.human_needs = task.sample_prior(r).human_needs;
         n
-    };
+    }));
     let mut state = start;
     let mut steps = Vec::new();
     for _ in 0..config.max_steps {
@@ -183,7 +184,7 @@ pub fn run_model_episode(
             &belief,
             &decision.action,
             &observation,
-            &Reinvigoration::Perturb(&perturb),
+            &perturb,
             &mut filt,
         )?;
         belief = project(model, b, &observation);

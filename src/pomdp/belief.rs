@@ -4,6 +4,7 @@ use crate::pomdp::error::PomdpError;
 use crate::pomdp::model::Pomdp;
 use crate::rng::SimRng;
 use serde::Serialize;
+use std::sync::Arc;
 
 /// A belief: states with non-negative weights (not necessarily normalised).
 ///
@@ -234,16 +235,53 @@ impl CumulativeSampler {
     }
 }
 
-/// How the filter recovers when no particle explains an observation.
-pub enum Reinvigoration<'a, P: Pomdp> {
+/// A perturbation of one particle (see [`Reinvigoration::Perturb`]).
+pub type Perturbation<S> = Arc<dyn Fn(&S, &mut SimRng) -> S + Send + Sync>;
+
+/// How the filter recovers when no particle explains an observation (belief depletion).
+pub enum Reinvigoration<P: Pomdp> {
     /// Fresh states from `initial_state`, pushed through the action and weighted (or
     /// rejected) against the observation. Forgets the history: right for problems whose
     /// hidden state does not drift, crude otherwise.
     Prior,
-    /// A user perturbation of each propagated particle (e.g. a small random move), then
-    /// weighted against the observation; falls back to [`Reinvigoration::Prior`] if that
-    /// also fails.
-    Perturb(&'a dyn Fn(&P::State, &mut SimRng) -> P::State),
+    /// A user perturbation of each propagated particle (e.g. a small random move, or a
+    /// redraw of the latent part only), then weighted against the observation; falls back
+    /// to [`Reinvigoration::Prior`] if that also fails.
+    Perturb(Perturbation<P::State>),
+}
+
+impl<P: Pomdp> Clone for Reinvigoration<P> {
+    fn clone(&self) -> Self {
+        match self {
+            Self::Prior => Self::Prior,
+            Self::Perturb(f) => Self::Perturb(f.clone()),
+        }
+    }
+}
+
+impl<P: Pomdp> std::fmt::Debug for Reinvigoration<P> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Prior => "Prior",
+            Self::Perturb(_) => "Perturb(..)",
+        })
+    }
+}
+
+/// How the filter weighs propagated particles against an observation, chosen by the user.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum FilterMethod {
+    /// Weight each propagated particle by [`Pomdp::observation_likelihood`]. The problem
+    /// must give it: an update on a problem that returns `None` is an
+    /// [`PomdpError::InvalidConfig`] error, never a silent switch to rejection.
+    Importance,
+    /// Keep the propagated particles whose sampled observation equals the real one. Needs
+    /// only the generative model; costly (and depletes often) when observations are many.
+    Rejection,
+    /// `Importance` if the problem gives a likelihood for one probe particle, else
+    /// `Rejection`. Hazard: assumes likelihoods are all-or-nothing per problem; a problem
+    /// that gives them for some states only is filtered by whichever the probe drew.
+    Detect,
 }
 
 /// Which update the filter used.
@@ -275,12 +313,13 @@ pub struct UpdateReport {
     pub particles: usize,
 }
 
-/// A bootstrap particle filter: importance weighting when the problem provides
-/// `observation_likelihood`, rejection sampling otherwise.
+/// A bootstrap particle filter: importance weighting or rejection sampling, as
+/// [`ParticleFilter::method`] says.
 #[derive(Clone, Debug)]
 pub struct ParticleFilter {
     /// Particles kept after resampling / rejection.
     pub n_particles: usize,
+    pub method: FilterMethod,
     /// Resample (systematic) when ESS < this fraction of the particle count. 1.0: always.
     pub resample_below_ess_fraction: f64,
     /// Rejection: proposals tried per wanted particle before giving up.
@@ -291,6 +330,7 @@ impl Default for ParticleFilter {
     fn default() -> Self {
         Self {
             n_particles: 1000,
+            method: FilterMethod::Importance,
             resample_below_ess_fraction: 0.5,
             max_proposals_per_particle: 20,
         }
@@ -298,9 +338,11 @@ impl Default for ParticleFilter {
 }
 
 impl ParticleFilter {
-    pub fn new(n_particles: usize) -> Self {
+    /// `n_particles` particles, updated by `method`; the other settings as `Default`.
+    pub fn new(n_particles: usize, method: FilterMethod) -> Self {
         Self {
             n_particles,
+            method,
             ..Self::default()
         }
     }
@@ -335,15 +377,17 @@ impl ParticleFilter {
 
     /// As [`ParticleFilter::update`], choosing how to recover from depletion.
     ///
-    /// Errors only if `belief` has no mass ([`PomdpError::EmptyBelief`]); a belief that the
-    /// observation depletes is rebuilt and reported in [`UpdateReport::reinvigorated`].
+    /// Errors if `belief` has no mass ([`PomdpError::EmptyBelief`]), or if the method is
+    /// [`FilterMethod::Importance`] and the problem gives no likelihood
+    /// ([`PomdpError::InvalidConfig`]); a belief that the observation depletes is rebuilt
+    /// and reported in [`UpdateReport::reinvigorated`].
     pub fn update_with<P: Pomdp>(
         &self,
         problem: &P,
         belief: &WeightedParticles<P::State>,
         action: &P::Action,
         observation: &P::Observation,
-        reinvigoration: &Reinvigoration<'_, P>,
+        reinvigoration: &Reinvigoration<P>,
         rng: &mut SimRng,
     ) -> Result<(WeightedParticles<P::State>, UpdateReport), PomdpError> {
         if self.n_particles == 0 {
@@ -352,12 +396,27 @@ impl ParticleFilter {
             ));
         }
         let sampler = CumulativeSampler::new(belief.weights()).ok_or(PomdpError::EmptyBelief)?;
-        // Decide the method from the first particle: likelihoods are all-or-nothing per problem.
-        let probe = &belief.particles()[sampler.draw(&mut rng.fork(0x11))];
-        let probe_next = problem.step(probe, action, &mut rng.fork(0x12)).next_state;
-        let importance = problem
-            .observation_likelihood(probe, action, &probe_next, observation)
-            .is_some();
+        // A probe particle, on forked streams (so the filter's own draws are the same
+        // whichever method runs): `Detect` decides by it, `Importance` checks the problem
+        // gives a likelihood at all.
+        let importance = match self.method {
+            FilterMethod::Rejection => false,
+            method => {
+                let probe = &belief.particles()[sampler.draw(&mut rng.fork(0x11))];
+                let probe_next = problem.step(probe, action, &mut rng.fork(0x12)).next_state;
+                let given = problem
+                    .observation_likelihood(probe, action, &probe_next, observation)
+                    .is_some();
+                if method == FilterMethod::Importance && !given {
+                    return Err(PomdpError::InvalidConfig(
+                        "FilterMethod::Importance, but the problem gives no \
+                         observation_likelihood: implement it or use FilterMethod::Rejection"
+                            .into(),
+                    ));
+                }
+                given
+            }
+        };
 
         let attempt = |b: &WeightedParticles<P::State>, rng: &mut SimRng| {
             if importance {

@@ -81,8 +81,8 @@ pub mod reward;
 pub mod simulate;
 
 pub use belief::{
-    CumulativeSampler, ParticleFilter, Reinvigoration, UpdateMethod, UpdateReport,
-    WeightedParticles,
+    CumulativeSampler, FilterMethod, ParticleFilter, Perturbation, Reinvigoration, UpdateMethod,
+    UpdateReport, WeightedParticles,
 };
 pub use diagnostics::{ActionStats, Diagnostics};
 pub use error::PomdpError;
@@ -95,6 +95,7 @@ pub use planner::despot::{Despot, DespotConfig};
 pub use planner::mdp::{EnumerableStates, FnRollout, MdpLeaf, MdpValue, Transition};
 pub use planner::pft_dpw::{Backup, PftDpwConfig, Pftdpw, RootAllocation};
 pub use planner::pomcp::{Pomcp, PomcpConfig};
+pub use planner::qmdp_leaf::QmdpBeliefLeaf;
 pub use planner::rollout::{RolloutPolicy, UniformRollout};
 pub use planner::{Budget, auto_exploration, horizon_depth};
 pub use policy::{Decision, FnPolicy, PlaybackPolicy, Policy, RandomPolicy};

@@ -77,6 +77,9 @@ pub struct Simulator<P: Pomdp> {
     /// The agent's first belief given the true start state. `None`: `n_particles` draws
     /// from `initial_state` (the start state is then not observed at all).
     pub initial_belief: Option<InitialBelief<P::State>>,
+    /// How the filter recovers from depletion ([`Reinvigoration::Prior`] by default).
+    /// How often it had to is in each step's [`BeliefSummary::reinvigorated`].
+    pub reinvigoration: Reinvigoration<P>,
 }
 
 impl<P: Pomdp> Simulator<P> {
@@ -88,7 +91,20 @@ impl<P: Pomdp> Simulator<P> {
             belief_reward: None,
             belief_features: None,
             initial_belief: None,
+            reinvigoration: Reinvigoration::Prior,
         }
+    }
+
+    /// The agent's first belief from the true start state (see [`Self::initial_belief`]).
+    pub fn with_initial_belief(mut self, f: InitialBelief<P::State>) -> Self {
+        self.initial_belief = Some(f);
+        self
+    }
+
+    /// How the filter recovers from depletion (see [`Self::reinvigoration`]).
+    pub fn with_reinvigoration(mut self, r: Reinvigoration<P>) -> Self {
+        self.reinvigoration = r;
+        self
     }
 
     /// Counts a belief reward in the realised reward (exact on the filter's belief).
@@ -158,7 +174,7 @@ impl<P: Pomdp> Simulator<P> {
                     &belief,
                     &decision.action,
                     &st.observation,
-                    &Reinvigoration::Prior,
+                    &self.reinvigoration,
                     &mut filt,
                 )?;
                 belief = b;

@@ -12,7 +12,7 @@ pub mod single;
 pub use baselines::{ExitImmediately, ListenTwiceThenOpen, ThresholdTiger};
 pub use scores::{EpisodeScore, score_rock_sample, score_tiger};
 
-use crate::pomdp::belief::ParticleFilter;
+use crate::pomdp::belief::{FilterMethod, ParticleFilter};
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::model::Pomdp;
 use crate::pomdp::planner::Budget;
@@ -502,7 +502,7 @@ fn budget_for(opts: &BenchOptions, planner: PlannerKind, problem: &str) -> (Budg
 pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchReport, PomdpError> {
     let start = std::time::Instant::now();
     let root = SimRng::seed_from_u64(opts.seed);
-    let filter = ParticleFilter::new(opts.filter_particles.max(1));
+    let filter = ParticleFilter::new(opts.filter_particles.max(1), FilterMethod::Importance);
     let mut rows = Vec::new();
 
     let tiger = Tiger::default();

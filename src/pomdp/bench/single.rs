@@ -2,16 +2,18 @@
 //! `virtuesim bench pomdp --problem P --planner Q --sims K --episodes N` runs it.
 //!
 //! No problem-specific help reaches the planner: POMCP and PFT-DPW use the automatic
-//! exploration constant and either uniformly random rollouts (`--leaf random`) or the
-//! underlying MDP's value at the leaves (`--leaf mdp`, [`MdpLeaf`]); DESPOT uses either a
-//! random default policy with the trivial upper bound (`random`) or the QMDP default policy
-//! with the MDP upper bound (`mdp`, the default). The MDP is solved once per row, before the
+//! exploration constant and uniformly random rollouts (`--leaf random`), the underlying
+//! MDP's value of the leaf's state (`--leaf mdp` or `blind`, [`MdpLeaf`]) or QMDP's value
+//! of the leaf's belief (`--leaf belief`, [`QmdpBeliefLeaf`]); DESPOT uses either a
+//! random default policy with the trivial upper bound (`random`), the QMDP default policy
+//! with the MDP upper bound (`mdp`), or the best blind policy with the MDP upper bound
+//! (`blind`, the default; `belief` too). The MDP is solved once per row, before the
 //! episodes (its time is reported apart, not in the time per decision).
 
 use super::{
     BenchRow, EpisodeScore, Episodes, PlannerKind, Tally, row, score_rock_sample, score_tiger,
 };
-use crate::pomdp::belief::ParticleFilter;
+use crate::pomdp::belief::{FilterMethod, ParticleFilter};
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::planner::Budget;
 use crate::pomdp::planner::bounds::{
@@ -21,6 +23,7 @@ use crate::pomdp::planner::despot::{Despot, DespotConfig};
 use crate::pomdp::planner::mdp::{EnumerableStates, MdpLeaf, MdpValue};
 use crate::pomdp::planner::pft_dpw::{PftDpwConfig, Pftdpw};
 use crate::pomdp::planner::pomcp::{Pomcp, PomcpConfig};
+use crate::pomdp::planner::qmdp_leaf::QmdpBeliefLeaf;
 use crate::pomdp::problems::rock_sample::RockSample;
 use crate::pomdp::problems::tag::Tag;
 use crate::pomdp::problems::tiger::Tiger;
@@ -64,6 +67,9 @@ pub enum LeafKind {
     /// DESPOT: the best blind policy's value as lower bound, the MDP as upper bound.
     /// POMCP / PFT-DPW: as `Mdp`.
     Blind,
+    /// POMCP / PFT-DPW: QMDP's value of the leaf's belief ([`QmdpBeliefLeaf`], tracked
+    /// along the tree). DESPOT: as `Blind` (DESPOT has no rollout policy).
+    Belief,
 }
 
 impl std::str::FromStr for LeafKind {
@@ -73,6 +79,7 @@ impl std::str::FromStr for LeafKind {
             "random" => Ok(Self::Random),
             "mdp" | "qmdp" => Ok(Self::Mdp),
             "blind" => Ok(Self::Blind),
+            "belief" | "qmdp-belief" => Ok(Self::Belief),
             o => Err(PomdpError::InvalidConfig(format!("unknown leaf {o:?}"))),
         }
     }
@@ -96,6 +103,8 @@ pub struct SingleOptions {
     pub scenarios: usize,
     /// DESPOT's λ.
     pub lambda: f64,
+    /// DESPOT: simulated default-policy steps before the tail value (`None`: to the depth).
+    pub default_steps: Option<usize>,
 }
 
 impl Default for SingleOptions {
@@ -103,7 +112,7 @@ impl Default for SingleOptions {
         Self {
             problem: ProblemKind::Tiger3,
             planner: PlannerKind::Despot,
-            leaf: LeafKind::Mdp,
+            leaf: LeafKind::Blind,
             sims: None,
             budget_ms: None,
             episodes: 100,
@@ -112,6 +121,7 @@ impl Default for SingleOptions {
             filter_particles: 1000,
             scenarios: 500,
             lambda: 0.0,
+            default_steps: None,
         }
     }
 }
@@ -215,7 +225,7 @@ where
     P::Action: Send + Sync,
 {
     let root = SimRng::seed_from_u64(opts.seed);
-    let filter = ParticleFilter::new(opts.filter_particles.max(1));
+    let filter = ParticleFilter::new(opts.filter_particles.max(1), FilterMethod::Importance);
     let rng = root.fork(600);
     let episodes = Episodes {
         problem,
@@ -227,12 +237,9 @@ where
     };
     let t0 = Instant::now();
     let mdp = (opts.leaf != LeafKind::Random).then(|| {
+        // Blind values too: the lower bound of `blind`, the tail of `mdp`'s QMDP default.
         let v = MdpValue::solve(problem, 1, 1e-6, 10_000, &mut root.fork(601));
-        Arc::new(if opts.leaf == LeafKind::Blind {
-            v.with_blind(1e-6, 10_000)
-        } else {
-            v
-        })
+        Arc::new(v.with_blind(1e-6, 10_000))
     });
     let mdp_ms = t0.elapsed().as_secs_f64() * 1e3;
     let (budget, label) = opts.budget();
@@ -251,6 +258,17 @@ where
                 &tag,
                 progress,
             )?
+        }
+        (PlannerKind::Pomcp, Some(v)) if opts.leaf == LeafKind::Belief => {
+            let cfg = PomcpConfig {
+                budget,
+                ..PomcpConfig::default()
+            };
+            let make = || {
+                let leaf = QmdpBeliefLeaf::new(problem.clone(), v.clone());
+                Pomcp::with_rollout(problem.clone(), cfg.clone(), leaf)
+            };
+            episodes.run(&make, n, &tag, progress)?
         }
         (PlannerKind::Pomcp, Some(v)) => {
             let cfg = PomcpConfig {
@@ -275,6 +293,17 @@ where
                 progress,
             )?
         }
+        (PlannerKind::PftDpw, Some(v)) if opts.leaf == LeafKind::Belief => {
+            let cfg = PftDpwConfig {
+                budget,
+                ..PftDpwConfig::default()
+            };
+            let make = || {
+                let leaf = QmdpBeliefLeaf::new(problem.clone(), v.clone());
+                Pftdpw::with_rollout(problem.clone(), cfg.clone(), leaf)
+            };
+            episodes.run(&make, n, &tag, progress)?
+        }
         (PlannerKind::PftDpw, Some(v)) => {
             let cfg = PftDpwConfig {
                 budget,
@@ -292,7 +321,9 @@ where
                 || Despot::with_bounds(problem.clone(), cfg.clone(), RandomDefault, TrivialUpper);
             episodes.run(&make, n, &tag, progress)?
         }
-        (PlannerKind::Despot, Some(v)) if opts.leaf == LeafKind::Blind => {
+        (PlannerKind::Despot, Some(v))
+            if matches!(opts.leaf, LeafKind::Blind | LeafKind::Belief) =>
+        {
             let cfg = despot_config(opts, budget);
             let make = || {
                 let (lo, up) = (BlindDefault::new(v.clone()), MdpUpper::new(v.clone()));
@@ -310,7 +341,10 @@ where
         }
     };
     let label = if opts.planner == PlannerKind::Despot {
-        format!("{label}, K={}, λ={}", opts.scenarios, opts.lambda)
+        let steps = opts
+            .default_steps
+            .map_or(String::new(), |n| format!(", default steps {n}"));
+        format!("{label}, K={}, λ={}{steps}", opts.scenarios, opts.lambda)
     } else {
         label
     };
@@ -332,6 +366,7 @@ fn despot_config(opts: &SingleOptions, budget: Budget) -> DespotConfig {
         budget,
         scenarios: opts.scenarios.max(1),
         lambda: opts.lambda,
+        default_steps: opts.default_steps,
         ..DespotConfig::default()
     }
 }

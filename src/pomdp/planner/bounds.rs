@@ -48,6 +48,19 @@ pub trait DefaultPolicy<P: Pomdp> {
     ) -> Option<(f64, usize)> {
         None
     }
+
+    /// The value (mean over `states`) of a policy that takes over once a simulation of this
+    /// one is cut short by [`DespotConfig::default_steps`](super::despot::DespotConfig::default_steps).
+    /// It must be the value of a real policy (so the bound stays a lower bound). `None` (the
+    /// default): the worst case, `r_min` per remaining step.
+    fn tail_value(
+        &mut self,
+        _problem: &P,
+        _states: &[P::State],
+        _legal: &[P::Action],
+    ) -> Option<f64> {
+        None
+    }
 }
 
 /// Uniformly random legal actions.
@@ -67,6 +80,11 @@ impl<P: Pomdp> DefaultPolicy<P> for RandomDefault {
 }
 
 /// The QMDP action `argmax_a mean_s Q_MDP(s, a)` over the states (first of equals).
+/// Where its simulation is cut short ([`DespotConfig::default_steps`]), the best blind
+/// policy takes over if the values have blind policies ([`MdpValue::with_blind`]), the worst
+/// case otherwise.
+///
+/// [`DespotConfig::default_steps`]: super::despot::DespotConfig::default_steps
 #[derive(Clone, Debug)]
 pub struct QmdpDefault<A> {
     values: Arc<MdpValue<A>>,
@@ -87,6 +105,26 @@ impl<P: EnumerableStates> DefaultPolicy<P> for QmdpDefault<P::Action> {
         _: &mut SimRng,
     ) -> P::Action {
         let idx: Vec<Option<usize>> = states.iter().map(|s| problem.state_index(s)).collect();
+        // Fast path (every state indexed and with exactly these actions, as the states of
+        // one DESPOT node are): flat rows, summed per action over the states in order.
+        if idx
+            .iter()
+            .all(|i| i.is_some_and(|i| self.values.row(i).0 == legal))
+        {
+            let mut sums = vec![0.0; legal.len()];
+            for i in idx.iter().flatten() {
+                for (acc, v) in sums.iter_mut().zip(self.values.row(*i).1) {
+                    *acc += v;
+                }
+            }
+            let mut best = (f64::NEG_INFINITY, 0);
+            for (j, v) in sums.into_iter().enumerate() {
+                if v > best.0 {
+                    best = (v, j);
+                }
+            }
+            return legal[best.1].clone();
+        }
         let mut best = (f64::NEG_INFINITY, 0);
         for (j, a) in legal.iter().enumerate() {
             let v: f64 = idx
@@ -98,6 +136,12 @@ impl<P: EnumerableStates> DefaultPolicy<P> for QmdpDefault<P::Action> {
             }
         }
         legal[best.1].clone()
+    }
+
+    fn tail_value(&mut self, problem: &P, states: &[P::State], legal: &[P::Action]) -> Option<f64> {
+        BlindDefault::new(self.values.clone())
+            .closed_form(problem, states, legal, usize::MAX)
+            .map(|(v, _)| v)
     }
 }
 
@@ -138,18 +182,38 @@ impl<P: EnumerableStates> DefaultPolicy<P> for BlindDefault<P::Action> {
         legal: &[P::Action],
         _steps_left: usize,
     ) -> Option<(f64, usize)> {
-        let mut best: Option<(f64, usize)> = None;
-        'actions: for (j, a) in legal.iter().enumerate() {
-            let mut sum = 0.0;
-            for s in states {
-                match problem
-                    .state_index(s)
-                    .and_then(|i| self.values.blind_at(i, a))
-                {
-                    Some(v) => sum += v,
-                    None => continue 'actions,
+        // States outer, actions inner (one index lookup per state); each action's sum still
+        // runs over the states in order, so the value is the same as summing per action.
+        let idx: Vec<usize> = states
+            .iter()
+            .map(|s| problem.state_index(s))
+            .collect::<Option<_>>()?;
+        // NaN marks an action without a value for some state (not computed or not legal):
+        // it poisons that action's sum, which is then skipped.
+        let mut sums: Vec<f64> = vec![0.0; legal.len()];
+        let fast = idx.first().and_then(|&i| {
+            let kind = self.values.row_kind(i)?;
+            (self.values.row(i).0 == legal).then_some(kind)
+        });
+        for &i in &idx {
+            if fast.is_some() && self.values.row_kind(i) == fast {
+                // Fast path (the states of one DESPOT node share their actions).
+                for (sum, v) in sums.iter_mut().zip(self.values.row(i).2) {
+                    *sum += v;
+                }
+            } else {
+                for (j, (a, sum)) in legal.iter().zip(&mut sums).enumerate() {
+                    *sum += self.values.blind_at_hint(i, j, a).unwrap_or(f64::NAN);
                 }
             }
+        }
+        let sums: Vec<Option<f64>> = sums
+            .into_iter()
+            .map(|v| (!v.is_nan()).then_some(v))
+            .collect();
+        let mut best: Option<(f64, usize)> = None;
+        for (j, sum) in sums.iter().enumerate() {
+            let Some(sum) = sum else { continue };
             let v = sum / states.len().max(1) as f64;
             if best.is_none_or(|(b, _)| v > b) {
                 best = Some((v, j));

@@ -70,6 +70,11 @@ pub struct DespotConfig {
     pub lambda: f64,
     /// Stop a decision early once the root's gap `μ(b0) − ℓ(b0)` is below this.
     pub gap_tolerance: f64,
+    /// Simulate the default policy for at most this many steps below a new node, then value
+    /// the rest by [`DefaultPolicy::tail_value`] (still a lower bound). `None`: to the depth
+    /// limit. Simulated lower bounds cost `|Φ_b| × steps` per new node, so this is what makes
+    /// them affordable on problems whose trials go deep.
+    pub default_steps: Option<usize>,
 }
 
 impl Default for DespotConfig {
@@ -82,6 +87,7 @@ impl Default for DespotConfig {
             xi: 0.95,
             lambda: 0.0,
             gap_tolerance: 1e-6,
+            default_steps: None,
         }
     }
 }
@@ -185,28 +191,47 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
         (1.0 - crate::math::powi(self.gamma, n.min(i32::MAX as usize) as i32)) / (1.0 - self.gamma)
     }
 
+    /// The default policy's value from `states` at `depth` (weighted, root units) and its
+    /// first action, if the lower bound gives it in closed form.
+    fn closed_form_value(
+        &mut self,
+        states: &[P::State],
+        depth: usize,
+    ) -> Option<(Reward, Option<usize>)> {
+        if depth >= self.depth_limit || states.is_empty() {
+            return None;
+        }
+        let mut legal = Vec::new();
+        self.problem.legal_actions(&states[0], &mut legal);
+        if legal.is_empty() {
+            return None;
+        }
+        let left = self.depth_limit - depth;
+        let (v, j) = self
+            .lower
+            .closed_form(&self.problem, states, &legal, left)?;
+        let w = crate::math::powi(self.gamma, depth as i32) / self.seeds.len() as f64;
+        let total = Reward::zero(self.n_comp).with(0, v * w * states.len() as f64);
+        Some((total, Some(j)))
+    }
+
     /// Value of the default policy from `group` (weighted, root units), its first action.
     fn default_value(
         &mut self,
         group: Group<P::State, P::Observation>,
         rng: &mut SimRng,
     ) -> (Reward, Option<usize>) {
+        if let Some(v) = self.closed_form_value(&group.states, group.depth) {
+            return v;
+        }
         let k = self.seeds.len() as f64;
         let mut total = Reward::zero(self.n_comp);
         let mut first = None;
         let mut legal = Vec::new();
-        if group.depth < self.depth_limit && !group.states.is_empty() {
-            self.problem.legal_actions(&group.states[0], &mut legal);
-            let left = self.depth_limit - group.depth;
-            if !legal.is_empty()
-                && let Some((v, j)) =
-                    self.lower
-                        .closed_form(&self.problem, &group.states, &legal, left)
-            {
-                let w = crate::math::powi(self.gamma, group.depth as i32) / k;
-                return (total.with(0, v * w * group.states.len() as f64), Some(j));
-            }
-        }
+        let cut = self
+            .config
+            .default_steps
+            .map_or(usize::MAX, |n| group.depth.saturating_add(n));
         let mut stack = vec![group];
         while let Some(g) = stack.pop() {
             if g.depth >= self.depth_limit || g.states.is_empty() {
@@ -215,6 +240,18 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
             legal.clear();
             self.problem.legal_actions(&g.states[0], &mut legal);
             if legal.is_empty() {
+                continue;
+            }
+            if g.depth >= cut {
+                let w = crate::math::powi(self.gamma, g.depth as i32) / k;
+                let v = self
+                    .lower
+                    .tail_value(&self.problem, &g.states, &legal)
+                    .unwrap_or_else(|| {
+                        self.problem.reward_range().0
+                            * self.discount_sum(self.depth_limit - g.depth)
+                    });
+                total.add_scaled(&Reward::scalar(v * g.states.len() as f64), w);
                 continue;
             }
             let a = self.lower.action(&self.problem, &g.states, &legal, rng);
@@ -253,9 +290,17 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
             .sum::<f64>()
             / group.states.len().max(1) as f64;
         let br_steps = self.discount_sum(left);
-        let node = VNode::new(depth, parent, group.scen.clone());
-        let states = group.states.clone();
-        let (mut l0, default_first) = self.default_value(group, rng);
+        // The closed form reads the group in place; only a simulated default policy needs
+        // its own copy of the scenarios.
+        let (node, states, (mut l0, default_first)) =
+            match self.closed_form_value(&group.states, depth) {
+                Some(v) => (VNode::new(depth, parent, group.scen), group.states, v),
+                None => {
+                    let node = VNode::new(depth, parent, group.scen.clone());
+                    let states = group.states.clone();
+                    (node, states, self.default_value(group, rng))
+                }
+            };
         l0.add_scaled(&Reward::scalar(self.br_range.0 * br_steps), weight);
         let u0 = weight * (u_mean + self.br_range.1 * br_steps) - self.config.lambda;
         let id = self.tree.push_v(node, states);

@@ -68,6 +68,9 @@ pub struct MdpValue<A> {
     /// Per state, parallel to `q`: the value of always taking that action (the blind
     /// policy), empty unless [`MdpValue::with_blind`] computed it.
     blind: Vec<Vec<f64>>,
+    /// Every state's actions, `Q_MDP` and blind values in flat rows (planners' inner loops
+    /// read them without chasing one allocation per state).
+    rows: FlatRows<A>,
     /// Sweeps value iteration ran.
     pub sweeps: usize,
     /// The model, kept for [`MdpValue::with_blind`].
@@ -115,7 +118,7 @@ impl<A: Clone + Eq> MdpValue<A> {
                 break;
             }
         }
-        let q = actions
+        let q: Vec<Vec<(A, f64)>> = actions
             .into_iter()
             .zip(&model)
             .map(|(acts, pairs)| {
@@ -125,10 +128,12 @@ impl<A: Clone + Eq> MdpValue<A> {
                     .collect()
             })
             .collect();
+        let rows = FlatRows::new(&q, &[]);
         Self {
             values,
             q,
             blind: Vec::new(),
+            rows,
             sweeps,
             model: Some(model),
             gamma,
@@ -191,6 +196,7 @@ impl<A: Clone + Eq> MdpValue<A> {
                 }
             }
         }
+        self.rows = FlatRows::new(&self.q, &blind);
         self.blind = blind;
         self.model = Some(model);
         self
@@ -198,8 +204,45 @@ impl<A: Clone + Eq> MdpValue<A> {
 
     /// The blind value of always `a` from state `i`, if computed and finite.
     pub fn blind_at(&self, i: usize, a: &A) -> Option<f64> {
-        let j = self.q.get(i)?.iter().position(|(b, _)| b == a)?;
+        self.blind_at_hint(i, usize::MAX, a)
+    }
+
+    /// [`Self::blind_at`], looking first at position `hint` of state `i`'s actions (the
+    /// position of `a` in the list `legal_actions` gives there), then searching. The same
+    /// answer, without the search in the usual case (DESPOT's hot loop).
+    pub fn blind_at_hint(&self, i: usize, hint: usize, a: &A) -> Option<f64> {
+        let acts = self.q.get(i)?;
+        let j = match acts.get(hint) {
+            Some((b, _)) if b == a => hint,
+            _ => acts.iter().position(|(b, _)| b == a)?,
+        };
         self.blind.get(i)?.get(j).copied().filter(|v| v.is_finite())
+    }
+
+    /// State `i`'s legal actions (in `legal_actions` order) with their `Q_MDP` and blind
+    /// values (NaN where not computed or not finite), as parallel slices; empty slices for
+    /// an unknown index.
+    #[inline]
+    pub fn row(&self, i: usize) -> (&[A], &[f64], &[f64]) {
+        self.rows.row(i)
+    }
+
+    /// A number shared by exactly the states whose action lists are equal (`None` for an
+    /// unknown index): one comparison per state instead of one per action.
+    #[inline]
+    pub fn row_kind(&self, i: usize) -> Option<u32> {
+        self.rows.kind(i)
+    }
+
+    /// State `i`'s legal actions and their `Q_MDP`, in `legal_actions` order.
+    pub fn actions_at(&self, i: usize) -> &[(A, f64)] {
+        self.q.get(i).map_or(&[], |v| v.as_slice())
+    }
+
+    /// The successors of state `i` under its `j`-th legal action (exact, or as sampled by
+    /// [`MdpValue::solve`]); `None` if unknown.
+    pub fn successors(&self, i: usize, j: usize) -> Option<&[Transition]> {
+        Some(self.model.as_ref()?.get(i)?.get(j)?.as_slice())
     }
 
     /// `V_MDP` of state index `i` (0 for an unknown index).
@@ -238,6 +281,67 @@ impl<A: Clone + Eq> MdpValue<A> {
             }
         }
         best.map(|(_, a)| a.clone())
+    }
+}
+
+/// Per-state rows of actions, `Q` and blind values, stored flat (see [`MdpValue::row`]).
+#[derive(Clone, Debug)]
+struct FlatRows<A> {
+    /// Row `i` is `start[i]..start[i + 1]`.
+    start: Vec<usize>,
+    /// Rows with equal action lists share a kind (so a loop compares one number per state).
+    kind: Vec<u32>,
+    actions: Vec<A>,
+    q: Vec<f64>,
+    blind: Vec<f64>,
+}
+
+impl<A: Clone + PartialEq> FlatRows<A> {
+    /// From the per-state lists; `blind` may be empty (all NaN).
+    fn new(q: &[Vec<(A, f64)>], blind: &[Vec<f64>]) -> Self {
+        let mut kinds: Vec<(usize, usize)> = Vec::new();
+        let mut rows = Self {
+            kind: Vec::with_capacity(q.len()),
+            start: Vec::with_capacity(q.len() + 1),
+            actions: Vec::new(),
+            q: Vec::new(),
+            blind: Vec::new(),
+        };
+        rows.start.push(0);
+        for (i, acts) in q.iter().enumerate() {
+            for (j, (a, v)) in acts.iter().enumerate() {
+                rows.actions.push(a.clone());
+                rows.q.push(*v);
+                let b = blind.get(i).and_then(|r| r.get(j)).copied();
+                rows.blind
+                    .push(b.filter(|b| b.is_finite()).unwrap_or(f64::NAN));
+            }
+            let (a, b) = (rows.start[i], rows.actions.len());
+            rows.start.push(b);
+            let same = |&(c, d): &(usize, usize)| rows.actions[c..d] == rows.actions[a..b];
+            let k = match kinds.iter().position(same) {
+                Some(k) => k,
+                None => {
+                    kinds.push((a, b));
+                    kinds.len() - 1
+                }
+            };
+            rows.kind.push(k as u32);
+        }
+        rows
+    }
+
+    #[inline]
+    fn kind(&self, i: usize) -> Option<u32> {
+        self.kind.get(i).copied()
+    }
+
+    #[inline]
+    fn row(&self, i: usize) -> (&[A], &[f64], &[f64]) {
+        match (self.start.get(i), self.start.get(i + 1)) {
+            (Some(&a), Some(&b)) => (&self.actions[a..b], &self.q[a..b], &self.blind[a..b]),
+            _ => (&[], &[], &[]),
+        }
     }
 }
 

@@ -7,6 +7,7 @@ pub(crate) mod despot_tree;
 pub mod mdp;
 pub mod pft_dpw;
 pub mod pomcp;
+pub mod qmdp_leaf;
 pub mod rollout;
 
 use crate::pomdp::error::PomdpError;

@@ -54,6 +54,10 @@ pub struct RockSample {
     pub discount: f64,
     /// `rock_at[y * size + x]`: index of the rock on that square, or -1.
     rock_at: Vec<i8>,
+    /// `check_accuracy` per `((y * size + x) * rocks + rock)`, valid while
+    /// `half_efficiency_distance` is still `accuracy_half` (the field is public).
+    accuracy: Vec<f64>,
+    accuracy_half: f64,
 }
 
 impl RockSample {
@@ -73,14 +77,27 @@ impl RockSample {
             }
         }
         let start = (start.0.min(size - 1), start.1.min(size - 1));
-        Self {
+        let mut rs = Self {
             size,
             rocks: kept,
             start,
             half_efficiency_distance: 20.0,
             discount: 0.95,
             rock_at,
+            accuracy: Vec::new(),
+            accuracy_half: f64::NAN,
+        };
+        let mut table = Vec::with_capacity(size as usize * size as usize * rs.rocks.len());
+        for y in 0..size {
+            for x in 0..size {
+                for r in 0..rs.rocks.len() {
+                    table.push(rs.compute_accuracy(x, y, r));
+                }
+            }
         }
+        rs.accuracy = table;
+        rs.accuracy_half = rs.half_efficiency_distance;
+        rs
     }
 
     /// The standard RockSample(7,8).
@@ -119,6 +136,21 @@ impl RockSample {
     /// Probability that `Check(rock)` from `(x, y)` reports the truth.
     #[inline]
     pub fn check_accuracy(&self, x: u8, y: u8, rock: usize) -> f64 {
+        let k = self.rocks.len();
+        if self.half_efficiency_distance == self.accuracy_half
+            && x < self.size
+            && y < self.size
+            && rock < k
+            && let Some(a) = self
+                .accuracy
+                .get((y as usize * self.size as usize + x as usize) * k + rock)
+        {
+            return *a;
+        }
+        self.compute_accuracy(x, y, rock)
+    }
+
+    fn compute_accuracy(&self, x: u8, y: u8, rock: usize) -> f64 {
         let Some(&(rx, ry)) = self.rocks.get(rock) else {
             return 0.5;
         };

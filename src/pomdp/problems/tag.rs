@@ -17,6 +17,9 @@ use crate::pomdp::planner::mdp::{EnumerableStates, Transition};
 use crate::pomdp::reward::Reward;
 use crate::rng::SimRng;
 
+/// Up to five `(cell, probability)` moves of the opponent, the first `n` used.
+type OpponentMoves = ([(u8, f64); 5], usize);
+
 /// Number of cells.
 pub const TAG_CELLS: u8 = 29;
 
@@ -82,6 +85,26 @@ impl Tag {
 
     /// The opponent's next cells and their probabilities (merged, in a fixed order).
     pub fn opponent_moves(robot: u8, opp: u8) -> Vec<(u8, f64)> {
+        let (moves, n) = Self::opponent_moves_fixed(robot, opp);
+        moves[..n].to_vec()
+    }
+
+    /// [`Tag::opponent_moves`] without allocating, from a table built once (planners call
+    /// it in their inner loop): the first `n` entries of the array.
+    fn opponent_moves_fixed(robot: u8, opp: u8) -> OpponentMoves {
+        static TABLE: std::sync::OnceLock<Vec<OpponentMoves>> = std::sync::OnceLock::new();
+        let table = TABLE.get_or_init(|| {
+            (0..TAG_CELLS)
+                .flat_map(|r| (0..TAG_CELLS).map(move |o| Self::compute_opponent_moves(r, o)))
+                .collect()
+        });
+        match table.get(robot as usize * TAG_CELLS as usize + opp as usize) {
+            Some(m) => *m,
+            None => Self::compute_opponent_moves(robot, opp),
+        }
+    }
+
+    fn compute_opponent_moves(robot: u8, opp: u8) -> OpponentMoves {
         let (rx, ry) = Self::cell_xy(robot);
         let (ox, oy) = Self::cell_xy(opp);
         let split = |o: i8, r: i8| -> [f64; 2] {
@@ -94,17 +117,21 @@ impl Tag {
         };
         let [east, west] = split(ox, rx);
         let [north, south] = split(oy, ry);
-        let mut out: Vec<(u8, f64)> = vec![(opp, 0.2)];
+        let mut out = [(opp, 0.2), (0, 0.0), (0, 0.0), (0, 0.0), (0, 0.0)];
+        let mut n = 1;
         for (p, dx, dy) in [(north, 0, 1), (south, 0, -1), (east, 1, 0), (west, -1, 0)] {
             if p > 0.0 {
                 let c = Self::moved(opp, dx, dy);
-                match out.iter_mut().find(|(d, _)| *d == c) {
+                match out[..n].iter_mut().find(|(d, _)| *d == c) {
                     Some(e) => e.1 += p,
-                    None => out.push((c, p)),
+                    None => {
+                        out[n] = (c, p);
+                        n += 1;
+                    }
                 }
             }
         }
-        out
+        (out, n)
     }
 
     fn robot_after(robot: u8, a: TagAction) -> u8 {
@@ -155,9 +182,12 @@ impl Pomdp for Tag {
         rng: &mut SimRng,
     ) -> Step<TagState, TagObservation> {
         let (reward, terminal) = Self::reward(s, *a);
-        let moves = Self::opponent_moves(s.robot, s.opponent);
-        let probs: Vec<f64> = moves.iter().map(|m| m.1).collect();
-        let opponent = moves[rng.weighted_index(&probs).unwrap_or(0)].0;
+        let (moves, n) = Self::opponent_moves_fixed(s.robot, s.opponent);
+        let mut probs = [0.0; 5];
+        for (p, m) in probs.iter_mut().zip(&moves[..n]) {
+            *p = m.1;
+        }
+        let opponent = moves[rng.weighted_index(&probs[..n]).unwrap_or(0)].0;
         let robot = Self::robot_after(s.robot, *a);
         Step {
             next_state: TagState { robot, opponent },

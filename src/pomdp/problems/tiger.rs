@@ -376,4 +376,40 @@ impl crate::pomdp::planner::mdp::EnumerableStates for Tiger {
             TigerState::TigerRight => 1,
         })
     }
+
+    /// Exact: listening keeps the tiger; opening a door resets it uniformly (one sampled
+    /// step would put it behind one door for good).
+    fn transitions(
+        &self,
+        s: &TigerState,
+        a: &TigerAction,
+    ) -> Option<Vec<crate::pomdp::planner::mdp::Transition>> {
+        use crate::pomdp::planner::mdp::Transition;
+        let here = self.state_index(s)?;
+        let opened_tiger = matches!(
+            (a, s),
+            (TigerAction::OpenLeft, TigerState::TigerLeft)
+                | (TigerAction::OpenRight, TigerState::TigerRight)
+        );
+        Some(match a {
+            TigerAction::Listen => vec![Transition {
+                next: here,
+                probability: 1.0,
+                reward: self.listen_reward,
+                terminal: false,
+            }],
+            _ => (0..2)
+                .map(|next| Transition {
+                    next,
+                    probability: 0.5,
+                    reward: if opened_tiger {
+                        self.tiger_reward
+                    } else {
+                        self.escape_reward
+                    },
+                    terminal: false,
+                })
+                .collect(),
+        })
+    }
 }
