@@ -293,45 +293,32 @@ fn one_row_bench_runs_every_problem_and_reports_depletions() {
 #[test]
 fn despot_default_steps_hand_over_to_the_tail_value() {
     let v = tiger3_values();
-    let run = |lower: &mut dyn FnMut(DespotConfig) -> Vec<f64>, steps| {
-        lower(DespotConfig {
+    /// The root's action values after 30 trials with lower bound `lower`.
+    fn root_values<L: virtuesim::pomdp::DefaultPolicy<TigerDoors>>(
+        lower: L,
+        v: &Arc<MdpValue<DoorAction>>,
+        default_steps: Option<usize>,
+    ) -> Vec<f64> {
+        let cfg = DespotConfig {
             scenarios: 200,
-            default_steps: steps,
+            default_steps,
             ..DespotConfig::with_trials(30)
-        })
-    };
-    let b = belief_of(&[0, 1, 2]);
-    let values = |d: virtuesim::pomdp::Decision<DoorAction>| -> Vec<f64> {
+        };
+        let mut p =
+            Despot::with_bounds(TigerDoors::new(3), cfg, lower, MdpUpper::new(v.clone())).unwrap();
+        let d = p
+            .decide(&belief_of(&[0, 1, 2]), &mut SimRng::seed_from_u64(3))
+            .unwrap();
         d.diagnostics
             .unwrap()
             .actions
             .iter()
             .map(|a| a.value)
             .collect()
-    };
-    let mut qmdp = |cfg: DespotConfig| {
-        let mut p = Despot::with_bounds(
-            TigerDoors::new(3),
-            cfg,
-            QmdpDefault::new(v.clone()),
-            MdpUpper::new(v.clone()),
-        )
-        .unwrap();
-        values(p.decide(&b, &mut SimRng::seed_from_u64(3)).unwrap())
-    };
-    let cut0 = run(&mut qmdp, Some(0));
-    let cut5 = run(&mut qmdp, Some(5));
-    let mut blind = |cfg: DespotConfig| {
-        let mut p = Despot::with_bounds(
-            TigerDoors::new(3),
-            cfg,
-            BlindDefault::new(v.clone()),
-            MdpUpper::new(v.clone()),
-        )
-        .unwrap();
-        values(p.decide(&b, &mut SimRng::seed_from_u64(3)).unwrap())
-    };
-    let blind_values = run(&mut blind, None);
+    }
+    let cut0 = root_values(QmdpDefault::new(v.clone()), &v, Some(0));
+    let cut5 = root_values(QmdpDefault::new(v.clone()), &v, Some(5));
+    let blind_values = root_values(BlindDefault::new(v.clone()), &v, None);
     assert_eq!(cut0.len(), blind_values.len());
     for (a, b) in cut0.iter().zip(&blind_values) {
         assert!(

@@ -246,96 +246,75 @@ where
     let label = format!("{label}, leaf {:?}", opts.leaf);
     let n = opts.episodes;
     let tag = format!("{name}/{}", opts.planner.name());
+    let pomcp = PomcpConfig {
+        budget,
+        ..PomcpConfig::default()
+    };
+    let pft = PftDpwConfig {
+        budget,
+        ..PftDpwConfig::default()
+    };
+    let despot = despot_config(opts, budget);
     let t: Tally = match (opts.planner, mdp) {
-        (PlannerKind::Pomcp, None) => {
-            let cfg = PomcpConfig {
-                budget,
-                ..PomcpConfig::default()
-            };
-            episodes.run(
-                &|| Pomcp::new(problem.clone(), cfg.clone()),
-                n,
-                &tag,
-                progress,
-            )?
-        }
+        (PlannerKind::Pomcp, None) => episodes.run(
+            &|| Pomcp::new(problem.clone(), pomcp.clone()),
+            n,
+            &tag,
+            progress,
+        )?,
         (PlannerKind::Pomcp, Some(v)) if opts.leaf == LeafKind::Belief => {
-            let cfg = PomcpConfig {
-                budget,
-                ..PomcpConfig::default()
-            };
             let make = || {
                 let leaf = QmdpBeliefLeaf::new(problem.clone(), v.clone());
-                Pomcp::with_rollout(problem.clone(), cfg.clone(), leaf)
+                Pomcp::with_rollout(problem.clone(), pomcp.clone(), leaf)
             };
             episodes.run(&make, n, &tag, progress)?
         }
         (PlannerKind::Pomcp, Some(v)) => {
-            let cfg = PomcpConfig {
-                budget,
-                ..PomcpConfig::default()
-            };
             let make = || {
                 let leaf = MdpLeaf::new(problem.clone(), v.clone());
-                Pomcp::with_rollout(problem.clone(), cfg.clone(), leaf)
+                Pomcp::with_rollout(problem.clone(), pomcp.clone(), leaf)
             };
             episodes.run(&make, n, &tag, progress)?
         }
-        (PlannerKind::PftDpw, None) => {
-            let cfg = PftDpwConfig {
-                budget,
-                ..PftDpwConfig::default()
-            };
-            episodes.run(
-                &|| Pftdpw::new(problem.clone(), cfg.clone()),
-                n,
-                &tag,
-                progress,
-            )?
-        }
+        (PlannerKind::PftDpw, None) => episodes.run(
+            &|| Pftdpw::new(problem.clone(), pft.clone()),
+            n,
+            &tag,
+            progress,
+        )?,
         (PlannerKind::PftDpw, Some(v)) if opts.leaf == LeafKind::Belief => {
-            let cfg = PftDpwConfig {
-                budget,
-                ..PftDpwConfig::default()
-            };
             let make = || {
                 let leaf = QmdpBeliefLeaf::new(problem.clone(), v.clone());
-                Pftdpw::with_rollout(problem.clone(), cfg.clone(), leaf)
+                Pftdpw::with_rollout(problem.clone(), pft.clone(), leaf)
             };
             episodes.run(&make, n, &tag, progress)?
         }
         (PlannerKind::PftDpw, Some(v)) => {
-            let cfg = PftDpwConfig {
-                budget,
-                ..PftDpwConfig::default()
-            };
             let make = || {
                 let leaf = MdpLeaf::new(problem.clone(), v.clone());
-                Pftdpw::with_rollout(problem.clone(), cfg.clone(), leaf)
+                Pftdpw::with_rollout(problem.clone(), pft.clone(), leaf)
             };
             episodes.run(&make, n, &tag, progress)?
         }
         (PlannerKind::Despot, None) => {
-            let cfg = despot_config(opts, budget);
-            let make =
-                || Despot::with_bounds(problem.clone(), cfg.clone(), RandomDefault, TrivialUpper);
+            let make = || {
+                Despot::with_bounds(problem.clone(), despot.clone(), RandomDefault, TrivialUpper)
+            };
             episodes.run(&make, n, &tag, progress)?
         }
         (PlannerKind::Despot, Some(v))
             if matches!(opts.leaf, LeafKind::Blind | LeafKind::Belief) =>
         {
-            let cfg = despot_config(opts, budget);
             let make = || {
                 let (lo, up) = (BlindDefault::new(v.clone()), MdpUpper::new(v.clone()));
-                Despot::with_bounds(problem.clone(), cfg.clone(), lo, up)
+                Despot::with_bounds(problem.clone(), despot.clone(), lo, up)
             };
             episodes.run(&make, n, &tag, progress)?
         }
         (PlannerKind::Despot, Some(v)) => {
-            let cfg = despot_config(opts, budget);
             let make = || {
                 let (lo, up) = (QmdpDefault::new(v.clone()), MdpUpper::new(v.clone()));
-                Despot::with_bounds(problem.clone(), cfg.clone(), lo, up)
+                Despot::with_bounds(problem.clone(), despot.clone(), lo, up)
             };
             episodes.run(&make, n, &tag, progress)?
         }

@@ -20,7 +20,7 @@
 //! stop exploring branches too early; it then still acts, but on a pruned search.
 
 use crate::pomdp::model::Pomdp;
-use crate::pomdp::planner::mdp::{EnumerableStates, MdpValue};
+use crate::pomdp::planner::mdp::{EnumerableStates, MdpValue, RowValue};
 use crate::rng::SimRng;
 use std::sync::Arc;
 
@@ -105,32 +105,9 @@ impl<P: EnumerableStates> DefaultPolicy<P> for QmdpDefault<P::Action> {
         _: &mut SimRng,
     ) -> P::Action {
         let idx: Vec<Option<usize>> = states.iter().map(|s| problem.state_index(s)).collect();
-        // Fast path (every state indexed and with exactly these actions, as the states of
-        // one DESPOT node are): flat rows, summed per action over the states in order.
-        if idx
-            .iter()
-            .all(|i| i.is_some_and(|i| self.values.row(i).0 == legal))
-        {
-            let mut sums = vec![0.0; legal.len()];
-            for i in idx.iter().flatten() {
-                for (acc, v) in sums.iter_mut().zip(self.values.row(*i).1) {
-                    *acc += v;
-                }
-            }
-            let mut best = (f64::NEG_INFINITY, 0);
-            for (j, v) in sums.into_iter().enumerate() {
-                if v > best.0 {
-                    best = (v, j);
-                }
-            }
-            return legal[best.1].clone();
-        }
+        let sums = self.values.action_sums(&idx, legal, RowValue::Q, f64::MIN);
         let mut best = (f64::NEG_INFINITY, 0);
-        for (j, a) in legal.iter().enumerate() {
-            let v: f64 = idx
-                .iter()
-                .map(|i| i.and_then(|i| self.values.q_at(i, a)).unwrap_or(f64::MIN))
-                .sum();
+        for (j, v) in sums.into_iter().enumerate() {
             if v > best.0 {
                 best = (v, j);
             }
@@ -139,9 +116,7 @@ impl<P: EnumerableStates> DefaultPolicy<P> for QmdpDefault<P::Action> {
     }
 
     fn tail_value(&mut self, problem: &P, states: &[P::State], legal: &[P::Action]) -> Option<f64> {
-        BlindDefault::new(self.values.clone())
-            .closed_form(problem, states, legal, usize::MAX)
-            .map(|(v, _)| v)
+        best_blind(&self.values, problem, states, legal).map(|(v, _)| v)
     }
 }
 
@@ -182,45 +157,36 @@ impl<P: EnumerableStates> DefaultPolicy<P> for BlindDefault<P::Action> {
         legal: &[P::Action],
         _steps_left: usize,
     ) -> Option<(f64, usize)> {
-        // States outer, actions inner (one index lookup per state); each action's sum still
-        // runs over the states in order, so the value is the same as summing per action.
-        let idx: Vec<usize> = states
-            .iter()
-            .map(|s| problem.state_index(s))
-            .collect::<Option<_>>()?;
-        // NaN marks an action without a value for some state (not computed or not legal):
-        // it poisons that action's sum, which is then skipped.
-        let mut sums: Vec<f64> = vec![0.0; legal.len()];
-        let fast = idx.first().and_then(|&i| {
-            let kind = self.values.row_kind(i)?;
-            (self.values.row(i).0 == legal).then_some(kind)
-        });
-        for &i in &idx {
-            if fast.is_some() && self.values.row_kind(i) == fast {
-                // Fast path (the states of one DESPOT node share their actions).
-                for (sum, v) in sums.iter_mut().zip(self.values.row(i).2) {
-                    *sum += v;
-                }
-            } else {
-                for (j, (a, sum)) in legal.iter().zip(&mut sums).enumerate() {
-                    *sum += self.values.blind_at_hint(i, j, a).unwrap_or(f64::NAN);
-                }
-            }
-        }
-        let sums: Vec<Option<f64>> = sums
-            .into_iter()
-            .map(|v| (!v.is_nan()).then_some(v))
-            .collect();
-        let mut best: Option<(f64, usize)> = None;
-        for (j, sum) in sums.iter().enumerate() {
-            let Some(sum) = sum else { continue };
-            let v = sum / states.len().max(1) as f64;
-            if best.is_none_or(|(b, _)| v > b) {
-                best = Some((v, j));
-            }
-        }
-        best
+        best_blind(&self.values, problem, states, legal)
     }
+}
+
+/// The best blind policy's mean value over `states` and its index in `legal`; `None` if a
+/// state has no index or no action has a blind value in every state.
+fn best_blind<P: EnumerableStates>(
+    values: &MdpValue<P::Action>,
+    problem: &P,
+    states: &[P::State],
+    legal: &[P::Action],
+) -> Option<(f64, usize)> {
+    let idx: Vec<Option<usize>> = states
+        .iter()
+        .map(|s| problem.state_index(s).map(Some))
+        .collect::<Option<_>>()?;
+    // NaN marks an action without a value for some state (not computed or not legal): it
+    // poisons that action's sum, which is then skipped.
+    let sums = values.action_sums(&idx, legal, RowValue::Blind, f64::NAN);
+    let mut best: Option<(f64, usize)> = None;
+    for (j, sum) in sums.into_iter().enumerate() {
+        if sum.is_nan() {
+            continue;
+        }
+        let v = sum / states.len().max(1) as f64;
+        if best.is_none_or(|(b, _)| v > b) {
+            best = Some((v, j));
+        }
+    }
+    best
 }
 
 /// A default policy from a closure `(states, legal, rng) -> action`.

@@ -215,15 +215,13 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
         Some((total, Some(j)))
     }
 
-    /// Value of the default policy from `group` (weighted, root units), its first action.
-    fn default_value(
+    /// Value of the default policy from `group` (weighted, root units), its first action,
+    /// by simulating it ([`Self::new_node`] tries [`Self::closed_form_value`] first).
+    fn simulated_default_value(
         &mut self,
         group: Group<P::State, P::Observation>,
         rng: &mut SimRng,
     ) -> (Reward, Option<usize>) {
-        if let Some(v) = self.closed_form_value(&group.states, group.depth) {
-            return v;
-        }
         let k = self.seeds.len() as f64;
         let mut total = Reward::zero(self.n_comp);
         let mut first = None;
@@ -298,7 +296,7 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
                 None => {
                     let node = VNode::new(depth, parent, group.scen.clone());
                     let states = group.states.clone();
-                    (node, states, self.default_value(group, rng))
+                    (node, states, self.simulated_default_value(group, rng))
                 }
             };
         l0.add_scaled(&Reward::scalar(self.br_range.0 * br_steps), weight);

@@ -65,11 +65,9 @@ pub struct MdpValue<A> {
     values: Vec<f64>,
     /// Per state: its legal actions and their `Q(s, a)`.
     q: Vec<Vec<(A, f64)>>,
-    /// Per state, parallel to `q`: the value of always taking that action (the blind
-    /// policy), empty unless [`MdpValue::with_blind`] computed it.
-    blind: Vec<Vec<f64>>,
-    /// Every state's actions, `Q_MDP` and blind values in flat rows (planners' inner loops
-    /// read them without chasing one allocation per state).
+    /// Every state's actions, `Q_MDP` and blind values (the value of always taking that
+    /// action; NaN until [`MdpValue::with_blind`] computes them) in flat rows, so the
+    /// planners' inner loops read them without chasing one allocation per state.
     rows: FlatRows<A>,
     /// Sweeps value iteration ran.
     pub sweeps: usize,
@@ -132,7 +130,6 @@ impl<A: Clone + Eq> MdpValue<A> {
         Self {
             values,
             q,
-            blind: Vec::new(),
             rows,
             sweeps,
             model: Some(model),
@@ -197,7 +194,6 @@ impl<A: Clone + Eq> MdpValue<A> {
             }
         }
         self.rows = FlatRows::new(&self.q, &blind);
-        self.blind = blind;
         self.model = Some(model);
         self
     }
@@ -211,27 +207,61 @@ impl<A: Clone + Eq> MdpValue<A> {
     /// position of `a` in the list `legal_actions` gives there), then searching. The same
     /// answer, without the search in the usual case (DESPOT's hot loop).
     pub fn blind_at_hint(&self, i: usize, hint: usize, a: &A) -> Option<f64> {
-        let acts = self.q.get(i)?;
+        self.lookup(i, hint, a, RowValue::Blind)
+    }
+
+    /// The value of `a` in state `i`'s row (position `hint` first, then a search); `None`
+    /// if `a` is not legal there or the value is NaN (not computed).
+    fn lookup(&self, i: usize, hint: usize, a: &A, which: RowValue) -> Option<f64> {
+        let (acts, q, blind) = self.rows.row(i);
         let j = match acts.get(hint) {
-            Some((b, _)) if b == a => hint,
-            _ => acts.iter().position(|(b, _)| b == a)?,
+            Some(b) if b == a => hint,
+            _ => acts.iter().position(|b| b == a)?,
         };
-        self.blind.get(i)?.get(j).copied().filter(|v| v.is_finite())
+        let v = match which {
+            RowValue::Q => q[j],
+            RowValue::Blind => blind[j],
+        };
+        (!v.is_nan()).then_some(v)
     }
 
-    /// State `i`'s legal actions (in `legal_actions` order) with their `Q_MDP` and blind
-    /// values (NaN where not computed or not finite), as parallel slices; empty slices for
-    /// an unknown index.
-    #[inline]
-    pub fn row(&self, i: usize) -> (&[A], &[f64], &[f64]) {
-        self.rows.row(i)
-    }
-
-    /// A number shared by exactly the states whose action lists are equal (`None` for an
-    /// unknown index): one comparison per state instead of one per action.
-    #[inline]
-    pub fn row_kind(&self, i: usize) -> Option<u32> {
-        self.rows.kind(i)
+    /// Per action of `legal`, the sum over the states `idx` (in order) of `which` value;
+    /// `missing` stands in where a state has no index or no such action. A state whose
+    /// actions are exactly `legal` (the usual case: one DESPOT node's states share them) is
+    /// read as one row; the sums are the same either way.
+    pub(crate) fn action_sums(
+        &self,
+        idx: &[Option<usize>],
+        legal: &[A],
+        which: RowValue,
+        missing: f64,
+    ) -> Vec<f64> {
+        let mut sums = vec![0.0; legal.len()];
+        let fast = idx.iter().flatten().next().and_then(|&i| {
+            let kind = self.rows.kind(i)?;
+            (self.rows.row(i).0 == legal).then_some(kind)
+        });
+        for i in idx {
+            match *i {
+                Some(i) if fast.is_some() && self.rows.kind(i) == fast => {
+                    let (_, q, blind) = self.rows.row(i);
+                    let row = match which {
+                        RowValue::Q => q,
+                        RowValue::Blind => blind,
+                    };
+                    for (sum, v) in sums.iter_mut().zip(row) {
+                        *sum += v;
+                    }
+                }
+                Some(i) => {
+                    for (j, (a, sum)) in legal.iter().zip(&mut sums).enumerate() {
+                        *sum += self.lookup(i, j, a, which).unwrap_or(missing);
+                    }
+                }
+                None => sums.iter_mut().for_each(|sum| *sum += missing),
+            }
+        }
+        sums
     }
 
     /// State `i`'s legal actions and their `Q_MDP`, in `legal_actions` order.
@@ -252,7 +282,7 @@ impl<A: Clone + Eq> MdpValue<A> {
 
     /// `Q_MDP(s_i, a)`, `None` if `a` is not legal in state `i`.
     pub fn q_at(&self, i: usize, a: &A) -> Option<f64> {
-        self.q.get(i)?.iter().find(|(b, _)| b == a).map(|(_, v)| *v)
+        self.lookup(i, usize::MAX, a, RowValue::Q)
     }
 
     /// `V_MDP(s)`, 0 for a state the problem cannot index.
@@ -284,7 +314,14 @@ impl<A: Clone + Eq> MdpValue<A> {
     }
 }
 
-/// Per-state rows of actions, `Q` and blind values, stored flat (see [`MdpValue::row`]).
+/// Which value of a state's row [`MdpValue::action_sums`] reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum RowValue {
+    Q,
+    Blind,
+}
+
+/// Per-state rows of actions, `Q` and blind values, stored flat.
 #[derive(Clone, Debug)]
 struct FlatRows<A> {
     /// Row `i` is `start[i]..start[i + 1]`.
