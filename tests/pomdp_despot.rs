@@ -9,8 +9,8 @@ use virtuesim::pomdp::problems::tag::{TAG_CELLS, Tag, TagAction, TagState};
 use virtuesim::pomdp::problems::tiger::Tiger;
 use virtuesim::pomdp::problems::tiger_n::{DoorAction, TigerDoors};
 use virtuesim::pomdp::{
-    BlindDefault, Despot, DespotConfig, EnumerableStates, MdpUpper, MdpValue, ParticleFilter,
-    Policy, Pomdp, QmdpBeliefLeaf, QmdpDefault, Reward, RolloutPolicy, Simulator,
+    BlindDefault, Despot, DespotConfig, EnumerableStates, MdpUpper, MdpValue, ModeDefault,
+    ParticleFilter, Policy, Pomdp, QmdpBeliefLeaf, QmdpDefault, Reward, RolloutPolicy, Simulator,
     WeightedParticles, mean_and_se,
 };
 use virtuesim::rng::SimRng;
@@ -264,6 +264,8 @@ fn one_row_bench_runs_every_problem_and_reports_depletions() {
         (ProblemKind::Tag, PlannerKind::Pomcp, LeafKind::Belief),
         (ProblemKind::Tiger3, PlannerKind::PftDpw, LeafKind::Belief),
         (ProblemKind::RockSample, PlannerKind::Despot, LeafKind::Mdp),
+        (ProblemKind::Tag, PlannerKind::Despot, LeafKind::Mode),
+        (ProblemKind::Tiger3, PlannerKind::Despot, LeafKind::Mdp),
     ] {
         let opts = SingleOptions {
             problem,
@@ -274,7 +276,9 @@ fn one_row_bench_runs_every_problem_and_reports_depletions() {
             max_steps: 8,
             scenarios: 30,
             filter_particles: 200,
-            default_steps: (leaf == LeafKind::Mdp).then_some(3),
+            default_steps: matches!(leaf, LeafKind::Mdp | LeafKind::Mode).then_some(3),
+            // Lazy where the default is simulated, except on the one row kept eager.
+            lazy_default: problem != ProblemKind::RockSample,
             ..SingleOptions::default()
         };
         let rep = run_single(&opts, |_| {}).unwrap();
@@ -283,6 +287,15 @@ fn one_row_bench_runs_every_problem_and_reports_depletions() {
         assert!(rep.row.mean_discounted_return.is_finite());
         let json = serde_json::to_string(&rep).unwrap();
         assert!(json.contains("\"depletions\""), "{json}");
+        let lazy = opts.lazy_default
+            && planner == PlannerKind::Despot
+            && matches!(leaf, LeafKind::Mdp | LeafKind::Mode);
+        assert_eq!(
+            rep.row.budget.contains("lazy default"),
+            lazy,
+            "{}",
+            rep.row.budget
+        );
     }
 }
 
@@ -421,4 +434,29 @@ fn blind_bound_fast_path_equals_the_per_action_sum() {
         assert_eq!(got.1, want.1, "{:?} vs {want:?}", got);
         assert!((got.0 - want.0).abs() < 1e-9, "{:?} vs {want:?}", got);
     }
+}
+
+/// The most-likely-state policy acts on the set's most frequent state, not on its first:
+/// with the tiger behind door 1 in two of three states it opens door 0 (the first safe
+/// door of state 1), where acting on the first state (door 0) would open door 1. An even
+/// split goes to the smallest state index. POMCP has no default policy to give it to.
+#[test]
+fn mode_default_acts_on_the_most_frequent_state() {
+    use virtuesim::pomdp::DefaultPolicy;
+    let t = TigerDoors::new(3);
+    let mut mode = ModeDefault::new(tiger3_values());
+    let mut legal = Vec::new();
+    t.legal_actions(&0, &mut legal);
+    let mut rng = SimRng::seed_from_u64(3);
+    let mut act = |states: &[u8]| mode.action(&t, states, &legal, &mut rng);
+    assert_eq!(act(&[0, 1, 1]), DoorAction::Open(0));
+    assert_eq!(act(&[0, 2, 1, 2]), DoorAction::Open(0));
+    assert_eq!(act(&[1, 0]), DoorAction::Open(1));
+    let opts = SingleOptions {
+        planner: PlannerKind::Pomcp,
+        leaf: LeafKind::Mode,
+        ..SingleOptions::default()
+    };
+    let err = run_single(&opts, |_| {}).unwrap_err().to_string();
+    assert!(err.contains("DESPOT"), "{err}");
 }

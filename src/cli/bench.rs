@@ -82,8 +82,9 @@ pub struct PomdpArgs {
     #[arg(long, default_value = "despot")]
     pub planner: String,
     /// Leaf estimate of the one-row run: random, mdp (the underlying MDP's value; DESPOT:
-    /// QMDP default policy), blind (DESPOT: best blind policy) or belief (POMCP, PFT-DPW:
-    /// QMDP's value of the leaf's belief). See docs/pomdp_bench.md.
+    /// QMDP default policy), blind (DESPOT: best blind policy), belief (POMCP, PFT-DPW:
+    /// QMDP's value of the leaf's belief) or mode (DESPOT only: the most-likely-state
+    /// default policy). See docs/pomdp_bench.md.
     #[arg(long, default_value = "blind")]
     pub leaf: String,
     /// DESPOT scenarios K (one-row run).
@@ -93,9 +94,14 @@ pub struct PomdpArgs {
     #[arg(long, default_value_t = 0.0)]
     pub lambda: f64,
     /// DESPOT: simulate the default policy this many steps below a new node, then value the
-    /// rest by its tail (the best blind policy for `--leaf mdp`); default: to the depth limit.
+    /// rest by its tail (the best blind policy for `--leaf mdp` and `mode`); default: to the
+    /// depth limit.
     #[arg(long)]
     pub default_steps: Option<usize>,
+    /// DESPOT with `--leaf mdp` or `mode`: start new nodes from the best blind policy and
+    /// simulate the default policy only for the nodes trials reach (one-row run).
+    #[arg(long)]
+    pub lazy_default: bool,
     /// Steps per episode (one-row run).
     #[arg(long, default_value_t = 100)]
     pub max_steps: usize,

@@ -45,6 +45,7 @@ fn run_one(problem: &str, args: &PomdpArgs) -> anyhow::Result<()> {
         scenarios: args.scenarios,
         lambda: args.lambda,
         default_steps: args.default_steps,
+        lazy_default: args.lazy_default,
         ..SingleOptions::default()
     };
     let report = run_single(&opts, progress_lines(args.json))?;

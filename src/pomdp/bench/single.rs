@@ -6,8 +6,9 @@
 //! MDP's value of the leaf's state (`--leaf mdp` or `blind`, [`MdpLeaf`]) or QMDP's value
 //! of the leaf's belief (`--leaf belief`, [`QmdpBeliefLeaf`]); DESPOT uses either a
 //! random default policy with the trivial upper bound (`random`), the QMDP default policy
-//! with the MDP upper bound (`mdp`), or the best blind policy with the MDP upper bound
-//! (`blind`, the default; `belief` too). The MDP is solved once per row, before the
+//! with the MDP upper bound (`mdp`), the best blind policy with the MDP upper bound
+//! (`blind`, the default; `belief` too), or the most-likely-state policy with the MDP upper
+//! bound (`mode`, DESPOT only). The MDP is solved once per row, before the
 //! episodes (its time is reported apart, not in the time per decision).
 
 use super::{
@@ -17,7 +18,7 @@ use crate::pomdp::belief::{FilterMethod, ParticleFilter};
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::planner::Budget;
 use crate::pomdp::planner::bounds::{
-    BlindDefault, MdpUpper, QmdpDefault, RandomDefault, TrivialUpper,
+    BlindDefault, MdpUpper, ModeDefault, QmdpDefault, RandomDefault, TrivialUpper,
 };
 use crate::pomdp::planner::despot::{Despot, DespotConfig};
 use crate::pomdp::planner::mdp::{EnumerableStates, MdpLeaf, MdpValue};
@@ -70,6 +71,9 @@ pub enum LeafKind {
     /// POMCP / PFT-DPW: QMDP's value of the leaf's belief ([`QmdpBeliefLeaf`], tracked
     /// along the tree). DESPOT: as `Blind` (DESPOT has no rollout policy).
     Belief,
+    /// DESPOT only: the most-likely-state default policy ([`ModeDefault`]) with the MDP
+    /// upper bound.
+    Mode,
 }
 
 impl std::str::FromStr for LeafKind {
@@ -80,6 +84,7 @@ impl std::str::FromStr for LeafKind {
             "mdp" | "qmdp" => Ok(Self::Mdp),
             "blind" => Ok(Self::Blind),
             "belief" | "qmdp-belief" => Ok(Self::Belief),
+            "mode" | "mls" => Ok(Self::Mode),
             o => Err(PomdpError::InvalidConfig(format!("unknown leaf {o:?}"))),
         }
     }
@@ -105,6 +110,9 @@ pub struct SingleOptions {
     pub lambda: f64,
     /// DESPOT: simulated default-policy steps before the tail value (`None`: to the depth).
     pub default_steps: Option<usize>,
+    /// DESPOT with `mdp` or `mode` leaves: the default policy is lazy
+    /// ([`DefaultPolicy::is_lazy`](crate::pomdp::DefaultPolicy::is_lazy)).
+    pub lazy_default: bool,
 }
 
 impl Default for SingleOptions {
@@ -122,6 +130,7 @@ impl Default for SingleOptions {
             scenarios: 500,
             lambda: 0.0,
             default_steps: None,
+            lazy_default: false,
         }
     }
 }
@@ -235,6 +244,11 @@ where
         rng: &rng,
         initial_belief,
     };
+    if opts.leaf == LeafKind::Mode && opts.planner != PlannerKind::Despot {
+        return Err(PomdpError::InvalidConfig(
+            "leaf mode is a DESPOT default policy; POMCP and PFT-DPW take random, mdp, blind or belief".into(),
+        ));
+    }
     let t0 = Instant::now();
     let mdp = (opts.leaf != LeafKind::Random).then(|| {
         // Blind values too: the lower bound of `blind`, the tail of `mdp`'s QMDP default.
@@ -311,9 +325,26 @@ where
             };
             episodes.run(&make, n, &tag, progress)?
         }
+        (PlannerKind::Despot, Some(v)) if opts.leaf == LeafKind::Mode => {
+            let make = || {
+                let lo = if opts.lazy_default {
+                    ModeDefault::lazy(v.clone())
+                } else {
+                    ModeDefault::new(v.clone())
+                };
+                let up = MdpUpper::new(v.clone());
+                Despot::with_bounds(problem.clone(), despot.clone(), lo, up)
+            };
+            episodes.run(&make, n, &tag, progress)?
+        }
         (PlannerKind::Despot, Some(v)) => {
             let make = || {
-                let (lo, up) = (QmdpDefault::new(v.clone()), MdpUpper::new(v.clone()));
+                let lo = if opts.lazy_default {
+                    QmdpDefault::lazy(v.clone())
+                } else {
+                    QmdpDefault::new(v.clone())
+                };
+                let up = MdpUpper::new(v.clone());
                 Despot::with_bounds(problem.clone(), despot.clone(), lo, up)
             };
             episodes.run(&make, n, &tag, progress)?
@@ -323,7 +354,16 @@ where
         let steps = opts
             .default_steps
             .map_or(String::new(), |n| format!(", default steps {n}"));
-        format!("{label}, K={}, λ={}{steps}", opts.scenarios, opts.lambda)
+        let simulated = matches!(opts.leaf, LeafKind::Mdp | LeafKind::Mode);
+        let lazy = if opts.lazy_default && simulated {
+            ", lazy default"
+        } else {
+            ""
+        };
+        format!(
+            "{label}, K={}, λ={}{steps}{lazy}",
+            opts.scenarios, opts.lambda
+        )
     } else {
         label
     };

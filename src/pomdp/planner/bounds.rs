@@ -8,6 +8,8 @@
 //!   play is ruinous (Tiger's doors) the bound is very loose and the search does all the work.
 //! * [`QmdpDefault`]: the QMDP action over the set (needs [`EnumerableStates`]). Cheap and
 //!   belief-aware, never gathers information for its own sake.
+//! * [`ModeDefault`]: the MDP's action in the set's most frequent state (needs
+//!   [`EnumerableStates`]). Goal-directed where one hidden value dominates the belief.
 //! * [`FnDefault`]: any closure over the states (a heuristic the researcher has).
 //!
 //! Upper bounds ([`UpperBound`]):
@@ -61,6 +63,16 @@ pub trait DefaultPolicy<P: Pomdp> {
     ) -> Option<f64> {
         None
     }
+
+    /// Lazy evaluation: `true` makes DESPOT give every new node the [`Self::closed_form`]
+    /// bound (which must then be `Some`) and simulate this policy only for the nodes that
+    /// trials descend into, once each, keeping the higher value. Both are values of real
+    /// policies, so the bound stays a lower bound; simulating a costly policy for a handful
+    /// of nodes per trial instead of every child of every expansion is what makes it
+    /// affordable. Default: `false`.
+    fn is_lazy(&self) -> bool {
+        false
+    }
 }
 
 /// Uniformly random legal actions.
@@ -88,11 +100,21 @@ impl<P: Pomdp> DefaultPolicy<P> for RandomDefault {
 #[derive(Clone, Debug)]
 pub struct QmdpDefault<A> {
     values: Arc<MdpValue<A>>,
+    lazy: bool,
 }
 
 impl<A> QmdpDefault<A> {
     pub fn new(values: Arc<MdpValue<A>>) -> Self {
-        Self { values }
+        Self {
+            values,
+            lazy: false,
+        }
+    }
+
+    /// New nodes start from the best blind policy's bound; the QMDP policy is simulated
+    /// only below the nodes trials reach ([`DefaultPolicy::is_lazy`]). Needs blind values.
+    pub fn lazy(values: Arc<MdpValue<A>>) -> Self {
+        Self { values, lazy: true }
     }
 }
 
@@ -115,9 +137,126 @@ impl<P: EnumerableStates> DefaultPolicy<P> for QmdpDefault<P::Action> {
         legal[best.1].clone()
     }
 
+    fn closed_form(
+        &mut self,
+        problem: &P,
+        states: &[P::State],
+        legal: &[P::Action],
+        _steps_left: usize,
+    ) -> Option<(f64, usize)> {
+        self.lazy
+            .then(|| best_blind(&self.values, problem, states, legal))
+            .flatten()
+    }
+
     fn tail_value(&mut self, problem: &P, states: &[P::State], legal: &[P::Action]) -> Option<f64> {
         best_blind(&self.values, problem, states, legal).map(|(v, _)| v)
     }
+
+    fn is_lazy(&self) -> bool {
+        self.lazy
+    }
+}
+
+/// The most-likely-state policy (Cassandra, Kaelbling & Kurien 1996): the MDP's best action
+/// in the state most of the set's states are (the smallest index among equally frequent
+/// ones). It acts as if the belief's mode were the truth, so it heads for goals (on Tag: the
+/// opponent's likeliest cell) but never gathers information for its own sake, and where no
+/// state dominates the mode is an arbitrary one. Cut short
+/// ([`DespotConfig::default_steps`]), the best blind policy takes over as for
+/// [`QmdpDefault`]. A set with a state the problem cannot index gets a random action.
+///
+/// [`DespotConfig::default_steps`]: super::despot::DespotConfig::default_steps
+#[derive(Clone, Debug)]
+pub struct ModeDefault<A> {
+    values: Arc<MdpValue<A>>,
+    scratch: Vec<usize>,
+    lazy: bool,
+}
+
+impl<A> ModeDefault<A> {
+    pub fn new(values: Arc<MdpValue<A>>) -> Self {
+        Self {
+            values,
+            scratch: Vec::new(),
+            lazy: false,
+        }
+    }
+
+    /// New nodes start from the best blind policy's bound; this policy is simulated only
+    /// below the nodes trials reach ([`DefaultPolicy::is_lazy`]). Needs blind values.
+    pub fn lazy(values: Arc<MdpValue<A>>) -> Self {
+        Self {
+            lazy: true,
+            ..Self::new(values)
+        }
+    }
+}
+
+impl<P: EnumerableStates> DefaultPolicy<P> for ModeDefault<P::Action> {
+    fn action(
+        &mut self,
+        problem: &P,
+        states: &[P::State],
+        legal: &[P::Action],
+        rng: &mut SimRng,
+    ) -> P::Action {
+        let best = mode_index(problem, states, &mut self.scratch).and_then(|mode| {
+            let mut best: Option<(f64, usize)> = None;
+            for (j, a) in legal.iter().enumerate() {
+                if let Some(q) = self.values.q_at(mode, a)
+                    && best.is_none_or(|(b, _)| q > b)
+                {
+                    best = Some((q, j));
+                }
+            }
+            best
+        });
+        match best {
+            Some((_, j)) => legal[j].clone(),
+            None => legal[rng.below(legal.len())].clone(),
+        }
+    }
+
+    fn closed_form(
+        &mut self,
+        problem: &P,
+        states: &[P::State],
+        legal: &[P::Action],
+        _steps_left: usize,
+    ) -> Option<(f64, usize)> {
+        self.lazy
+            .then(|| best_blind(&self.values, problem, states, legal))
+            .flatten()
+    }
+
+    fn tail_value(&mut self, problem: &P, states: &[P::State], legal: &[P::Action]) -> Option<f64> {
+        best_blind(&self.values, problem, states, legal).map(|(v, _)| v)
+    }
+
+    fn is_lazy(&self) -> bool {
+        self.lazy
+    }
+}
+
+/// The most frequent state index of `states` (smallest of equals); `None` if one has none.
+fn mode_index<P: EnumerableStates>(
+    problem: &P,
+    states: &[P::State],
+    scratch: &mut Vec<usize>,
+) -> Option<usize> {
+    scratch.clear();
+    for s in states {
+        scratch.push(problem.state_index(s)?);
+    }
+    scratch.sort_unstable();
+    let mut best: Option<(usize, usize)> = None;
+    for run in scratch.chunk_by(|a, b| a == b) {
+        if best.is_none_or(|(n, _)| run.len() > n) {
+            best = Some((run.len(), run[0]));
+        }
+    }
+    best.map(|(_, i)| i)
 }
 
 /// The best blind policy (one action forever, Hauskrecht 1997) for the states: a valid

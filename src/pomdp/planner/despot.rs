@@ -21,6 +21,9 @@
 //!
 //! λ (`lambda`) charges every policy node, which favours small policies (regularisation,
 //! the paper's guard against overfitting the K scenarios); 0 gives plain anytime DESPOT.
+//! A lazy default policy ([`DefaultPolicy::is_lazy`]) starts every new node from its closed
+//! form (the best blind policy) and is simulated only for the nodes trials descend into.
+//!
 //! Not implemented: the paper's explicit pruning of blocked nodes (`Prune`) — with λ > 0
 //! its effect on the chosen action is obtained by the `max(ℓ0, …)` in the backups, at the
 //! cost of some trials spent below blocked nodes.
@@ -292,7 +295,12 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
         // its own copy of the scenarios.
         let (node, states, (mut l0, default_first)) =
             match self.closed_form_value(&group.states, depth) {
-                Some(v) => (VNode::new(depth, parent, group.scen), group.states, v),
+                Some(v) => {
+                    let mut node = VNode::new(depth, parent, group.scen);
+                    // A lazy default's closed form is only the start: `refine` simulates it.
+                    node.refined = !self.lower.is_lazy();
+                    (node, group.states, v)
+                }
                 None => {
                     let node = VNode::new(depth, parent, group.scen.clone());
                     let states = group.states.clone();
@@ -310,6 +318,41 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
         v.upper = if left == 0 { v.l0 } else { u0.max(v.l0) };
         v.default_first = default_first;
         id
+    }
+
+    /// Lazy default policy ([`DefaultPolicy::is_lazy`]): the first time a trial reaches
+    /// node `id`, simulates the policy from its scenarios and raises `ℓ0` (and the bounds
+    /// resting on it) where that value is higher. The path's backup carries it up.
+    fn refine(&mut self, id: u32, rng: &mut SimRng) {
+        let v = &mut self.tree.v[id as usize];
+        if v.refined {
+            return;
+        }
+        v.refined = true;
+        let (depth, n) = (v.depth, v.scen.len());
+        let group = Group {
+            observation: None,
+            depth,
+            scen: v.scen.clone(),
+            states: self.tree.states[id as usize].clone(),
+        };
+        let (mut l0, first) = self.simulated_default_value(group, rng);
+        let weight =
+            n as f64 / self.seeds.len() as f64 * crate::math::powi(self.gamma, depth as i32);
+        let br_steps = self.discount_sum(self.depth_limit.saturating_sub(depth));
+        l0.add_scaled(&Reward::scalar(self.br_range.0 * br_steps), weight);
+        let v = &mut self.tree.v[id as usize];
+        if l0.total() <= v.l0 {
+            return;
+        }
+        v.l0 = l0.total();
+        v.l0_parts = l0;
+        v.default_first = first;
+        if v.l0 > v.lower {
+            v.lower = v.l0;
+            v.lower_parts = l0;
+        }
+        v.upper = v.upper.max(v.l0);
     }
 
     /// Expands belief node `id`: every legal action, its scenarios stepped, children grouped
@@ -389,6 +432,7 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
                 break;
             };
             cur = next;
+            self.refine(cur, rng);
             if self.tree.weu(cur, xi_gap, self.seeds.len()) <= 0.0 {
                 break;
             }
@@ -433,6 +477,7 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
             return Err(PomdpError::NoLegalActions);
         }
         self.new_node(group, u32::MAX, rng);
+        self.refine(0, rng);
         self.expand(0, Some(belief), rng);
         self.tree.backup(0, self.config.lambda);
         let mut trials = 0u64;

@@ -87,6 +87,9 @@ pub(crate) struct VNode {
     pub upper: f64,
     /// Index among this node's actions of the default policy's first action.
     pub default_first: Option<usize>,
+    /// `ℓ0` is final: the default policy was simulated, or it is not lazy
+    /// ([`DefaultPolicy::is_lazy`](super::bounds::DefaultPolicy::is_lazy)).
+    pub refined: bool,
 }
 
 impl VNode {
@@ -104,6 +107,7 @@ impl VNode {
             lower_parts: Reward::default(),
             upper: 0.0,
             default_first: None,
+            refined: true,
         }
     }
 }

@@ -3,6 +3,8 @@
 
 pub mod bounds;
 pub mod despot;
+#[cfg(test)]
+mod despot_lazy_tests;
 pub(crate) mod despot_tree;
 pub mod mdp;
 pub mod pft_dpw;
