@@ -460,3 +460,44 @@ fn mode_default_acts_on_the_most_frequent_state() {
     let err = run_single(&opts, |_| {}).unwrap_err().to_string();
     assert!(err.contains("DESPOT"), "{err}");
 }
+
+/// QMDP's upper bound of a set takes one action for all its states: at the uniform 3-door
+/// belief that is listening (189), below the informed agent's 200 that the MDP bound gives
+/// (198 over 90 steps),
+/// and still above the belief's optimal value (37.63). On one state the two agree.
+#[test]
+fn qmdp_upper_bound_is_tighter_than_the_mdp_one_and_still_above_the_optimum() {
+    use virtuesim::pomdp::{QmdpUpper, UpperBound};
+    let t = TigerDoors::new(3);
+    let v = tiger3_values();
+    let (q, m) = (QmdpUpper::new(v.clone()), MdpUpper::new(v));
+    let uniform = [0u8, 1, 2];
+    let (qu, mu) = (
+        q.upper_mean(&t, &uniform, 90),
+        m.upper_mean(&t, &uniform, 90),
+    );
+    assert!((qu - 189.0).abs() < 1e-6, "{qu}");
+    // 200, capped at the trivial bound over 90 steps, 10 (1 − 0.95^90) / 0.05 = 198.02.
+    assert!((mu - 198.02).abs() < 0.01, "{mu}");
+    assert!(qu >= 37.63);
+    assert!((q.upper_mean(&t, &[1], 90) - m.upper_mean(&t, &[1], 90)).abs() < 1e-9);
+    let opts = SingleOptions {
+        upper: "qmdp".parse().unwrap(),
+        sims: Some(5),
+        episodes: 2,
+        max_steps: 5,
+        scenarios: 30,
+        ..SingleOptions::default()
+    };
+    let rep = run_single(&opts, |_| {}).unwrap();
+    assert!(
+        rep.row.budget.contains("QMDP upper bound"),
+        "{}",
+        rep.row.budget
+    );
+    assert!(
+        "pbvi"
+            .parse::<virtuesim::pomdp::bench::single::UpperKind>()
+            .is_err()
+    );
+}

@@ -46,6 +46,7 @@ fn run_one(problem: &str, args: &PomdpArgs) -> anyhow::Result<()> {
         lambda: args.lambda,
         default_steps: args.default_steps,
         lazy_default: args.lazy_default,
+        upper: args.upper.parse()?,
         ..SingleOptions::default()
     };
     let report = run_single(&opts, progress_lines(args.json))?;

@@ -88,8 +88,8 @@ pub use diagnostics::{ActionStats, Diagnostics};
 pub use error::PomdpError;
 pub use model::{Pomdp, Step};
 pub use planner::bounds::{
-    BlindDefault, DefaultPolicy, FnDefault, MdpUpper, ModeDefault, QmdpDefault, RandomDefault,
-    TrivialUpper, UpperBound,
+    BlindDefault, DefaultPolicy, FnDefault, MdpUpper, ModeDefault, QmdpDefault, QmdpUpper,
+    RandomDefault, TrivialUpper, UpperBound,
 };
 pub use planner::despot::{Despot, DespotConfig};
 pub use planner::mdp::{EnumerableStates, FnRollout, MdpLeaf, MdpValue, Transition};

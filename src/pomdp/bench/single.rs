@@ -8,7 +8,8 @@
 //! random default policy with the trivial upper bound (`random`), the QMDP default policy
 //! with the MDP upper bound (`mdp`), the best blind policy with the MDP upper bound
 //! (`blind`, the default; `belief` too), or the most-likely-state policy with the MDP upper
-//! bound (`mode`, DESPOT only). The MDP is solved once per row, before the
+//! bound (`mode`, DESPOT only); `--upper qmdp` puts QMDP's value of the node's states
+//! ([`QmdpUpper`]) in place of the MDP upper bound. The MDP is solved once per row, before the
 //! episodes (its time is reported apart, not in the time per decision).
 
 use super::{
@@ -18,7 +19,8 @@ use crate::pomdp::belief::{FilterMethod, ParticleFilter};
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::planner::Budget;
 use crate::pomdp::planner::bounds::{
-    BlindDefault, MdpUpper, ModeDefault, QmdpDefault, RandomDefault, TrivialUpper,
+    BlindDefault, MdpUpper, ModeDefault, QmdpDefault, QmdpUpper, RandomDefault, TrivialUpper,
+    UpperBound,
 };
 use crate::pomdp::planner::despot::{Despot, DespotConfig};
 use crate::pomdp::planner::mdp::{EnumerableStates, MdpLeaf, MdpValue};
@@ -90,6 +92,57 @@ impl std::str::FromStr for LeafKind {
     }
 }
 
+/// DESPOT's upper bound in a row whose leaf is not `random`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum UpperKind {
+    /// The mean over the node's states of `V_MDP` ([`MdpUpper`]).
+    Mdp,
+    /// QMDP's value of the node's states, `max_a mean_s Q_MDP` ([`QmdpUpper`]): tighter.
+    Qmdp,
+}
+
+impl std::str::FromStr for UpperKind {
+    type Err = PomdpError;
+    fn from_str(s: &str) -> Result<Self, PomdpError> {
+        match s.to_ascii_lowercase().as_str() {
+            "mdp" => Ok(Self::Mdp),
+            "qmdp" => Ok(Self::Qmdp),
+            o => Err(PomdpError::InvalidConfig(format!(
+                "unknown upper bound {o:?} (mdp or qmdp)"
+            ))),
+        }
+    }
+}
+
+/// The row's upper bound, one type for both kinds.
+enum RowUpper<A> {
+    Mdp(MdpUpper<A>),
+    Qmdp(QmdpUpper<A>),
+}
+
+impl<P: EnumerableStates> UpperBound<P> for RowUpper<P::Action> {
+    fn upper(&self, problem: &P, state: &P::State, steps_left: usize) -> f64 {
+        match self {
+            Self::Mdp(u) => u.upper(problem, state, steps_left),
+            Self::Qmdp(u) => u.upper(problem, state, steps_left),
+        }
+    }
+
+    fn upper_mean(&self, problem: &P, states: &[P::State], steps_left: usize) -> f64 {
+        match self {
+            Self::Mdp(u) => u.upper_mean(problem, states, steps_left),
+            Self::Qmdp(u) => u.upper_mean(problem, states, steps_left),
+        }
+    }
+}
+
+fn upper<A>(opts: &SingleOptions, v: &Arc<MdpValue<A>>) -> RowUpper<A> {
+    match opts.upper {
+        UpperKind::Mdp => RowUpper::Mdp(MdpUpper::new(v.clone())),
+        UpperKind::Qmdp => RowUpper::Qmdp(QmdpUpper::new(v.clone())),
+    }
+}
+
 /// Settings of one row.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SingleOptions {
@@ -113,6 +166,8 @@ pub struct SingleOptions {
     /// DESPOT with `mdp` or `mode` leaves: the default policy is lazy
     /// ([`DefaultPolicy::is_lazy`](crate::pomdp::DefaultPolicy::is_lazy)).
     pub lazy_default: bool,
+    /// DESPOT's upper bound where the leaf is not `random`.
+    pub upper: UpperKind,
 }
 
 impl Default for SingleOptions {
@@ -131,6 +186,7 @@ impl Default for SingleOptions {
             lambda: 0.0,
             default_steps: None,
             lazy_default: false,
+            upper: UpperKind::Mdp,
         }
     }
 }
@@ -320,7 +376,7 @@ where
             if matches!(opts.leaf, LeafKind::Blind | LeafKind::Belief) =>
         {
             let make = || {
-                let (lo, up) = (BlindDefault::new(v.clone()), MdpUpper::new(v.clone()));
+                let (lo, up) = (BlindDefault::new(v.clone()), upper(opts, &v));
                 Despot::with_bounds(problem.clone(), despot.clone(), lo, up)
             };
             episodes.run(&make, n, &tag, progress)?
@@ -332,7 +388,7 @@ where
                 } else {
                     ModeDefault::new(v.clone())
                 };
-                let up = MdpUpper::new(v.clone());
+                let up = upper(opts, &v);
                 Despot::with_bounds(problem.clone(), despot.clone(), lo, up)
             };
             episodes.run(&make, n, &tag, progress)?
@@ -344,7 +400,7 @@ where
                 } else {
                     QmdpDefault::new(v.clone())
                 };
-                let up = MdpUpper::new(v.clone());
+                let up = upper(opts, &v);
                 Despot::with_bounds(problem.clone(), despot.clone(), lo, up)
             };
             episodes.run(&make, n, &tag, progress)?
@@ -360,8 +416,12 @@ where
         } else {
             ""
         };
+        let upper = match (opts.upper, opts.leaf) {
+            (UpperKind::Qmdp, l) if l != LeafKind::Random => ", QMDP upper bound",
+            _ => "",
+        };
         format!(
-            "{label}, K={}, λ={}{steps}{lazy}",
+            "{label}, K={}, λ={}{steps}{lazy}{upper}",
             opts.scenarios, opts.lambda
         )
     } else {

@@ -359,6 +359,16 @@ where
 pub trait UpperBound<P: Pomdp> {
     /// At least the best expected discounted return from `state` over `steps_left` steps.
     fn upper(&self, problem: &P, state: &P::State, steps_left: usize) -> f64;
+
+    /// At least the best expected return from the equally likely `states` (never empty),
+    /// which share a history. Default: the mean of [`Self::upper`].
+    fn upper_mean(&self, problem: &P, states: &[P::State], steps_left: usize) -> f64 {
+        states
+            .iter()
+            .map(|s| self.upper(problem, s, steps_left))
+            .sum::<f64>()
+            / states.len().max(1) as f64
+    }
 }
 
 /// `r_max · (1 − γ^n)/(1 − γ)` (`r_max · n` for γ = 1), `r_max` from the reward range.
@@ -398,5 +408,46 @@ impl<P: EnumerableStates> UpperBound<P> for MdpUpper<P::Action> {
         }
         let v = self.values.value(problem, state);
         v.min(TrivialUpper.upper(problem, state, steps_left))
+    }
+}
+
+/// QMDP's value of the set, `max_a mean_s Q_MDP(s, a)`: one action for all the states (they
+/// share a history, so the agent cannot tell them apart now), full information after. At
+/// most [`MdpUpper`]'s `mean_s max_a Q_MDP(s, a)`, and still an upper bound.
+#[derive(Clone, Debug)]
+pub struct QmdpUpper<A> {
+    values: Arc<MdpValue<A>>,
+}
+
+impl<A> QmdpUpper<A> {
+    pub fn new(values: Arc<MdpValue<A>>) -> Self {
+        Self { values }
+    }
+}
+
+impl<P: EnumerableStates> UpperBound<P> for QmdpUpper<P::Action> {
+    fn upper(&self, problem: &P, state: &P::State, steps_left: usize) -> f64 {
+        MdpUpper::new(self.values.clone()).upper(problem, state, steps_left)
+    }
+
+    fn upper_mean(&self, problem: &P, states: &[P::State], steps_left: usize) -> f64 {
+        let trivial = TrivialUpper.upper(problem, &states[0], steps_left);
+        if steps_left == 0 {
+            return 0.0;
+        }
+        let mut legal = Vec::new();
+        problem.legal_actions(&states[0], &mut legal);
+        let idx: Option<Vec<Option<usize>>> = states
+            .iter()
+            .map(|s| problem.state_index(s).map(Some))
+            .collect();
+        let Some(idx) = idx else {
+            return trivial;
+        };
+        let sums = self
+            .values
+            .action_sums(&idx, &legal, RowValue::Q, f64::INFINITY);
+        let best = sums.into_iter().fold(f64::NEG_INFINITY, f64::max);
+        (best / states.len().max(1) as f64).min(trivial)
     }
 }

@@ -284,12 +284,11 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
         let depth = group.depth;
         let left = self.depth_limit.saturating_sub(depth);
         let weight = group.states.len() as f64 / k * crate::math::powi(self.gamma, depth as i32);
-        let u_mean = group
-            .states
-            .iter()
-            .map(|s| self.upper.upper(&self.problem, s, left))
-            .sum::<f64>()
-            / group.states.len().max(1) as f64;
+        let u_mean = if group.states.is_empty() {
+            0.0
+        } else {
+            self.upper.upper_mean(&self.problem, &group.states, left)
+        };
         let br_steps = self.discount_sum(left);
         // The closed form reads the group in place; only a simulated default policy needs
         // its own copy of the scenarios.
