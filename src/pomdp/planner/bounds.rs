@@ -144,9 +144,7 @@ impl<P: EnumerableStates> DefaultPolicy<P> for QmdpDefault<P::Action> {
         legal: &[P::Action],
         _steps_left: usize,
     ) -> Option<(f64, usize)> {
-        self.lazy
-            .then(|| best_blind(&self.values, problem, states, legal))
-            .flatten()
+        lazy_start(self.lazy, &self.values, problem, states, legal)
     }
 
     fn tail_value(&mut self, problem: &P, states: &[P::State], legal: &[P::Action]) -> Option<f64> {
@@ -225,9 +223,7 @@ impl<P: EnumerableStates> DefaultPolicy<P> for ModeDefault<P::Action> {
         legal: &[P::Action],
         _steps_left: usize,
     ) -> Option<(f64, usize)> {
-        self.lazy
-            .then(|| best_blind(&self.values, problem, states, legal))
-            .flatten()
+        lazy_start(self.lazy, &self.values, problem, states, legal)
     }
 
     fn tail_value(&mut self, problem: &P, states: &[P::State], legal: &[P::Action]) -> Option<f64> {
@@ -237,6 +233,20 @@ impl<P: EnumerableStates> DefaultPolicy<P> for ModeDefault<P::Action> {
     fn is_lazy(&self) -> bool {
         self.lazy
     }
+}
+
+/// A lazy simulated policy's closed form: the best blind policy, the bound a new node starts
+/// from until DESPOT simulates the policy itself ([`DefaultPolicy::is_lazy`]); `None` (always
+/// simulate) when not lazy.
+fn lazy_start<P: EnumerableStates>(
+    lazy: bool,
+    values: &MdpValue<P::Action>,
+    problem: &P,
+    states: &[P::State],
+    legal: &[P::Action],
+) -> Option<(f64, usize)> {
+    lazy.then(|| best_blind(values, problem, states, legal))
+        .flatten()
 }
 
 /// The most frequent state index of `states` (smallest of equals); `None` if one has none.
@@ -416,25 +426,28 @@ impl<P: EnumerableStates> UpperBound<P> for MdpUpper<P::Action> {
 /// most [`MdpUpper`]'s `mean_s max_a Q_MDP(s, a)`, and still an upper bound.
 #[derive(Clone, Debug)]
 pub struct QmdpUpper<A> {
-    values: Arc<MdpValue<A>>,
+    /// One state's bound is the MDP's; only sets differ.
+    mdp: MdpUpper<A>,
 }
 
 impl<A> QmdpUpper<A> {
     pub fn new(values: Arc<MdpValue<A>>) -> Self {
-        Self { values }
+        Self {
+            mdp: MdpUpper::new(values),
+        }
     }
 }
 
 impl<P: EnumerableStates> UpperBound<P> for QmdpUpper<P::Action> {
     fn upper(&self, problem: &P, state: &P::State, steps_left: usize) -> f64 {
-        MdpUpper::new(self.values.clone()).upper(problem, state, steps_left)
+        self.mdp.upper(problem, state, steps_left)
     }
 
     fn upper_mean(&self, problem: &P, states: &[P::State], steps_left: usize) -> f64 {
-        let trivial = TrivialUpper.upper(problem, &states[0], steps_left);
         if steps_left == 0 {
             return 0.0;
         }
+        let trivial = TrivialUpper.upper(problem, &states[0], steps_left);
         let mut legal = Vec::new();
         problem.legal_actions(&states[0], &mut legal);
         let idx: Option<Vec<Option<usize>>> = states
@@ -445,6 +458,7 @@ impl<P: EnumerableStates> UpperBound<P> for QmdpUpper<P::Action> {
             return trivial;
         };
         let sums = self
+            .mdp
             .values
             .action_sums(&idx, &legal, RowValue::Q, f64::INFINITY);
         let best = sums.into_iter().fold(f64::NEG_INFINITY, f64::max);

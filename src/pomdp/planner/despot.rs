@@ -280,10 +280,9 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
         parent: u32,
         rng: &mut SimRng,
     ) -> u32 {
-        let k = self.seeds.len() as f64;
         let depth = group.depth;
         let left = self.depth_limit.saturating_sub(depth);
-        let weight = group.states.len() as f64 / k * crate::math::powi(self.gamma, depth as i32);
+        let weight = self.node_weight(group.states.len(), depth);
         let u_mean = if group.states.is_empty() {
             0.0
         } else {
@@ -306,7 +305,7 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
                     (node, states, self.simulated_default_value(group, rng))
                 }
             };
-        l0.add_scaled(&Reward::scalar(self.br_range.0 * br_steps), weight);
+        self.add_belief_floor(&mut l0, weight, depth);
         let u0 = weight * (u_mean + self.br_range.1 * br_steps) - self.config.lambda;
         let id = self.tree.push_v(node, states);
         let v = &mut self.tree.v[id as usize];
@@ -317,6 +316,18 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
         v.upper = if left == 0 { v.l0 } else { u0.max(v.l0) };
         v.default_first = default_first;
         id
+    }
+
+    /// `|Φ_b|/K · γ^Δ(b)` for a node of `n` scenarios at `depth`.
+    fn node_weight(&self, n: usize, depth: usize) -> f64 {
+        n as f64 / self.seeds.len() as f64 * crate::math::powi(self.gamma, depth as i32)
+    }
+
+    /// Adds the belief reward's lower range over the remaining steps to a default policy's
+    /// value `l0` (weighted by the node's `weight`), so that it stays a lower bound.
+    fn add_belief_floor(&self, l0: &mut Reward, weight: f64, depth: usize) {
+        let br_steps = self.discount_sum(self.depth_limit.saturating_sub(depth));
+        l0.add_scaled(&Reward::scalar(self.br_range.0 * br_steps), weight);
     }
 
     /// Lazy default policy ([`DefaultPolicy::is_lazy`]): the first time a trial reaches
@@ -336,10 +347,7 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
             states: self.tree.states[id as usize].clone(),
         };
         let (mut l0, first) = self.simulated_default_value(group, rng);
-        let weight =
-            n as f64 / self.seeds.len() as f64 * crate::math::powi(self.gamma, depth as i32);
-        let br_steps = self.discount_sum(self.depth_limit.saturating_sub(depth));
-        l0.add_scaled(&Reward::scalar(self.br_range.0 * br_steps), weight);
+        self.add_belief_floor(&mut l0, self.node_weight(n, depth), depth);
         let v = &mut self.tree.v[id as usize];
         if l0.total() <= v.l0 {
             return;
