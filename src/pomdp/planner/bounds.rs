@@ -126,8 +126,8 @@ impl<P: EnumerableStates> DefaultPolicy<P> for QmdpDefault<P::Action> {
         legal: &[P::Action],
         _: &mut SimRng,
     ) -> P::Action {
-        let idx: Vec<Option<usize>> = states.iter().map(|s| problem.state_index(s)).collect();
-        let sums = self.values.action_sums(&idx, legal, RowValue::Q, f64::MIN);
+        let idx = states.iter().map(|s| problem.state_index(s));
+        let (sums, _) = self.values.action_sums(idx, legal, RowValue::Q, f64::MIN);
         let mut best = (f64::NEG_INFINITY, 0);
         for (j, v) in sums.into_iter().enumerate() {
             if v > best.0 {
@@ -318,13 +318,13 @@ fn best_blind<P: EnumerableStates>(
     states: &[P::State],
     legal: &[P::Action],
 ) -> Option<(f64, usize)> {
-    let idx: Vec<Option<usize>> = states
-        .iter()
-        .map(|s| problem.state_index(s).map(Some))
-        .collect::<Option<_>>()?;
+    let idx = states.iter().map(|s| problem.state_index(s));
     // NaN marks an action without a value for some state (not computed or not legal): it
     // poisons that action's sum, which is then skipped.
-    let sums = values.action_sums(&idx, legal, RowValue::Blind, f64::NAN);
+    let (sums, all_indexed) = values.action_sums(idx, legal, RowValue::Blind, f64::NAN);
+    if !all_indexed {
+        return None;
+    }
     let mut best: Option<(f64, usize)> = None;
     for (j, sum) in sums.into_iter().enumerate() {
         if sum.is_nan() {
@@ -450,17 +450,14 @@ impl<P: EnumerableStates> UpperBound<P> for QmdpUpper<P::Action> {
         let trivial = TrivialUpper.upper(problem, &states[0], steps_left);
         let mut legal = Vec::new();
         problem.legal_actions(&states[0], &mut legal);
-        let idx: Option<Vec<Option<usize>>> = states
-            .iter()
-            .map(|s| problem.state_index(s).map(Some))
-            .collect();
-        let Some(idx) = idx else {
+        let idx = states.iter().map(|s| problem.state_index(s));
+        let (sums, all_indexed) =
+            self.mdp
+                .values
+                .action_sums(idx, &legal, RowValue::Q, f64::INFINITY);
+        if !all_indexed {
             return trivial;
-        };
-        let sums = self
-            .mdp
-            .values
-            .action_sums(&idx, &legal, RowValue::Q, f64::INFINITY);
+        }
         let best = sums.into_iter().fold(f64::NEG_INFINITY, f64::max);
         (best / states.len().max(1) as f64).min(trivial)
     }

@@ -47,7 +47,7 @@ use crate::pomdp::diagnostics::{ActionStats, Diagnostics};
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::model::{Pomdp, component_count};
 use crate::pomdp::planner::bounds::{DefaultPolicy, RandomDefault, TrivialUpper, UpperBound};
-use crate::pomdp::planner::despot_tree::{Group, QNode, Tree, VNode, partition, stream};
+use crate::pomdp::planner::despot_tree::{Group, Partitioner, QNode, Tree, VNode, stream};
 use crate::pomdp::planner::{Budget, horizon_depth};
 use crate::pomdp::policy::{Decision, Policy};
 use crate::pomdp::reward::{BeliefReward, Reward};
@@ -118,6 +118,8 @@ pub struct Despot<P: Pomdp, L = RandomDefault, U = TrivialUpper> {
     pub(crate) gamma: f64,
     /// Per remaining step: belief-reward bounds added to the bounds ((0, 0) without).
     pub(crate) br_range: (f64, f64),
+    /// Reused by [`Self::expand`] so its buffers are allocated once per planner.
+    partitioner: Partitioner<P::State, P::Observation>,
 }
 
 impl<P: Pomdp> Despot<P, RandomDefault, TrivialUpper> {
@@ -165,6 +167,7 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
             depth_limit: 1,
             gamma,
             br_range: (0.0, 0.0),
+            partitioner: Partitioner::default(),
         })
     }
 
@@ -233,6 +236,7 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
             .config
             .default_steps
             .map_or(usize::MAX, |n| group.depth.saturating_add(n));
+        let mut groups = Partitioner::default();
         let mut stack = vec![group];
         while let Some(g) = stack.pop() {
             if g.depth >= self.depth_limit || g.states.is_empty() {
@@ -260,15 +264,14 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
                 first = legal.iter().position(|b| *b == a);
             }
             let w = crate::math::powi(self.gamma, g.depth as i32) / k;
-            let mut steps = Vec::with_capacity(g.states.len());
             for (s, &sc) in g.states.iter().zip(&g.scen) {
                 let st = self
                     .problem
                     .step(s, &a, &mut stream(self.seeds[sc as usize], g.depth));
                 total.add_scaled(&st.reward, w);
-                steps.push((sc, st));
+                groups.push(sc, st.next_state, st.observation, st.terminal);
             }
-            stack.extend(partition(steps, g.depth + 1));
+            stack.extend(groups.finish(g.depth + 1));
         }
         (total, first)
     }
@@ -378,16 +381,16 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
         let first = self.tree.q.len() as u32;
         let w = crate::math::powi(self.gamma, depth as i32) / k;
         let weight = self.tree.states[id as usize].len() as f64 * w;
+        let mut groups = std::mem::take(&mut self.partitioner);
         for a in legal {
             let mut rho = Reward::zero(self.n_comp);
-            let mut steps = Vec::with_capacity(self.tree.states[id as usize].len());
-            for (i, s) in self.tree.states[id as usize].iter().enumerate() {
-                let sc = self.tree.v[id as usize].scen[i];
+            let node = &self.tree.v[id as usize];
+            for (s, &sc) in self.tree.states[id as usize].iter().zip(&node.scen) {
                 let st = self
                     .problem
                     .step(s, &a, &mut stream(self.seeds[sc as usize], depth));
                 rho.add_scaled(&st.reward, w);
-                steps.push((sc, st));
+                groups.push(sc, st.next_state, st.observation, st.terminal);
             }
             if let Some(br) = self.belief_reward.clone() {
                 let r = match root_belief {
@@ -401,8 +404,8 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
             }
             let qi = self.tree.q.len() as u32;
             self.tree.q.push(QNode::new(a, id, rho));
-            for g in partition(steps, depth + 1) {
-                // `partition` always records the observation.
+            for g in groups.finish(depth + 1) {
+                // `finish` always records the observation.
                 let Some(obs) = g.observation.clone() else {
                     continue;
                 };
@@ -412,6 +415,7 @@ impl<P: Pomdp, L: DefaultPolicy<P>, U: UpperBound<P>> Despot<P, L, U> {
             let lambda = self.config.lambda;
             self.tree.refresh_q(qi, lambda);
         }
+        self.partitioner = groups;
         let v = &mut self.tree.v[id as usize];
         v.first = first;
         v.n = self.tree.q.len() as u32 - first;

@@ -1,6 +1,6 @@
 //! The DESPOT's tree: belief nodes with their scenarios and bounds, action nodes, backups.
 
-use crate::pomdp::model::{Pomdp, Step};
+use crate::pomdp::model::Pomdp;
 use crate::pomdp::reward::Reward;
 use crate::rng::SimRng;
 use std::collections::HashMap;
@@ -22,51 +22,102 @@ pub(crate) fn stream(seed: u64, depth: usize) -> SimRng {
     SimRng::seed_from_u64(seed ^ (depth as u64 + 1).wrapping_mul(0xA076_1D64_78BD_642F))
 }
 
-/// Groups steps that did not end the episode by observation, in first-seen order (so the
-/// result never depends on a hash order). Linear lookup up to 16 groups, hashed beyond.
-pub(crate) fn partition<S, O: Clone + Eq + Hash>(
-    steps: Vec<(u32, Step<S, O>)>,
-    depth: usize,
-) -> Vec<Group<S, O>> {
-    let mut groups: Vec<Group<S, O>> = Vec::new();
-    let mut index: HashMap<O, usize> = HashMap::new();
-    for (sc, st) in steps {
-        if st.terminal {
-            continue;
-        }
-        let found = if groups.len() <= 16 {
-            groups
-                .iter()
-                .position(|g| g.observation.as_ref() == Some(&st.observation))
-        } else {
-            if index.is_empty() {
-                for (i, g) in groups.iter().enumerate() {
-                    if let Some(o) = &g.observation {
-                        index.insert(o.clone(), i);
-                    }
-                }
-            }
-            index.get(&st.observation).copied()
-        };
-        match found {
-            Some(i) => {
-                groups[i].scen.push(sc);
-                groups[i].states.push(st.next_state);
-            }
-            None => {
-                if !index.is_empty() {
-                    index.insert(st.observation.clone(), groups.len());
-                }
-                groups.push(Group {
-                    observation: Some(st.observation),
-                    depth,
-                    scen: vec![sc],
-                    states: vec![st.next_state],
-                });
-            }
+/// Groups scenario steps that did not end the episode by observation, in first-seen order
+/// (so the result never depends on a hash order), each group's scenarios in the order they
+/// were pushed. Steps are pushed one at a time as they are simulated, and the groups are
+/// allocated at their exact size by [`Self::finish`]: a node's scenarios are stepped for
+/// every action of every expansion, and the copies and regrowth of a collect-then-split
+/// pass were a fifth of DESPOT's time. Observations are looked up linearly up to 16 groups,
+/// hashed beyond. Reusable: `finish` leaves it empty.
+pub(crate) struct Partitioner<S, O> {
+    observations: Vec<O>,
+    counts: Vec<u32>,
+    index: HashMap<O, u32>,
+    /// (scenario, group, next state) in push order.
+    pending: Vec<(u32, u32, S)>,
+}
+
+impl<S, O: Clone + Eq + Hash> Default for Partitioner<S, O> {
+    fn default() -> Self {
+        Self {
+            observations: Vec::new(),
+            counts: Vec::new(),
+            index: HashMap::new(),
+            pending: Vec::new(),
         }
     }
-    groups
+}
+
+impl<S, O: Clone + Eq + Hash> Partitioner<S, O> {
+    /// Records scenario `sc`'s step unless it was terminal (its reward is the caller's).
+    #[inline]
+    pub fn push(&mut self, sc: u32, next_state: S, observation: O, terminal: bool) {
+        if terminal {
+            return;
+        }
+        let group = self.group_of(observation);
+        self.counts[group as usize] += 1;
+        self.pending.push((sc, group, next_state));
+    }
+
+    fn group_of(&mut self, observation: O) -> u32 {
+        let found = if self.observations.len() <= 16 {
+            self.observations.iter().position(|o| *o == observation)
+        } else {
+            if self.index.is_empty() {
+                for (i, o) in self.observations.iter().enumerate() {
+                    self.index.insert(o.clone(), i as u32);
+                }
+            }
+            self.index.get(&observation).map(|&i| i as usize)
+        };
+        if let Some(i) = found {
+            return i as u32;
+        }
+        let i = self.observations.len() as u32;
+        if !self.index.is_empty() {
+            self.index.insert(observation.clone(), i);
+        }
+        self.observations.push(observation);
+        self.counts.push(0);
+        i
+    }
+
+    /// The groups at `depth`, in first-seen order; empties the partitioner.
+    pub fn finish(&mut self, depth: usize) -> Vec<Group<S, O>> {
+        if self.observations.len() == 1 {
+            // The common case (an action whose observation tells nothing): one group,
+            // built by two straight copies.
+            let group = Group {
+                observation: self.observations.pop(),
+                depth,
+                scen: self.pending.iter().map(|p| p.0).collect(),
+                states: self.pending.drain(..).map(|p| p.2).collect(),
+            };
+            self.counts.clear();
+            self.index.clear();
+            return vec![group];
+        }
+        let mut groups: Vec<Group<S, O>> = self
+            .observations
+            .drain(..)
+            .zip(&self.counts)
+            .map(|(o, &n)| Group {
+                observation: Some(o),
+                depth,
+                scen: Vec::with_capacity(n as usize),
+                states: Vec::with_capacity(n as usize),
+            })
+            .collect();
+        for (sc, g, s) in self.pending.drain(..) {
+            let g = &mut groups[g as usize];
+            g.scen.push(sc);
+            g.states.push(s);
+        }
+        self.counts.clear();
+        self.index.clear();
+        groups
+    }
 }
 
 /// A belief node. Bounds are weighted (`|Φ_b|/K · γ^Δ(b)`) and regularised, in root units.
@@ -244,5 +295,63 @@ impl<P: Pomdp> Tree<P> {
             }
         }
         best.map(|(_, c)| c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Partitioner;
+
+    /// Pushes `(scenario, observation, terminal)` and returns each group's observation and
+    /// scenarios (states are the scenario numbers times 10).
+    fn grouped(steps: &[(u32, u32, bool)]) -> Vec<(u32, Vec<u32>, Vec<u32>)> {
+        let mut p = Partitioner::default();
+        for &(sc, o, t) in steps {
+            p.push(sc, sc * 10, o, t);
+        }
+        p.finish(3)
+            .into_iter()
+            .map(|g| {
+                assert_eq!(g.depth, 3);
+                assert_eq!(g.scen.capacity(), g.scen.len(), "exact allocation");
+                (g.observation.unwrap(), g.scen, g.states)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn groups_come_in_first_seen_order_and_skip_terminal_steps() {
+        let g = grouped(&[(0, 7, false), (1, 5, false), (2, 7, true), (3, 7, false)]);
+        assert_eq!(
+            g,
+            vec![(7, vec![0, 3], vec![0, 30]), (5, vec![1], vec![10])]
+        );
+    }
+
+    /// Past 16 groups lookups go through a hash map; the order must still be first-seen,
+    /// and a reused partitioner must not remember the last call's observations.
+    #[test]
+    fn many_groups_keep_first_seen_order_and_reuse_starts_empty() {
+        let steps: Vec<(u32, u32, bool)> = (0..60).map(|i| (i, 100 - (i % 30), false)).collect();
+        let mut p = Partitioner::default();
+        for &(sc, o, t) in &steps {
+            p.push(sc, sc, o, t);
+        }
+        let first = p.finish(1);
+        assert_eq!(first.len(), 30);
+        for (i, g) in first.iter().enumerate() {
+            assert_eq!(g.observation, Some(100 - i as u32));
+            assert_eq!(g.scen, vec![i as u32, i as u32 + 30]);
+        }
+        // 20 groups again (hashed past 16), seen in another order than before.
+        let order: Vec<u32> = (0..20).map(|i| 71 + (i * 7) % 20).collect();
+        for (sc, &o) in order.iter().enumerate() {
+            p.push(sc as u32, sc as u32, o, false);
+            p.push(sc as u32 + 100, 0, o, false);
+        }
+        let again = p.finish(2);
+        let obs: Vec<u32> = again.iter().map(|g| g.observation.unwrap()).collect();
+        assert_eq!(obs, order);
+        assert!(again.iter().all(|g| g.scen.len() == 2));
     }
 }

@@ -226,42 +226,86 @@ impl<A: Clone + Eq> MdpValue<A> {
     }
 
     /// Per action of `legal`, the sum over the states `idx` (in order) of `which` value;
-    /// `missing` stands in where a state has no index or no such action. A state whose
-    /// actions are exactly `legal` (the usual case: one DESPOT node's states share them) is
-    /// read as one row; the sums are the same either way.
-    pub(crate) fn action_sums(
+    /// `missing` stands in where a state has no index or no such action. Also says whether
+    /// every state had an index. A state whose actions are exactly `legal` (the usual case:
+    /// one DESPOT node's states share them) is read as one row; the sums are the same either
+    /// way. `idx` is an iterator (cloned once, to find the first state's row) so that callers
+    /// need not collect a node's indices: this runs for every new DESPOT node, twice.
+    pub(crate) fn action_sums<I>(
         &self,
-        idx: &[Option<usize>],
+        idx: I,
         legal: &[A],
         which: RowValue,
         missing: f64,
-    ) -> Vec<f64> {
-        let mut sums = vec![0.0; legal.len()];
-        let fast = idx.iter().flatten().next().and_then(|&i| {
+    ) -> (Vec<f64>, bool)
+    where
+        I: Iterator<Item = Option<usize>> + Clone,
+    {
+        // A fixed-size accumulator stays in registers; the order of the additions (state
+        // by state) is the same as with the slice, so the sums are bit-identical.
+        macro_rules! fixed {
+            ($($n:literal)*) => {
+                match legal.len() {
+                    $($n => {
+                        let mut acc = [0.0; $n];
+                        let all = self.add_rows(idx, legal, which, missing, &mut acc);
+                        (acc.to_vec(), all)
+                    })*
+                    _ => {
+                        let mut acc = vec![0.0; legal.len()];
+                        let all = self.add_rows(idx, legal, which, missing, &mut acc);
+                        (acc, all)
+                    }
+                }
+            };
+        }
+        fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+    }
+
+    /// [`Self::action_sums`] into `sums` (one slot per action of `legal`).
+    #[inline(always)]
+    fn add_rows<I>(
+        &self,
+        idx: I,
+        legal: &[A],
+        which: RowValue,
+        missing: f64,
+        sums: &mut [f64],
+    ) -> bool
+    where
+        I: Iterator<Item = Option<usize>> + Clone,
+    {
+        let n = sums.len();
+        let values = match which {
+            RowValue::Q => &self.rows.q,
+            RowValue::Blind => &self.rows.blind,
+        };
+        // Rows of this kind hold exactly `legal`, hence `n` values from their start.
+        let fast = idx.clone().flatten().next().and_then(|i| {
             let kind = self.rows.kind(i)?;
             (self.rows.row(i).0 == legal).then_some(kind)
         });
+        let mut all_indexed = true;
         for i in idx {
-            match *i {
+            match i {
                 Some(i) if fast.is_some() && self.rows.kind(i) == fast => {
-                    let (_, q, blind) = self.rows.row(i);
-                    let row = match which {
-                        RowValue::Q => q,
-                        RowValue::Blind => blind,
-                    };
-                    for (sum, v) in sums.iter_mut().zip(row) {
+                    let a = self.rows.start[i];
+                    for (sum, v) in sums.iter_mut().zip(&values[a..a + n]) {
                         *sum += v;
                     }
                 }
                 Some(i) => {
-                    for (j, (a, sum)) in legal.iter().zip(&mut sums).enumerate() {
+                    for (j, (a, sum)) in legal.iter().zip(sums.iter_mut()).enumerate() {
                         *sum += self.lookup(i, j, a, which).unwrap_or(missing);
                     }
                 }
-                None => sums.iter_mut().for_each(|sum| *sum += missing),
+                None => {
+                    all_indexed = false;
+                    sums.iter_mut().for_each(|sum| *sum += missing);
+                }
             }
         }
-        sums
+        all_indexed
     }
 
     /// State `i`'s legal actions and their `Q_MDP`, in `legal_actions` order.
