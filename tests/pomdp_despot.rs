@@ -501,3 +501,71 @@ fn qmdp_upper_bound_is_tighter_than_the_mdp_one_and_still_above_the_optimum() {
             .is_err()
     );
 }
+
+/// The 3-door bench row is judged on the belief-expected return: it must have the realised
+/// return's mean (unbiased: a missed reset after an opening breaks that) with much less of
+/// its noise, under a policy that opens doors often.
+#[test]
+fn door_belief_expected_return_has_the_realised_mean_with_less_noise() {
+    use virtuesim::pomdp::RandomPolicy;
+    use virtuesim::pomdp::bench::score_tiger_doors;
+    let t = TigerDoors::new(3);
+    let sim = Simulator::<TigerDoors>::new(30, ParticleFilter::new(50, FilterMethod::Importance));
+    let root = SimRng::seed_from_u64(11);
+    let (mut realised, mut expected, mut diff) = (Vec::new(), Vec::new(), Vec::new());
+    for e in 0..3000 {
+        let h = sim
+            .run_episode(&t, &mut RandomPolicy::new(t.clone()), &mut root.fork(e))
+            .unwrap();
+        let x = score_tiger_doors(&t, &h).belief_expected_return;
+        realised.push(h.discounted_return);
+        expected.push(x);
+        diff.push(h.discounted_return - x);
+    }
+    let (rm, rse) = mean_and_se(&realised);
+    let (em, ese) = mean_and_se(&expected);
+    let (dm, dse) = mean_and_se(&diff);
+    assert!(
+        dm.abs() < 3.0 * dse,
+        "realised {rm} vs expected {em}: {dm} ± {dse}"
+    );
+    assert!(ese < rse / 2.0, "s.e. expected {ese} vs realised {rse}");
+}
+
+/// By hand: hearing door 0 makes it 0.85 likely (the others 0.075 each), so opening door 1
+/// then is worth 0.075 · (−100) + 0.925 · 10 = 1.75, one step later.
+#[test]
+fn door_belief_expected_return_follows_the_posterior() {
+    use virtuesim::pomdp::bench::score_tiger_doors;
+    use virtuesim::pomdp::{BeliefSummary, History, HistoryStep};
+    let t = TigerDoors::new(3);
+    let step = |action, observation| HistoryStep {
+        state: 0u8,
+        action,
+        observation,
+        reward: Reward::zero(2),
+        belief: BeliefSummary {
+            particles: 1,
+            ess: 1.0,
+            reinvigorated: false,
+            features: Vec::new(),
+        },
+        diagnostics: None,
+    };
+    let h = History {
+        steps: vec![
+            step(DoorAction::Listen, Some(0)),
+            step(DoorAction::Open(1), None),
+            step(DoorAction::Open(0), None),
+        ],
+        final_state: 0,
+        terminated: false,
+        discounted_return: 0.0,
+        undiscounted_return: 0.0,
+        discounted_components: vec![0.0, 0.0],
+    };
+    let got = score_tiger_doors(&t, &h).belief_expected_return;
+    // After the opening the belief is uniform again: door 0 is worth (−100 + 2 · 10) / 3.
+    let want = -1.0 + 0.95 * 1.75 + 0.95f64.powi(2) * (-80.0 / 3.0);
+    assert!((got - want).abs() < 1e-9, "{got} vs {want}");
+}

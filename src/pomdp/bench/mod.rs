@@ -10,7 +10,7 @@ pub mod scores;
 pub mod single;
 
 pub use baselines::{ExitImmediately, ListenTwiceThenOpen, ThresholdTiger};
-pub use scores::{EpisodeScore, score_rock_sample, score_tiger};
+pub use scores::{EpisodeScore, score_rock_sample, score_tiger, score_tiger_doors};
 
 use crate::pomdp::belief::{FilterMethod, ParticleFilter};
 use crate::pomdp::error::PomdpError;

@@ -1,9 +1,10 @@
 //! Exact-belief scores of a recorded episode: a low-variance estimate of its expected
 //! return, and (Tiger) its regret against the optimal policy.
 //!
-//! Tiger and RockSample have beliefs that can be tracked exactly from the history (Tiger: one
-//! probability; RockSample: one independent probability per rock), so the bench can score an
-//! episode by what the agent could expect from each step instead of what the world drew.
+//! Tiger, Tiger with `n` doors and RockSample have beliefs that can be tracked exactly from
+//! the history (Tiger: one probability; `n` doors: one per door; RockSample: one independent
+//! probability per rock), so the bench can score an episode by what the agent could expect
+//! from each step instead of what the world drew.
 //!
 //! **Belief-expected return** `Σ_t γ^t r(b_t, a_t)`, with `b_t` the exact posterior before
 //! step `t` and `r(b, a) = E_{s~b}[R(s, a)]`. It has the same mean as the realised return
@@ -23,6 +24,7 @@ use crate::pomdp::problems::rock_sample::{RockAction, RockObservation, RockSampl
 use crate::pomdp::problems::tiger::{
     Tiger, TigerAction, TigerObservation, TigerRollout, TigerState,
 };
+use crate::pomdp::problems::tiger_n::{DoorAction, TigerDoors};
 use crate::pomdp::simulate::History;
 
 /// What the exact-belief scoring says of one episode.
@@ -78,6 +80,47 @@ pub fn score_tiger(
         belief_expected_return: expected,
         regret: Some(regret),
         suboptimal_decisions: wrong,
+    }
+}
+
+/// Scores an episode of Tiger with `n` doors with the exact belief over the doors (Bayes'
+/// rule on each listen, uniform again after an opening). No regret: the optimal policy of
+/// the `n`-door problem is not built in.
+pub fn score_tiger_doors(
+    tiger: &TigerDoors,
+    h: &History<u8, DoorAction, Option<u8>>,
+) -> EpisodeScore {
+    let n = tiger.doors as usize;
+    let uniform = vec![1.0 / n as f64; n];
+    let mut b = uniform.clone();
+    let mut disc = 1.0;
+    let mut expected = 0.0;
+    for step in &h.steps {
+        match (step.action, step.observation) {
+            (DoorAction::Listen, heard) => {
+                expected += disc * tiger.listen_reward;
+                if let Some(heard) = heard {
+                    for (door, p) in b.iter_mut().enumerate() {
+                        *p *= tiger.hear_probability(door as u8, heard);
+                    }
+                    let z: f64 = b.iter().sum();
+                    if z > 0.0 {
+                        b.iter_mut().for_each(|p| *p /= z);
+                    }
+                }
+            }
+            (DoorAction::Open(d), _) => {
+                let p = b.get(d as usize).copied().unwrap_or(0.0);
+                expected += disc * (p * tiger.tiger_reward + (1.0 - p) * tiger.escape_reward);
+                b.clone_from(&uniform);
+            }
+        }
+        disc *= tiger.discount;
+    }
+    EpisodeScore {
+        belief_expected_return: expected,
+        regret: None,
+        suboptimal_decisions: 0,
     }
 }
 

@@ -14,6 +14,7 @@
 
 use super::{
     BenchRow, EpisodeScore, Episodes, PlannerKind, Tally, row, score_rock_sample, score_tiger,
+    score_tiger_doors,
 };
 use crate::pomdp::belief::{FilterMethod, ParticleFilter};
 use crate::pomdp::error::PomdpError;
@@ -231,14 +232,8 @@ pub fn run_single(
         }
         ProblemKind::Tiger3 => {
             let t = TigerDoors::new(3);
-            run_problem(
-                &t,
-                "tiger3",
-                opts,
-                &realised::<_, _, _>,
-                None,
-                &mut progress,
-            )?
+            let score = |h: &History<_, _, _>| score_tiger_doors(&t, h);
+            run_problem(&t, "tiger3", opts, &score, None, &mut progress)?
         }
         ProblemKind::RockSample => {
             let r = RockSample::rs_7_8();
