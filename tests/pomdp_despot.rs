@@ -495,6 +495,14 @@ fn qmdp_upper_bound_is_tighter_than_the_mdp_one_and_still_above_the_optimum() {
         "{}",
         rep.row.budget
     );
+    // QMDP is the default; `mdp` asks for the looser bound.
+    assert_eq!(SingleOptions::default().upper, opts.upper);
+    let mdp = SingleOptions {
+        upper: "mdp".parse().unwrap(),
+        ..opts.clone()
+    };
+    let rep = run_single(&mdp, |_| {}).unwrap();
+    assert!(!rep.row.budget.contains("QMDP"), "{}", rep.row.budget);
     assert!(
         "pbvi"
             .parse::<virtuesim::pomdp::bench::single::UpperKind>()

@@ -102,9 +102,9 @@ pub struct PomdpArgs {
     /// simulate the default policy only for the nodes trials reach (one-row run).
     #[arg(long)]
     pub lazy_default: bool,
-    /// DESPOT's upper bound where the leaf is not random: mdp (mean of the states' MDP
-    /// values) or qmdp (QMDP's value of the node's states, tighter) (one-row run).
-    #[arg(long, default_value = "mdp")]
+    /// DESPOT's upper bound where the leaf is not random: qmdp (QMDP's value of the node's
+    /// states, the tighter one) or mdp (mean of the states' MDP values) (one-row run).
+    #[arg(long, default_value = "qmdp")]
     pub upper: String,
     /// Steps per episode (one-row run).
     #[arg(long, default_value_t = 100)]

@@ -6,10 +6,10 @@
 //! MDP's value of the leaf's state (`--leaf mdp` or `blind`, [`MdpLeaf`]) or QMDP's value
 //! of the leaf's belief (`--leaf belief`, [`QmdpBeliefLeaf`]); DESPOT uses either a
 //! random default policy with the trivial upper bound (`random`), the QMDP default policy
-//! with the MDP upper bound (`mdp`), the best blind policy with the MDP upper bound
-//! (`blind`, the default; `belief` too), or the most-likely-state policy with the MDP upper
-//! bound (`mode`, DESPOT only); `--upper qmdp` puts QMDP's value of the node's states
-//! ([`QmdpUpper`]) in place of the MDP upper bound. The MDP is solved once per row, before the
+//! (`mdp`), the best blind policy (`blind`, the default; `belief` too) or the
+//! most-likely-state policy (`mode`, DESPOT only), each with QMDP's value of the node's
+//! states as upper bound ([`QmdpUpper`], `--upper qmdp`, the default) or the mean of the
+//! states' MDP values ([`MdpUpper`], `--upper mdp`). The MDP is solved once per row, before the
 //! episodes (its time is reported apart, not in the time per decision).
 
 use super::{
@@ -167,7 +167,8 @@ pub struct SingleOptions {
     /// DESPOT with `mdp` or `mode` leaves: the default policy is lazy
     /// ([`DefaultPolicy::is_lazy`](crate::pomdp::DefaultPolicy::is_lazy)).
     pub lazy_default: bool,
-    /// DESPOT's upper bound where the leaf is not `random`.
+    /// DESPOT's upper bound where the leaf is not `random` (default: QMDP, the better one on
+    /// the 3-door Tiger, RockSample and Tag; see docs/pomdp_bench.md).
     pub upper: UpperKind,
 }
 
@@ -187,7 +188,7 @@ impl Default for SingleOptions {
             lambda: 0.0,
             default_steps: None,
             lazy_default: false,
-            upper: UpperKind::Mdp,
+            upper: UpperKind::Qmdp,
         }
     }
 }
