@@ -1,6 +1,8 @@
 //! AR-DESPOT, the enumerable-state MDP values and bounds, and the problems written only
 //! against the public trait (Tiger with 3 doors, Tag).
 
+mod common;
+
 use std::sync::Arc;
 use virtuesim::pomdp::FilterMethod;
 use virtuesim::pomdp::bench::PlannerKind;
@@ -544,22 +546,10 @@ fn door_belief_expected_return_has_the_realised_mean_with_less_noise() {
 /// then is worth 0.075 · (−100) + 0.925 · 10 = 1.75, one step later.
 #[test]
 fn door_belief_expected_return_follows_the_posterior() {
+    use virtuesim::pomdp::History;
     use virtuesim::pomdp::bench::score_tiger_doors;
-    use virtuesim::pomdp::{BeliefSummary, History, HistoryStep};
     let t = TigerDoors::new(3);
-    let step = |action, observation| HistoryStep {
-        state: 0u8,
-        action,
-        observation,
-        reward: Reward::zero(2),
-        belief: BeliefSummary {
-            particles: 1,
-            ess: 1.0,
-            reinvigorated: false,
-            features: Vec::new(),
-        },
-        diagnostics: None,
-    };
+    let step = |action, observation| common::recorded_step(0u8, action, observation);
     let h = History {
         steps: vec![
             step(DoorAction::Listen, Some(0)),

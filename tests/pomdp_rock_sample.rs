@@ -1,5 +1,7 @@
 //! RockSample: both planners must clearly beat walking straight to the exit.
 
+mod common;
+
 use virtuesim::pomdp::FilterMethod;
 use virtuesim::pomdp::problems::rock_sample::{
     RockAction, RockRolloutMode, RockSample, RockSampleRollout, RockState,
@@ -202,24 +204,12 @@ fn observed_rollout_tracks_rock_beliefs() {
 /// and a sample are worth `γ³ · 10 · (2·P(good) − 1)` with `P(good)` the check's accuracy.
 #[test]
 fn belief_expected_return_follows_bayes_on_checks_and_samples() {
+    use virtuesim::pomdp::History;
     use virtuesim::pomdp::bench::score_rock_sample;
     use virtuesim::pomdp::problems::rock_sample::RockObservation;
-    use virtuesim::pomdp::{BeliefSummary, History, HistoryStep, Reward};
     let rock = RockSample::rs_7_8();
     let at = |x, y| RockState { x, y, good: 0 };
-    let step = |state, action, observation| HistoryStep {
-        state,
-        action,
-        observation,
-        reward: Reward::zero(2),
-        belief: BeliefSummary {
-            particles: 1,
-            ess: 1.0,
-            reinvigorated: false,
-            features: Vec::new(),
-        },
-        diagnostics: None,
-    };
+    let step = common::recorded_step;
     use RockObservation::{Good, Nothing};
     let h = History {
         steps: vec![

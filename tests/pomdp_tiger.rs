@@ -1,5 +1,7 @@
 //! Tiger: both planners must beat a fixed listen-twice-then-open policy, deterministically.
 
+mod common;
+
 use virtuesim::pomdp::FilterMethod;
 use virtuesim::pomdp::bench::ListenTwiceThenOpen;
 use virtuesim::pomdp::problems::tiger::{Tiger, TigerAction, TigerRollout, TigerState};
@@ -397,23 +399,11 @@ fn belief_expected_return_has_the_realised_mean_with_less_noise() {
 /// `Q*(open right) − Q*(listen)` of regret.
 #[test]
 fn regret_of_listening_at_net_two_is_the_q_gap() {
+    use virtuesim::pomdp::History;
     use virtuesim::pomdp::bench::score_tiger;
     use virtuesim::pomdp::problems::tiger::TigerObservation::HearLeft;
-    use virtuesim::pomdp::{BeliefSummary, History, HistoryStep, Reward};
     let tiger = Tiger::default();
-    let step = |action| HistoryStep {
-        state: TigerState::TigerRight,
-        action,
-        observation: HearLeft,
-        reward: Reward::zero(2),
-        belief: BeliefSummary {
-            particles: 1,
-            ess: 1.0,
-            reinvigorated: false,
-            features: Vec::new(),
-        },
-        diagnostics: None,
-    };
+    let step = |action| common::recorded_step(TigerState::TigerRight, action, HearLeft);
     let h = History {
         steps: vec![step(TigerAction::Listen); 3],
         final_state: TigerState::TigerRight,

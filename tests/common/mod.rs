@@ -45,3 +45,25 @@ pub fn output_text(o: &std::process::Output) -> String {
         String::from_utf8_lossy(&o.stderr)
     )
 }
+
+/// One recorded step of a hand-written POMDP history, for the bench scorers' tests: they
+/// read only the state, action and observation, so the reward and belief are blank.
+pub fn recorded_step<S, A, O>(
+    state: S,
+    action: A,
+    observation: O,
+) -> virtuesim::pomdp::HistoryStep<S, A, O> {
+    virtuesim::pomdp::HistoryStep {
+        state,
+        action,
+        observation,
+        reward: virtuesim::pomdp::Reward::zero(2),
+        belief: virtuesim::pomdp::BeliefSummary {
+            particles: 1,
+            ess: 1.0,
+            reinvigorated: false,
+            features: Vec::new(),
+        },
+        diagnostics: None,
+    }
+}
