@@ -268,6 +268,7 @@ fn one_row_bench_runs_every_problem_and_reports_depletions() {
         (ProblemKind::RockSample, PlannerKind::Despot, LeafKind::Mdp),
         (ProblemKind::Tag, PlannerKind::Despot, LeafKind::Mode),
         (ProblemKind::Tiger3, PlannerKind::Despot, LeafKind::Mdp),
+        (ProblemKind::Tag, PlannerKind::Despot, LeafKind::Alpha),
     ] {
         let opts = SingleOptions {
             problem,
@@ -281,6 +282,7 @@ fn one_row_bench_runs_every_problem_and_reports_depletions() {
             default_steps: matches!(leaf, LeafKind::Mdp | LeafKind::Mode).then_some(3),
             // Lazy where the default is simulated, except on the one row kept eager.
             lazy_default: problem != ProblemKind::RockSample,
+            alpha_beliefs: 100,
             ..SingleOptions::default()
         };
         let rep = run_single(&opts, |_| {}).unwrap();
@@ -297,6 +299,11 @@ fn one_row_bench_runs_every_problem_and_reports_depletions() {
             lazy,
             "{}",
             rep.row.budget
+        );
+        assert_eq!(
+            rep.alpha_vectors.is_some(),
+            leaf == LeafKind::Alpha,
+            "{json}"
         );
     }
 }

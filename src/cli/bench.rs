@@ -83,10 +83,18 @@ pub struct PomdpArgs {
     pub planner: String,
     /// Leaf estimate of the one-row run: random, mdp (the underlying MDP's value; DESPOT:
     /// QMDP default policy), blind (DESPOT: best blind policy), belief (POMCP, PFT-DPW:
-    /// QMDP's value of the leaf's belief) or mode (DESPOT only: the most-likely-state
-    /// default policy). See docs/pomdp_bench.md.
+    /// QMDP's value of the leaf's belief), mode (DESPOT only: the most-likely-state
+    /// default policy) or alpha (DESPOT only: point-based α-vectors from Perseus as the
+    /// lower bound). See docs/pomdp_bench.md.
     #[arg(long, default_value = "blind")]
     pub leaf: String,
+    /// DESPOT with `--leaf alpha`: beliefs Perseus collects by random walks before the
+    /// episodes (one-row run).
+    #[arg(long, default_value_t = 1000)]
+    pub alpha_beliefs: usize,
+    /// DESPOT with `--leaf alpha`: Perseus's rounds at most (one-row run).
+    #[arg(long, default_value_t = 500)]
+    pub alpha_rounds: usize,
     /// DESPOT scenarios K (one-row run).
     #[arg(long, default_value_t = 500)]
     pub scenarios: usize,

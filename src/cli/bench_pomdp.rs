@@ -47,6 +47,8 @@ fn run_one(problem: &str, args: &PomdpArgs) -> anyhow::Result<()> {
         default_steps: args.default_steps,
         lazy_default: args.lazy_default,
         upper: args.upper.parse()?,
+        alpha_beliefs: args.alpha_beliefs,
+        alpha_rounds: args.alpha_rounds,
         ..SingleOptions::default()
     };
     let report = run_single(&opts, progress_lines(args.json))?;
@@ -68,6 +70,12 @@ fn run_one(problem: &str, args: &PomdpArgs) -> anyhow::Result<()> {
             r.reference,
             report.mdp_solve_ms
         );
+        if let Some(a) = &report.alpha_vectors {
+            println!(
+                "Perseus: {} α-vectors after {} rounds ({} backups at {} beliefs), {:.2} at the start belief",
+                a.vectors, a.rounds, a.backups, a.beliefs, a.start_value
+            );
+        }
     }
     Ok(())
 }

@@ -94,6 +94,7 @@ pub use planner::bounds::{
 pub use planner::despot::{Despot, DespotConfig};
 pub use planner::mdp::{EnumerableStates, FnRollout, MdpLeaf, MdpValue, Transition};
 pub use planner::pft_dpw::{Backup, PftDpwConfig, Pftdpw, RootAllocation};
+pub use planner::point_based::{AlphaDefault, AlphaVectors, EnumerableObservations, PerseusConfig};
 pub use planner::pomcp::{Pomcp, PomcpConfig};
 pub use planner::qmdp_leaf::QmdpBeliefLeaf;
 pub use planner::rollout::{RolloutPolicy, UniformRollout};

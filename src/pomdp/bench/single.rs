@@ -16,7 +16,7 @@ use super::{
     BenchRow, EpisodeScore, Episodes, PlannerKind, Tally, row, score_rock_sample, score_tiger,
     score_tiger_doors,
 };
-use crate::pomdp::belief::{FilterMethod, ParticleFilter};
+use crate::pomdp::belief::{FilterMethod, ParticleFilter, WeightedParticles};
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::planner::Budget;
 use crate::pomdp::planner::bounds::{
@@ -26,6 +26,9 @@ use crate::pomdp::planner::bounds::{
 use crate::pomdp::planner::despot::{Despot, DespotConfig};
 use crate::pomdp::planner::mdp::{EnumerableStates, MdpLeaf, MdpValue};
 use crate::pomdp::planner::pft_dpw::{PftDpwConfig, Pftdpw};
+use crate::pomdp::planner::point_based::{
+    AlphaDefault, AlphaVectors, EnumerableObservations, PerseusConfig,
+};
 use crate::pomdp::planner::pomcp::{Pomcp, PomcpConfig};
 use crate::pomdp::planner::qmdp_leaf::QmdpBeliefLeaf;
 use crate::pomdp::problems::rock_sample::RockSample;
@@ -77,6 +80,9 @@ pub enum LeafKind {
     /// DESPOT only: the most-likely-state default policy ([`ModeDefault`]) with the MDP
     /// upper bound.
     Mode,
+    /// DESPOT only: point-based α-vectors ([`AlphaVectors`], Perseus from the problem's
+    /// initial distribution) as the lower bound, in closed form ([`AlphaDefault`]).
+    Alpha,
 }
 
 impl std::str::FromStr for LeafKind {
@@ -88,6 +94,7 @@ impl std::str::FromStr for LeafKind {
             "blind" => Ok(Self::Blind),
             "belief" | "qmdp-belief" => Ok(Self::Belief),
             "mode" | "mls" => Ok(Self::Mode),
+            "alpha" | "perseus" => Ok(Self::Alpha),
             o => Err(PomdpError::InvalidConfig(format!("unknown leaf {o:?}"))),
         }
     }
@@ -170,6 +177,10 @@ pub struct SingleOptions {
     /// DESPOT's upper bound where the leaf is not `random` (default: QMDP, the better one on
     /// the 3-door Tiger, RockSample and Tag; see docs/pomdp_bench.md).
     pub upper: UpperKind,
+    /// DESPOT with `--leaf alpha`: beliefs Perseus collects before the episodes.
+    pub alpha_beliefs: usize,
+    /// DESPOT with `--leaf alpha`: Perseus's rounds at most.
+    pub alpha_rounds: usize,
 }
 
 impl Default for SingleOptions {
@@ -189,8 +200,21 @@ impl Default for SingleOptions {
             default_steps: None,
             lazy_default: false,
             upper: UpperKind::Qmdp,
+            alpha_beliefs: PerseusConfig::default().beliefs,
+            alpha_rounds: PerseusConfig::default().max_rounds,
         }
     }
+}
+
+/// Perseus's result for a `--leaf alpha` row.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AlphaSummary {
+    pub vectors: usize,
+    pub rounds: usize,
+    pub backups: usize,
+    pub beliefs: usize,
+    /// The bound's value at the start belief (1000 draws of the initial state).
+    pub start_value: f64,
 }
 
 /// The row and what it took.
@@ -198,8 +222,10 @@ impl Default for SingleOptions {
 pub struct SingleReport {
     pub options: SingleOptions,
     pub row: BenchRow,
-    /// Time to solve the MDP once for the row (0 with random leaves).
+    /// Time to solve the MDP once for the row (0 with random leaves), Perseus included.
     pub mdp_solve_ms: f64,
+    /// With `--leaf alpha`: what Perseus computed.
+    pub alpha_vectors: Option<AlphaSummary>,
     pub total_seconds: f64,
 }
 
@@ -225,7 +251,7 @@ pub fn run_single(
     mut progress: impl FnMut(&str),
 ) -> Result<SingleReport, PomdpError> {
     let start = Instant::now();
-    let (row, mdp_ms) = match opts.problem {
+    let (row, mdp_ms, alpha) = match opts.problem {
         ProblemKind::Tiger => {
             let t = Tiger::default();
             let score = |h: &History<_, _, _>| score_tiger(&t, h);
@@ -258,6 +284,7 @@ pub fn run_single(
         options: opts.clone(),
         row,
         mdp_solve_ms: mdp_ms,
+        alpha_vectors: alpha,
         total_seconds: start.elapsed().as_secs_f64(),
     })
 }
@@ -280,9 +307,9 @@ fn run_problem<P>(
     score: &Score<'_, P>,
     initial_belief: Option<InitialBelief<P::State>>,
     progress: &mut dyn FnMut(&str),
-) -> Result<(BenchRow, f64), PomdpError>
+) -> Result<(BenchRow, f64, Option<AlphaSummary>), PomdpError>
 where
-    P: EnumerableStates + Clone + Sync,
+    P: EnumerableObservations + Clone + Sync,
     P::Action: Send + Sync,
 {
     let root = SimRng::seed_from_u64(opts.seed);
@@ -296,10 +323,12 @@ where
         rng: &rng,
         initial_belief,
     };
-    if opts.leaf == LeafKind::Mode && opts.planner != PlannerKind::Despot {
-        return Err(PomdpError::InvalidConfig(
-            "leaf mode is a DESPOT default policy; POMCP and PFT-DPW take random, mdp, blind or belief".into(),
-        ));
+    if matches!(opts.leaf, LeafKind::Mode | LeafKind::Alpha) && opts.planner != PlannerKind::Despot
+    {
+        return Err(PomdpError::InvalidConfig(format!(
+            "leaf {:?} is a DESPOT lower bound; POMCP and PFT-DPW take random, mdp, blind or belief",
+            opts.leaf
+        )));
     }
     let t0 = Instant::now();
     let mdp = (opts.leaf != LeafKind::Random).then(|| {
@@ -307,6 +336,10 @@ where
         let v = MdpValue::solve(problem, 1, 1e-6, 10_000, &mut root.fork(601));
         Arc::new(v.with_blind(1e-6, 10_000))
     });
+    let alpha = match (&mdp, opts.leaf) {
+        (Some(v), LeafKind::Alpha) => Some(Arc::new(alpha_vectors(problem, v, opts, &root)?)),
+        _ => None,
+    };
     let mdp_ms = t0.elapsed().as_secs_f64() * 1e3;
     let (budget, label) = opts.budget();
     let label = format!("{label}, leaf {:?}", opts.leaf);
@@ -377,6 +410,14 @@ where
             };
             episodes.run(&make, n, &tag, progress)?
         }
+        (PlannerKind::Despot, Some(v)) if alpha.is_some() => {
+            let vectors = alpha.clone().ok_or(PomdpError::EmptyBelief)?;
+            let make = || {
+                let (lo, up) = (AlphaDefault::new(vectors.clone()), upper(opts, &v));
+                Despot::with_bounds(problem.clone(), despot.clone(), lo, up)
+            };
+            episodes.run(&make, n, &tag, progress)?
+        }
         (PlannerKind::Despot, Some(v)) if opts.leaf == LeafKind::Mode => {
             let make = || {
                 let lo = if opts.lazy_default {
@@ -433,7 +474,36 @@ where
             None,
         ),
         mdp_ms,
+        alpha.map(|a| AlphaSummary {
+            vectors: a.len(),
+            rounds: a.rounds,
+            backups: a.backups,
+            beliefs: a.beliefs,
+            start_value: a.start_value,
+        }),
     ))
+}
+
+/// Perseus from 1000 draws of the problem's initial state (the bench's start beliefs are
+/// narrower, e.g. Tag's robot cell is known: one step of the walks reaches them).
+fn alpha_vectors<P>(
+    problem: &P,
+    mdp: &MdpValue<P::Action>,
+    opts: &SingleOptions,
+    root: &SimRng,
+) -> Result<AlphaVectors<P::Action>, PomdpError>
+where
+    P: EnumerableObservations,
+{
+    let mut rng = root.fork(602);
+    let start =
+        WeightedParticles::uniform((0..1000).map(|_| problem.initial_state(&mut rng)).collect());
+    let config = PerseusConfig {
+        beliefs: opts.alpha_beliefs,
+        max_rounds: opts.alpha_rounds,
+        ..PerseusConfig::default()
+    };
+    AlphaVectors::solve(problem, mdp, &start, &config, &mut rng)
 }
 
 fn despot_config(opts: &SingleOptions, budget: Budget) -> DespotConfig {

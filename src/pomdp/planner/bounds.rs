@@ -11,6 +11,9 @@
 //! * [`ModeDefault`]: the MDP's action in the set's most frequent state (needs
 //!   [`EnumerableStates`]). Goal-directed where one hidden value dominates the belief.
 //! * [`FnDefault`]: any closure over the states (a heuristic the researcher has).
+//! * [`super::point_based::AlphaDefault`]: the best of a set of point-based α-vectors
+//!   (Perseus, computed once before planning; needs the states *and* the observations to be
+//!   listable). The value of conditional plans, so it credits sensing, in closed form.
 //!
 //! Upper bounds ([`UpperBound`]):
 //! * [`TrivialUpper`]: `r_max · (1 − γ^n)/(1 − γ)` from [`Pomdp::reward_range`]. Valid for

@@ -8,6 +8,7 @@ mod despot_lazy_tests;
 pub(crate) mod despot_tree;
 pub mod mdp;
 pub mod pft_dpw;
+pub mod point_based;
 pub mod pomcp;
 pub mod qmdp_leaf;
 pub mod rollout;

@@ -549,3 +549,13 @@ impl crate::pomdp::planner::mdp::EnumerableStates for RockSample {
             .then(|| ((s.y as usize * self.size as usize + s.x as usize) << k) + s.good as usize)
     }
 }
+
+impl crate::pomdp::planner::point_based::EnumerableObservations for RockSample {
+    fn observations(&self) -> Vec<RockObservation> {
+        vec![
+            RockObservation::Nothing,
+            RockObservation::Good,
+            RockObservation::Bad,
+        ]
+    }
+}

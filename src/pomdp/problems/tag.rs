@@ -262,3 +262,11 @@ impl EnumerableStates for Tag {
         )
     }
 }
+
+impl crate::pomdp::planner::point_based::EnumerableObservations for Tag {
+    fn observations(&self) -> Vec<TagObservation> {
+        (0..TAG_CELLS)
+            .flat_map(|robot| [false, true].map(|seen| TagObservation { robot, seen }))
+            .collect()
+    }
+}

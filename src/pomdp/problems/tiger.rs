@@ -413,3 +413,9 @@ impl crate::pomdp::planner::mdp::EnumerableStates for Tiger {
         })
     }
 }
+
+impl crate::pomdp::planner::point_based::EnumerableObservations for Tiger {
+    fn observations(&self) -> Vec<TigerObservation> {
+        vec![TigerObservation::HearLeft, TigerObservation::HearRight]
+    }
+}

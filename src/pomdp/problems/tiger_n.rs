@@ -158,3 +158,11 @@ impl EnumerableStates for TigerDoors {
         })
     }
 }
+
+impl crate::pomdp::planner::point_based::EnumerableObservations for TigerDoors {
+    fn observations(&self) -> Vec<Option<u8>> {
+        std::iter::once(None)
+            .chain((0..self.doors).map(Some))
+            .collect()
+    }
+}
