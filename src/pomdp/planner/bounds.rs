@@ -213,10 +213,7 @@ impl<P: EnumerableStates> DefaultPolicy<P> for ModeDefault<P::Action> {
             }
             best
         });
-        match best {
-            Some((_, j)) => legal[j].clone(),
-            None => legal[rng.below(legal.len())].clone(),
-        }
+        chosen_or_random(best, legal, rng)
     }
 
     fn closed_form(
@@ -296,10 +293,8 @@ impl<P: EnumerableStates> DefaultPolicy<P> for BlindDefault<P::Action> {
         legal: &[P::Action],
         rng: &mut SimRng,
     ) -> P::Action {
-        match self.closed_form(problem, states, legal, usize::MAX) {
-            Some((_, j)) => legal[j].clone(),
-            None => legal[rng.below(legal.len())].clone(),
-        }
+        let best = self.closed_form(problem, states, legal, usize::MAX);
+        chosen_or_random(best, legal, rng)
     }
 
     fn closed_form(
@@ -310,6 +305,20 @@ impl<P: EnumerableStates> DefaultPolicy<P> for BlindDefault<P::Action> {
         _steps_left: usize,
     ) -> Option<(f64, usize)> {
         best_blind(&self.values, problem, states, legal)
+    }
+}
+
+/// The action of a closed-form choice `(value, index in legal)`, or a uniformly random one
+/// where there is none (a state without an index): the fallback every closed-form default
+/// policy shares.
+pub(crate) fn chosen_or_random<A: Clone>(
+    choice: Option<(f64, usize)>,
+    legal: &[A],
+    rng: &mut SimRng,
+) -> A {
+    match choice {
+        Some((_, j)) => legal[j].clone(),
+        None => legal[rng.below(legal.len())].clone(),
     }
 }
 

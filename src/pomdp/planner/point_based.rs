@@ -31,7 +31,7 @@
 
 use crate::pomdp::belief::WeightedParticles;
 use crate::pomdp::error::PomdpError;
-use crate::pomdp::planner::bounds::DefaultPolicy;
+use crate::pomdp::planner::bounds::{DefaultPolicy, chosen_or_random};
 use crate::pomdp::planner::mdp::{EnumerableStates, MdpValue};
 use crate::rng::SimRng;
 use std::sync::Arc;
@@ -232,7 +232,7 @@ impl<A: Clone + Eq + std::fmt::Debug> AlphaVectors<A> {
         let mut set = Self::blind(mdp, &model, &actions, problem);
         let beliefs = collect_beliefs(&model, &b0, config, rng);
         set.beliefs = beliefs.len();
-        let mut values: Vec<f64> = beliefs.iter().map(|b| set.best(b).0).collect();
+        let mut values: Vec<f64> = beliefs.iter().map(|b| set.best_weighted(b).0).collect();
         let limits = (
             problem.discount(),
             worst_value(problem),
@@ -252,7 +252,7 @@ impl<A: Clone + Eq + std::fmt::Debug> AlphaVectors<A> {
                 full = true;
             }
         }
-        set.start_value = set.best(&b0).0;
+        set.start_value = set.best_weighted(&b0).0;
         Ok(set)
     }
 
@@ -382,10 +382,6 @@ impl<A: Clone + Eq + std::fmt::Debug> AlphaVectors<A> {
         best
     }
 
-    fn best(&self, b: &Belief) -> (f64, usize) {
-        self.best_weighted(b)
-    }
-
     /// One round: new vectors (and their first actions) at least as good as the current set
     /// at every collected belief, and the largest gain at one; `values` is updated to the new
     /// set's values. A Perseus round (`full` false) backs up beliefs in random order until
@@ -419,24 +415,28 @@ impl<A: Clone + Eq + std::fmt::Debug> AlphaVectors<A> {
             // its belief from `todo` (no loop on rounding).
             let x = dot(b, &alpha);
             let room = first.len() < max_vectors;
+            let mut added = false;
             if room && x >= values[pick] && (!full || x > values[pick].max(new_values[pick])) {
                 data.extend_from_slice(&alpha);
                 first.push(plan.action);
                 plan_of.push(self.plans.len() as u32);
                 self.plans.push(plan);
+                added = true;
             } else if new_values[pick] < values[pick] {
                 // No gain here (or no room): keep the old best vector for this belief.
-                let k = self.best(b).1;
+                let k = self.best_weighted(b).1;
                 if !kept_old.contains(&k) {
                     kept_old.push(k);
                     data.extend_from_slice(self.vector(k));
                     first.push(self.first[k]);
                     plan_of.push(self.plan_of[k]);
+                    added = true;
                 }
             }
-            if let Some(added) = data.get(data.len().saturating_sub(self.n_states)..) {
+            if added {
+                let last = &data[data.len() - self.n_states..];
                 for (i, b) in beliefs.iter().enumerate() {
-                    new_values[i] = new_values[i].max(dot(b, added));
+                    new_values[i] = new_values[i].max(dot(b, last));
                 }
             }
             if !full {
@@ -461,7 +461,7 @@ impl<A: Clone + Eq + std::fmt::Debug> AlphaVectors<A> {
         gamma: f64,
         worst: f64,
     ) -> (Vec<f64>, PlanNode) {
-        let fallback = self.best(b).1;
+        let fallback = self.best_weighted(b).1;
         let mut best: Option<(f64, usize, Choices)> = None;
         let mut tau: Vec<(u32, u32, f64)> = Vec::new();
         for a in 0..model.n_actions {
@@ -707,10 +707,8 @@ impl<P: EnumerableStates> DefaultPolicy<P> for AlphaDefault<P::Action> {
         legal: &[P::Action],
         rng: &mut SimRng,
     ) -> P::Action {
-        match self.closed_form(problem, states, legal, usize::MAX) {
-            Some((_, j)) => legal[j].clone(),
-            None => legal[rng.below(legal.len())].clone(),
-        }
+        let best = self.closed_form(problem, states, legal, usize::MAX);
+        chosen_or_random(best, legal, rng)
     }
 
     fn closed_form(
