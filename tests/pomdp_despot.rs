@@ -574,3 +574,36 @@ fn door_belief_expected_return_follows_the_posterior() {
     let want = -1.0 + 0.95 * 1.75 + 0.95f64.powi(2) * (-80.0 / 3.0);
     assert!((got - want).abs() < 1e-9, "{got} vs {want}");
 }
+
+/// `filter_particles` reaches the agent's filter: with one particle the 3-door Tiger's
+/// belief is a single door held for certain, so DESPOT opens without listening and loses
+/// what listening earns; 0 particles is an error that says what to give instead.
+#[test]
+fn one_row_bench_filter_particles_reach_the_belief_and_zero_is_refused() {
+    let row = |filter_particles: usize| {
+        let opts = SingleOptions {
+            problem: ProblemKind::Tiger3,
+            planner: PlannerKind::Despot,
+            leaf: LeafKind::Blind,
+            sims: Some(20),
+            episodes: 40,
+            max_steps: 20,
+            scenarios: 100,
+            filter_particles,
+            ..SingleOptions::default()
+        };
+        run_single(&opts, |_| {})
+    };
+    let expected = |n| row(n).unwrap().row.belief_expected_return;
+    let (one, many) = (expected(1), expected(300));
+    assert!(
+        one.0 + 3.0 * one.1 + 3.0 * many.1 < many.0,
+        "1 particle {one:?} is not worse than 300 particles {many:?}"
+    );
+    match row(0) {
+        Err(virtuesim::pomdp::PomdpError::InvalidConfig(m)) => {
+            assert!(m.contains("at least 1"), "{m}")
+        }
+        other => panic!("expected an InvalidConfig error, got {other:?}"),
+    }
+}

@@ -117,6 +117,10 @@ pub struct PomdpArgs {
     /// Steps per episode (one-row run).
     #[arg(long, default_value_t = 100)]
     pub max_steps: usize,
+    /// Particles of the agent's belief filter (importance weights, systematic resampling
+    /// below half the effective sample size) (one-row run).
+    #[arg(long, default_value_t = 1000)]
+    pub filter_particles: usize,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {

@@ -49,7 +49,7 @@ fn run_one(problem: &str, args: &PomdpArgs) -> anyhow::Result<()> {
         upper: args.upper.parse()?,
         alpha_beliefs: args.alpha_beliefs,
         alpha_rounds: args.alpha_rounds,
-        ..SingleOptions::default()
+        filter_particles: args.filter_particles,
     };
     let report = run_single(&opts, progress_lines(args.json))?;
     if args.json {

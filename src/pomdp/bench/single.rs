@@ -312,8 +312,13 @@ where
     P: EnumerableObservations + Clone + Sync,
     P::Action: Send + Sync,
 {
+    if opts.filter_particles == 0 {
+        return Err(PomdpError::InvalidConfig(
+            "belief filter with 0 particles; give at least 1 (the default is 1000)".into(),
+        ));
+    }
     let root = SimRng::seed_from_u64(opts.seed);
-    let filter = ParticleFilter::new(opts.filter_particles.max(1), FilterMethod::Importance);
+    let filter = ParticleFilter::new(opts.filter_particles, FilterMethod::Importance);
     let rng = root.fork(600);
     let episodes = Episodes {
         problem,
