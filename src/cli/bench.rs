@@ -5,6 +5,8 @@ use std::sync::Arc;
 
 use virtuesim::bench::{bench_physics, bench_plan};
 use virtuesim::episode::PlanConfig;
+use virtuesim::pomdp::PerseusConfig;
+use virtuesim::pomdp::bench::single::DEFAULT_FILTER_PARTICLES;
 use virtuesim::virtue::load_conditions;
 
 use super::validate::load_scene;
@@ -90,10 +92,10 @@ pub struct PomdpArgs {
     pub leaf: String,
     /// DESPOT with `--leaf alpha`: beliefs Perseus collects by random walks before the
     /// episodes (one-row run).
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = PerseusConfig::default().beliefs)]
     pub alpha_beliefs: usize,
     /// DESPOT with `--leaf alpha`: Perseus's rounds at most (one-row run).
-    #[arg(long, default_value_t = 500)]
+    #[arg(long, default_value_t = PerseusConfig::default().max_rounds)]
     pub alpha_rounds: usize,
     /// DESPOT scenarios K (one-row run).
     #[arg(long, default_value_t = 500)]
@@ -119,7 +121,7 @@ pub struct PomdpArgs {
     pub max_steps: usize,
     /// Particles of the agent's belief filter (importance weights, systematic resampling
     /// below half the effective sample size) (one-row run).
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = DEFAULT_FILTER_PARTICLES)]
     pub filter_particles: usize,
 }
 

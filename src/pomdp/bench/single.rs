@@ -183,6 +183,9 @@ pub struct SingleOptions {
     pub alpha_rounds: usize,
 }
 
+/// The agent's belief-filter particles unless told otherwise.
+pub const DEFAULT_FILTER_PARTICLES: usize = 1000;
+
 impl Default for SingleOptions {
     fn default() -> Self {
         Self {
@@ -194,7 +197,7 @@ impl Default for SingleOptions {
             episodes: 100,
             max_steps: 100,
             seed: 1,
-            filter_particles: 1000,
+            filter_particles: DEFAULT_FILTER_PARTICLES,
             scenarios: 500,
             lambda: 0.0,
             default_steps: None,
@@ -313,9 +316,9 @@ where
     P::Action: Send + Sync,
 {
     if opts.filter_particles == 0 {
-        return Err(PomdpError::InvalidConfig(
-            "belief filter with 0 particles; give at least 1 (the default is 1000)".into(),
-        ));
+        return Err(PomdpError::InvalidConfig(format!(
+            "belief filter with 0 particles; give at least 1 (the default is {DEFAULT_FILTER_PARTICLES})"
+        )));
     }
     let root = SimRng::seed_from_u64(opts.seed);
     let filter = ParticleFilter::new(opts.filter_particles, FilterMethod::Importance);
