@@ -125,16 +125,24 @@ fn readme_commands_table_names_only_commands_and_options_the_binary_has() {
         .iter()
         .filter_map(|r| command_words(r).first().cloned())
         .collect();
+    // Each command's `--help` (and its listed subcommands'), run once however many rows
+    // name it.
     let mut helps = std::collections::BTreeMap::new();
+    let mut asked = std::collections::BTreeSet::new();
     for row in &rows {
         let words = command_words(row);
         assert!(!words.is_empty(), "no `virtuesim <command>` in row: {row}");
-        let text = helps.entry(words[0].clone()).or_insert_with(String::new);
-        text.push_str(&help(&words));
+        let mut invocations = vec![words.clone()];
         for sub in alternatives(row, &words) {
             let mut args = words.clone();
             args.push(sub);
-            text.push_str(&help(&args));
+            invocations.push(args);
+        }
+        let text: &mut String = helps.entry(words[0].clone()).or_default();
+        for args in invocations {
+            if asked.insert(args.clone()) {
+                text.push_str(&help(&args));
+            }
         }
     }
     for row in &rows {
