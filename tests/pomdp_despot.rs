@@ -607,3 +607,61 @@ fn one_row_bench_filter_particles_reach_the_belief_and_zero_is_refused() {
         other => panic!("expected an InvalidConfig error, got {other:?}"),
     }
 }
+
+/// The one-row bench's control variate (the true start state's MDP value): on RockSample
+/// it rests on the right mean (the exact mean over the 256 equally likely rock patterns at
+/// the start cell), explains much of the rows' spread, and narrows both returns' standard
+/// errors without moving their means by more than the noise; on the 3-door Tiger, where
+/// every door's MDP value is the same, there is none. Reading the value off the episode's
+/// last state instead of its first (planted) leaves no variation to regress on and fails.
+#[test]
+fn one_row_bench_control_variate_rests_on_the_start_states_exact_mean() {
+    use virtuesim::pomdp::problems::rock_sample::{RockSample, RockState};
+    let opts = SingleOptions {
+        problem: ProblemKind::RockSample,
+        planner: PlannerKind::Despot,
+        leaf: LeafKind::Blind,
+        sims: Some(5),
+        episodes: 60,
+        scenarios: 50,
+        ..SingleOptions::default()
+    };
+    let rep = run_single(&opts, |_| {}).unwrap();
+    let cv = rep.control_variate.expect("RockSample's start values vary");
+    let rs = RockSample::rs_7_8();
+    let v = MdpValue::solve(&rs, 1, 1e-6, 10_000, &mut SimRng::seed_from_u64(1));
+    let exact = (0..256u16)
+        .map(|good| {
+            let s = RockState {
+                x: rs.start.0,
+                y: rs.start.1,
+                good,
+            };
+            v.value(&rs, &s)
+        })
+        .sum::<f64>()
+        / 256.0;
+    let (mu, mu_se) = cv.control_mean;
+    assert!(
+        (mu - exact).abs() < 4.0 * mu_se,
+        "μ {mu} ± {mu_se}, exact {exact}"
+    );
+    let raw = [
+        (rep.row.mean_discounted_return, rep.row.standard_error),
+        rep.row.belief_expected_return,
+    ];
+    for ((m, se), adj) in raw.into_iter().zip([cv.realised, cv.belief_expected]) {
+        assert!(adj.correlation > 0.6, "{adj:?}");
+        assert!(adj.standard_error < 0.8 * se, "{adj:?} against {se}");
+        assert!((adj.mean - m).abs() < 3.0 * se, "{adj:?} against {m}");
+    }
+    let tiger = SingleOptions {
+        problem: ProblemKind::Tiger3,
+        sims: Some(5),
+        episodes: 10,
+        max_steps: 10,
+        scenarios: 50,
+        ..SingleOptions::default()
+    };
+    assert_eq!(run_single(&tiger, |_| {}).unwrap().control_variate, None);
+}

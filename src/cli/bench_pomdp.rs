@@ -70,6 +70,20 @@ fn run_one(problem: &str, args: &PomdpArgs) -> anyhow::Result<()> {
             r.reference,
             report.mdp_solve_ms
         );
+        if let Some(c) = &report.control_variate {
+            println!(
+                "adjusted by the start state's MDP value (mean {:.3} ± {:.3}): realised {:.2} ± {:.2} \
+                 (ρ {:.2}), belief-expected {:.2} ± {:.2} (ρ {:.2})",
+                c.control_mean.0,
+                c.control_mean.1,
+                c.realised.mean,
+                c.realised.standard_error,
+                c.realised.correlation,
+                c.belief_expected.mean,
+                c.belief_expected.standard_error,
+                c.belief_expected.correlation
+            );
+        }
         if let Some(a) = &report.alpha_vectors {
             println!(
                 "Perseus: {} α-vectors after {} rounds ({} backups at {} beliefs), {:.2} at the start belief",

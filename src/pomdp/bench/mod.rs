@@ -6,6 +6,7 @@
 //! regret against the optimal policy.
 
 pub mod baselines;
+pub mod control;
 pub mod scores;
 pub mod single;
 
@@ -320,6 +321,9 @@ struct Tally {
     sims: u64,
     plan_ms: f64,
     depletions: u64,
+    /// `V_MDP` of each episode's true start state, where [`Episodes::start_value`] is set
+    /// (the control variate of [`control`]).
+    start_values: Vec<f64>,
 }
 
 /// What one episode contributed to a [`Tally`].
@@ -330,6 +334,7 @@ struct EpisodeResult {
     sims: u64,
     plan_ms: f64,
     depletions: u64,
+    start_value: Option<f64>,
 }
 
 /// What every row of one problem shares: the problem, how its episodes are scored, their
@@ -342,7 +347,12 @@ struct Episodes<'a, P: Pomdp> {
     rng: &'a SimRng,
     /// The agent's first belief given the true start (see [`Simulator::initial_belief`]).
     initial_belief: Option<InitialBelief<P::State>>,
+    /// A value of the true start state to record per episode (one-row runs: `V_MDP`).
+    start_value: Option<&'a StartValue<'a, P>>,
 }
+
+/// Values a start state (see [`Episodes::start_value`]).
+type StartValue<'a, P> = dyn Fn(&<P as Pomdp>::State) -> f64 + Sync + 'a;
 
 impl<P: Pomdp + Sync> Episodes<'_, P> {
     /// Runs `episodes` episodes, in parallel over the available cores (rayon), collecting
@@ -366,6 +376,7 @@ impl<P: Pomdp + Sync> Episodes<'_, P> {
             filter,
             rng,
             ref initial_belief,
+            start_value,
         } = *self;
         let mut t = Tally {
             returns: Vec::with_capacity(episodes),
@@ -376,6 +387,7 @@ impl<P: Pomdp + Sync> Episodes<'_, P> {
             sims: 0,
             plan_ms: 0.0,
             depletions: 0,
+            start_values: Vec::new(),
         };
         let one = |e: usize| -> Result<EpisodeResult, PomdpError> {
             let mut sim = Simulator::<P>::new(max_steps, filter.clone());
@@ -391,6 +403,8 @@ impl<P: Pomdp + Sync> Episodes<'_, P> {
                 sims: 0,
                 plan_ms: 0.0,
                 depletions: h.steps.iter().filter(|s| s.belief.reinvigorated).count() as u64,
+                start_value: start_value
+                    .map(|v| v(h.steps.first().map_or(&h.final_state, |s| &s.state))),
             };
             for d in h.steps.iter().filter_map(|s| s.diagnostics.as_ref()) {
                 out.sims += d.simulations;
@@ -414,6 +428,7 @@ impl<P: Pomdp + Sync> Episodes<'_, P> {
                 t.sims += r.sims;
                 t.plan_ms += r.plan_ms;
                 t.depletions += r.depletions;
+                t.start_values.extend(r.start_value);
             }
             done += batch;
             let (m, se) = mean_and_se(&t.returns);
@@ -520,6 +535,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         filter: &filter,
         rng: &t_rng,
         initial_belief: None,
+        start_value: None,
     };
     let rock_episodes = Episodes {
         problem: &rock,
@@ -528,6 +544,7 @@ pub fn run(opts: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<BenchR
         filter: &filter,
         rng: &r_rng,
         initial_belief: None,
+        start_value: None,
     };
 
     let mut tiger_base = None;

@@ -12,6 +12,7 @@
 //! states' MDP values ([`MdpUpper`], `--upper mdp`). The MDP is solved once per row, before the
 //! episodes (its time is reported apart, not in the time per decision).
 
+use super::control::{ControlVariate, regression_estimate};
 use super::{
     BenchRow, EpisodeScore, Episodes, PlannerKind, Tally, row, score_rock_sample, score_tiger,
     score_tiger_doors,
@@ -35,7 +36,7 @@ use crate::pomdp::problems::rock_sample::RockSample;
 use crate::pomdp::problems::tag::Tag;
 use crate::pomdp::problems::tiger::Tiger;
 use crate::pomdp::problems::tiger_n::TigerDoors;
-use crate::pomdp::simulate::{History, InitialBelief};
+use crate::pomdp::simulate::{History, InitialBelief, mean_and_se};
 use crate::rng::SimRng;
 use serde::Serialize;
 use std::sync::Arc;
@@ -229,6 +230,9 @@ pub struct SingleReport {
     pub mdp_solve_ms: f64,
     /// With `--leaf alpha`: what Perseus computed.
     pub alpha_vectors: Option<AlphaSummary>,
+    /// The returns adjusted by the true start state's MDP value ([`super::control`]), where
+    /// an MDP was solved (every leaf but `random`) and the start states' values vary.
+    pub control_variate: Option<ControlVariate>,
     pub total_seconds: f64,
 }
 
@@ -254,7 +258,7 @@ pub fn run_single(
     mut progress: impl FnMut(&str),
 ) -> Result<SingleReport, PomdpError> {
     let start = Instant::now();
-    let (row, mdp_ms, alpha) = match opts.problem {
+    let run = match opts.problem {
         ProblemKind::Tiger => {
             let t = Tiger::default();
             let score = |h: &History<_, _, _>| score_tiger(&t, h);
@@ -285,9 +289,10 @@ pub fn run_single(
     };
     Ok(SingleReport {
         options: opts.clone(),
-        row,
-        mdp_solve_ms: mdp_ms,
-        alpha_vectors: alpha,
+        row: run.row,
+        mdp_solve_ms: run.mdp_ms,
+        alpha_vectors: run.alpha,
+        control_variate: run.control,
         total_seconds: start.elapsed().as_secs_f64(),
     })
 }
@@ -303,6 +308,14 @@ fn realised<S, A, O>(h: &History<S, A, O>) -> EpisodeScore {
 
 type Score<'a, P> = super::Scorer<'a, P>;
 
+/// What [`run_problem`] measured.
+struct ProblemRun {
+    row: BenchRow,
+    mdp_ms: f64,
+    alpha: Option<AlphaSummary>,
+    control: Option<ControlVariate>,
+}
+
 fn run_problem<P>(
     problem: &P,
     name: &str,
@@ -310,7 +323,7 @@ fn run_problem<P>(
     score: &Score<'_, P>,
     initial_belief: Option<InitialBelief<P::State>>,
     progress: &mut dyn FnMut(&str),
-) -> Result<(BenchRow, f64, Option<AlphaSummary>), PomdpError>
+) -> Result<ProblemRun, PomdpError>
 where
     P: EnumerableObservations + Clone + Sync,
     P::Action: Send + Sync,
@@ -323,14 +336,6 @@ where
     let root = SimRng::seed_from_u64(opts.seed);
     let filter = ParticleFilter::new(opts.filter_particles, FilterMethod::Importance);
     let rng = root.fork(600);
-    let episodes = Episodes {
-        problem,
-        score,
-        max_steps: opts.max_steps,
-        filter: &filter,
-        rng: &rng,
-        initial_belief,
-    };
     if matches!(opts.leaf, LeafKind::Mode | LeafKind::Alpha) && opts.planner != PlannerKind::Despot
     {
         return Err(PomdpError::InvalidConfig(format!(
@@ -349,6 +354,16 @@ where
         _ => None,
     };
     let mdp_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let start_value = mdp.clone().map(|v| move |s: &P::State| v.value(problem, s));
+    let episodes = Episodes {
+        problem,
+        score,
+        max_steps: opts.max_steps,
+        filter: &filter,
+        rng: &rng,
+        initial_belief,
+        start_value: start_value.as_ref().map(|f| f as &super::StartValue<'_, P>),
+    };
     let (budget, label) = opts.budget();
     let label = format!("{label}, leaf {:?}", opts.leaf);
     let n = opts.episodes;
@@ -362,6 +377,9 @@ where
         ..PftDpwConfig::default()
     };
     let despot = despot_config(opts, budget);
+    let control_mean = mdp
+        .as_ref()
+        .map(|v| start_value_mean(problem, v, &mut root.fork(603)));
     let t: Tally = match (opts.planner, mdp) {
         (PlannerKind::Pomcp, None) => episodes.run(
             &|| Pomcp::new(problem.clone(), pomcp.clone()),
@@ -472,8 +490,8 @@ where
     } else {
         label
     };
-    Ok((
-        row(
+    Ok(ProblemRun {
+        row: row(
             opts.planner.name(),
             name,
             label,
@@ -482,14 +500,44 @@ where
             None,
         ),
         mdp_ms,
-        alpha.map(|a| AlphaSummary {
+        alpha: alpha.map(|a| AlphaSummary {
             vectors: a.len(),
             rounds: a.rounds,
             backups: a.backups,
             beliefs: a.beliefs,
             start_value: a.start_value,
         }),
-    ))
+        control: control_mean.and_then(|mu| control_variate(&t, mu)),
+    })
+}
+
+/// Draws of the initial state behind the control variate's mean: its standard error is
+/// then about `s.d.(V_MDP(s_0)) / 450`, well under the rows' own.
+const CONTROL_DRAWS: usize = 200_000;
+
+/// Mean and variance of the mean of `V_MDP(s_0)` over [`CONTROL_DRAWS`] draws of the
+/// problem's initial state (the control variate's `μ`, see [`super::control`]).
+fn start_value_mean<P: EnumerableStates>(
+    problem: &P,
+    mdp: &MdpValue<P::Action>,
+    rng: &mut SimRng,
+) -> (f64, f64) {
+    let values: Vec<f64> = (0..CONTROL_DRAWS)
+        .map(|_| mdp.value(problem, &problem.initial_state(rng)))
+        .collect();
+    let (mean, se) = mean_and_se(&values);
+    (mean, se * se)
+}
+
+/// Both returns adjusted by the start states' MDP values (`None` if they do not vary).
+fn control_variate(t: &Tally, (mu, mu_var): (f64, f64)) -> Option<ControlVariate> {
+    let x = &t.start_values;
+    Some(ControlVariate {
+        control_mean: (mu, mu_var.sqrt()),
+        control_draws: CONTROL_DRAWS,
+        realised: regression_estimate(&t.returns, x, mu, mu_var)?,
+        belief_expected: regression_estimate(&t.expected_returns, x, mu, mu_var)?,
+    })
 }
 
 /// Perseus from 1000 draws of the problem's initial state (the bench's start beliefs are
