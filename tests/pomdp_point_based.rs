@@ -4,6 +4,7 @@
 
 use virtuesim::pomdp::bench::PlannerKind;
 use virtuesim::pomdp::bench::single::{LeafKind, ProblemKind, SingleOptions, run_single};
+use virtuesim::pomdp::problems::rock_sample::{RockSample, RockState};
 use virtuesim::pomdp::problems::tag::Tag;
 use virtuesim::pomdp::problems::tiger_n::{DoorAction, TigerDoors};
 use virtuesim::pomdp::{
@@ -18,13 +19,22 @@ fn solve<P: EnumerableObservations>(
     beliefs: usize,
     seed: u64,
 ) -> Result<AlphaVectors<P::Action>, PomdpError> {
-    let mut rng = SimRng::seed_from_u64(seed);
-    let mdp = MdpValue::solve(problem, 1, 1e-9, 100_000, &mut rng).with_blind(1e-9, 100_000);
     let config = PerseusConfig {
         beliefs,
         ..PerseusConfig::default()
     };
-    AlphaVectors::solve(problem, &mdp, start, &config, &mut rng)
+    solve_with(problem, start, &config, seed)
+}
+
+fn solve_with<P: EnumerableObservations>(
+    problem: &P,
+    start: &WeightedParticles<P::State>,
+    config: &PerseusConfig,
+    seed: u64,
+) -> Result<AlphaVectors<P::Action>, PomdpError> {
+    let mut rng = SimRng::seed_from_u64(seed);
+    let mdp = MdpValue::solve(problem, 1, 1e-9, 100_000, &mut rng).with_blind(1e-9, 100_000);
+    AlphaVectors::solve(problem, &mdp, start, config, &mut rng)
 }
 
 /// Every state index with weight `1/n`.
@@ -286,4 +296,106 @@ fn alpha_leaf_outside_despot_is_refused_with_the_leaves_that_work() {
         assert!(err.contains("DESPOT lower bound"), "{err}");
         assert!(err.contains("random, mdp, blind or belief"), "{err}");
     }
+}
+
+/// The uniform start belief of RockSample(4,4): every rock pattern at the start cell.
+fn rock_start(rs: &RockSample) -> (WeightedParticles<RockState>, Vec<(u32, f64)>) {
+    let states: Vec<RockState> = (0..1u16 << rs.rocks.len())
+        .map(|good| RockState {
+            x: rs.start.0,
+            y: rs.start.1,
+            good,
+        })
+        .collect();
+    let w = 1.0 / states.len() as f64;
+    let mut points: Vec<(u32, f64)> = states
+        .iter()
+        .map(|s| (rs.state_index(s).expect("indexed") as u32, w))
+        .collect();
+    points.sort_unstable_by_key(|p| p.0);
+    (WeightedParticles::uniform(states), points)
+}
+
+/// RockSample is "check a rock, then go and sample it": random walks seldom follow such a
+/// path, so Perseus on their beliefs leaves the bound far under what upper-bound-guided
+/// trials reach. The guided bound is still the value of a real plan (run on the problem, it
+/// earns it), and the trials' upper bound stays above what the plan earns while lying under
+/// the MDP's full-information value it started from. A sawtooth that lowered the upper bound
+/// too far, or a backup that mis-weighted an observation, breaks one of these.
+#[test]
+fn guided_trials_lift_the_bound_where_random_walks_miss_the_sensing_plan() {
+    let rs = RockSample::rs_4_4();
+    let (start, points) = rock_start(&rs);
+    let walks = solve(&rs, &start, 1000, 4).unwrap();
+    let guided = solve_with(
+        &rs,
+        &start,
+        &PerseusConfig {
+            beliefs: 1,
+            max_rounds: 0,
+            guided_trials: 100,
+            ..PerseusConfig::default()
+        },
+        4,
+    )
+    .unwrap();
+    let (bw, bg) = (walks.start_value, guided.start_value);
+    assert!(bg > bw + 0.25, "guided {bg} walks {bw}");
+    assert!((bg - guided.best_weighted(&points).0).abs() < 1e-9);
+    // DESPOT weighs the vectors indexed under a node's most common state: at the start that
+    // keeps the start's plan (up to rounding), and never exceeds the full maximum.
+    let local = guided.best_local(&points).0;
+    assert!(
+        local <= bg + 1e-9 && local > bg - 1e-6,
+        "local {local} full {bg}"
+    );
+    let mut rng = SimRng::seed_from_u64(9);
+    let (mean, se) = run_plan(
+        &rs,
+        &guided,
+        &points,
+        |r| rs.initial_state(r),
+        (4000, 100),
+        &mut rng,
+    );
+    assert!(
+        (mean - bg).abs() < 4.0 * se + 0.01,
+        "plan {mean} ± {se}, bound {bg}"
+    );
+    let upper = guided.upper_start.expect("trials ran");
+    let mdp = MdpValue::solve(&rs, 1, 1e-9, 100_000, &mut SimRng::seed_from_u64(4));
+    let full_information = points
+        .iter()
+        .map(|&(i, w)| w * mdp.value_at(i as usize))
+        .sum::<f64>();
+    assert!(upper > mean + 3.0 * se, "upper {upper} plan {mean} ± {se}");
+    assert!(
+        upper < full_information - 0.5,
+        "upper {upper} MDP {full_information}"
+    );
+    assert!(guided.upper_points > 0 && walks.upper_start.is_none());
+}
+
+/// Guided trials need no random numbers: the same problem and start give the same vectors,
+/// bit for bit, whatever the seed.
+#[test]
+fn guided_trials_are_a_function_of_the_problem_and_start_only() {
+    let rs = RockSample::rs_4_4();
+    let (start, _) = rock_start(&rs);
+    let config = PerseusConfig {
+        beliefs: 1,
+        max_rounds: 0,
+        guided_trials: 20,
+        ..PerseusConfig::default()
+    };
+    let (a, b) = (
+        solve_with(&rs, &start, &config, 5).unwrap(),
+        solve_with(&rs, &start, &config, 6).unwrap(),
+    );
+    assert_eq!((a.len(), a.backups), (b.len(), b.backups));
+    assert_eq!(a.start_value.to_bits(), b.start_value.to_bits());
+    assert_eq!(
+        a.upper_start.map(f64::to_bits),
+        b.upper_start.map(f64::to_bits)
+    );
 }

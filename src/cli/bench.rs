@@ -97,6 +97,10 @@ pub struct PomdpArgs {
     /// DESPOT with `--leaf alpha`: Perseus's rounds at most (one-row run).
     #[arg(long, default_value_t = PerseusConfig::default().max_rounds)]
     pub alpha_rounds: usize,
+    /// DESPOT with `--leaf alpha`: upper-bound-guided (HSVI-style) trials whose beliefs join
+    /// the random walks' before Perseus's rounds (one-row run; 0: walks only).
+    #[arg(long, default_value_t = PerseusConfig::default().guided_trials)]
+    pub alpha_trials: usize,
     /// DESPOT scenarios K (one-row run).
     #[arg(long, default_value_t = 500)]
     pub scenarios: usize,

@@ -49,6 +49,7 @@ fn run_one(problem: &str, args: &PomdpArgs) -> anyhow::Result<()> {
         upper: args.upper.parse()?,
         alpha_beliefs: args.alpha_beliefs,
         alpha_rounds: args.alpha_rounds,
+        alpha_trials: args.alpha_trials,
         filter_particles: args.filter_particles,
     };
     let report = run_single(&opts, progress_lines(args.json))?;
@@ -89,6 +90,12 @@ fn run_one(problem: &str, args: &PomdpArgs) -> anyhow::Result<()> {
                 "Perseus: {} α-vectors after {} rounds ({} backups at {} beliefs), {:.2} at the start belief",
                 a.vectors, a.rounds, a.backups, a.beliefs, a.start_value
             );
+            if let Some(u) = a.upper_start {
+                println!(
+                    "guided trials: upper bound {u:.2} at the start belief ({} points)",
+                    a.upper_points
+                );
+            }
         }
     }
     Ok(())

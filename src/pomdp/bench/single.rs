@@ -182,6 +182,9 @@ pub struct SingleOptions {
     pub alpha_beliefs: usize,
     /// DESPOT with `--leaf alpha`: Perseus's rounds at most.
     pub alpha_rounds: usize,
+    /// DESPOT with `--leaf alpha`: upper-bound-guided trials before the rounds (0: random
+    /// walks only; see [`PerseusConfig::guided_trials`]).
+    pub alpha_trials: usize,
 }
 
 /// The agent's belief-filter particles unless told otherwise.
@@ -206,6 +209,7 @@ impl Default for SingleOptions {
             upper: UpperKind::Qmdp,
             alpha_beliefs: PerseusConfig::default().beliefs,
             alpha_rounds: PerseusConfig::default().max_rounds,
+            alpha_trials: PerseusConfig::default().guided_trials,
         }
     }
 }
@@ -219,6 +223,9 @@ pub struct AlphaSummary {
     pub beliefs: usize,
     /// The bound's value at the start belief (1000 draws of the initial state).
     pub start_value: f64,
+    /// With guided trials: their upper bound at the start belief, and its points.
+    pub upper_start: Option<f64>,
+    pub upper_points: usize,
 }
 
 /// The row and what it took.
@@ -506,6 +513,8 @@ where
             backups: a.backups,
             beliefs: a.beliefs,
             start_value: a.start_value,
+            upper_start: a.upper_start,
+            upper_points: a.upper_points,
         }),
         control: control_mean.and_then(|mu| control_variate(&t, mu)),
     })
@@ -557,6 +566,7 @@ where
     let config = PerseusConfig {
         beliefs: opts.alpha_beliefs,
         max_rounds: opts.alpha_rounds,
+        guided_trials: opts.alpha_trials,
         ..PerseusConfig::default()
     };
     AlphaVectors::solve(problem, mdp, &start, &config, &mut rng)

@@ -9,6 +9,7 @@ pub(crate) mod despot_tree;
 pub mod mdp;
 pub mod pft_dpw;
 pub mod point_based;
+mod point_based_trials;
 pub mod pomcp;
 pub mod qmdp_leaf;
 pub mod rollout;

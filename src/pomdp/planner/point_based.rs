@@ -25,6 +25,11 @@
 //! depth limit is credited with rewards beyond it), and where an action is not legal in a
 //! state its vector holds the worst case `r_min / (1 − γ)` there.
 //!
+//! With [`PerseusConfig::guided_trials`] the beliefs come (also) from upper-bound-guided
+//! trials ([`super::point_based_trials`]), which reach the long sensing plans random walks
+//! miss; such sets hold thousands of vectors and are indexed by state
+//! ([`AlphaVectors::best_local`]).
+//!
 //! Determinism: the walks and the order of backups come from the `rng` given to
 //! [`AlphaVectors::solve`]; ties go to the lower index. Budgets are counts (rounds, vectors),
 //! never time.
@@ -33,6 +38,7 @@ use crate::pomdp::belief::WeightedParticles;
 use crate::pomdp::error::PomdpError;
 use crate::pomdp::planner::bounds::{DefaultPolicy, chosen_or_random};
 use crate::pomdp::planner::mdp::{EnumerableStates, MdpValue};
+use crate::pomdp::planner::point_based_trials::{TrialBudget, guided_beliefs};
 use crate::rng::SimRng;
 use std::sync::Arc;
 
@@ -60,6 +66,14 @@ pub struct PerseusConfig {
     pub max_vectors: usize,
     /// A round whose largest gain at a collected belief is below this ends the solve.
     pub tolerance: f64,
+    /// Upper-bound-guided trials (HSVI-style, [`super::point_based_trials`]) run after the
+    /// walks; the beliefs they meet join the walks' for the rounds. 0: walks only.
+    pub guided_trials: usize,
+    /// Steps of one guided trial at most.
+    pub trial_depth: usize,
+    /// The gap between the bounds the trials aim for at the start belief; they stop early
+    /// once it is reached.
+    pub trial_gap: f64,
 }
 
 impl Default for PerseusConfig {
@@ -70,6 +84,9 @@ impl Default for PerseusConfig {
             max_rounds: 500,
             max_vectors: 400,
             tolerance: 1e-3,
+            guided_trials: 0,
+            trial_depth: 100,
+            trial_gap: 0.1,
         }
     }
 }
@@ -77,17 +94,17 @@ impl Default for PerseusConfig {
 /// One `(s, a)`'s outcomes: next state, observation (`u32::MAX` after a terminal step) and
 /// joint probability `T(s'|s,a)·Z(o|s,a,s')`.
 #[derive(Clone, Copy, Debug)]
-struct Outcome {
-    next: u32,
-    obs: u32,
-    p: f64,
-    terminal: bool,
+pub(super) struct Outcome {
+    pub(super) next: u32,
+    pub(super) obs: u32,
+    pub(super) p: f64,
+    pub(super) terminal: bool,
 }
 
 /// The flat model: per `(state, action)` slot its expected reward and its outcome range.
-struct ObservationModel {
-    n_states: usize,
-    n_actions: usize,
+pub(super) struct ObservationModel {
+    pub(super) n_states: usize,
+    pub(super) n_actions: usize,
     /// Per slot `s * n_actions + a`: `None` where `a` is not legal in `s`.
     slots: Vec<Option<(f64, u32, u32)>>,
     outcomes: Vec<Outcome>,
@@ -168,14 +185,14 @@ impl ObservationModel {
         })
     }
 
-    fn slot(&self, s: usize, a: usize) -> Option<(f64, &[Outcome])> {
+    pub(super) fn slot(&self, s: usize, a: usize) -> Option<(f64, &[Outcome])> {
         let (r, lo, hi) = (*self.slots.get(s * self.n_actions + a)?)?;
         Some((r, &self.outcomes[lo as usize..hi as usize]))
     }
 }
 
 /// A sparse belief: `(state index, probability)`, sorted by index.
-type Belief = Vec<(u32, f64)>;
+pub(super) type Belief = Vec<(u32, f64)>;
 
 /// One step of a conditional plan: take `action`, then on observation `o` continue with
 /// the node `choices[o]` (sorted by observation), or with `fallback` for one not listed.
@@ -200,6 +217,10 @@ pub struct AlphaVectors<A> {
     plan_of: Vec<u32>,
     /// Every plan node made (kept so that the plans can be run, see [`Self::plan_action`]).
     plans: Vec<PlanNode>,
+    /// Per state index, the vectors [`Self::node_value`] and the backups weigh at beliefs
+    /// whose most common state it is (sorted; empty: all of them); only sets made with
+    /// guided trials have it, see [`Self::best_local`].
+    by_state: Vec<Vec<u32>>,
     /// Rounds of backups run, and backups done.
     pub rounds: usize,
     pub backups: usize,
@@ -207,6 +228,10 @@ pub struct AlphaVectors<A> {
     pub beliefs: usize,
     /// The bound at the start belief: the value of the best plan found for it.
     pub start_value: f64,
+    /// The guided trials' upper bound at the start belief (`None` without trials), and its
+    /// number of points.
+    pub upper_start: Option<f64>,
+    pub upper_points: usize,
 }
 
 impl<A: Clone + Eq + std::fmt::Debug> AlphaVectors<A> {
@@ -230,14 +255,30 @@ impl<A: Clone + Eq + std::fmt::Debug> AlphaVectors<A> {
         let model = ObservationModel::build(problem, mdp, &actions)?;
         let b0 = start_belief(problem, start, model.n_states)?;
         let mut set = Self::blind(mdp, &model, &actions, problem);
-        let beliefs = collect_beliefs(&model, &b0, config, rng);
-        set.beliefs = beliefs.len();
-        let mut values: Vec<f64> = beliefs.iter().map(|b| set.best_weighted(b).0).collect();
+        let mut beliefs = collect_beliefs(&model, &b0, config, rng);
         let limits = (
             problem.discount(),
             worst_value(problem),
             config.max_vectors.max(1),
         );
+        if config.guided_trials > 0 {
+            let corner = (0..model.n_states).map(|i| mdp.value_at(i)).collect();
+            let budget = TrialBudget {
+                trials: config.guided_trials,
+                depth: config.trial_depth.max(1),
+                gap: config.trial_gap,
+            };
+            let (met, upper) =
+                guided_beliefs(&mut set, &model, &b0, corner, budget, (limits.0, limits.1));
+            beliefs.extend(met);
+            set.upper_start = Some(upper);
+        }
+        set.beliefs = beliefs.len();
+        if config.max_rounds > 0 {
+            // Rounds replace the vectors (their indices change): they weigh all of them.
+            set.by_state.clear();
+        }
+        let mut values: Vec<f64> = beliefs.iter().map(|b| set.best_weighted(b).0).collect();
         // Perseus rounds while they gain; a full round to confirm convergence.
         let mut full = false;
         for _ in 0..config.max_rounds {
@@ -253,6 +294,10 @@ impl<A: Clone + Eq + std::fmt::Debug> AlphaVectors<A> {
             }
         }
         set.start_value = set.best_weighted(&b0).0;
+        if config.guided_trials > 0 && set.by_state.is_empty() {
+            // Guided sets are large: index them again after the rounds (see `best_local`).
+            set.keep_best_at(&beliefs);
+        }
         Ok(set)
     }
 
@@ -285,7 +330,116 @@ impl<A: Clone + Eq + std::fmt::Debug> AlphaVectors<A> {
             backups: 0,
             beliefs: 0,
             start_value: f64::NEG_INFINITY,
+            upper_start: None,
+            upper_points: 0,
+            by_state: Vec::new(),
         }
+    }
+
+    /// Backs up at `b` and adds the new vector if it raises the bound there (as weighed by
+    /// [`Self::best_local`]); the index files it under every state of `b`.
+    pub(super) fn improve_at(
+        &mut self,
+        model: &ObservationModel,
+        b: &Belief,
+        gamma: f64,
+        worst: f64,
+    ) {
+        let (alpha, plan) = self.backup(model, b, gamma, worst);
+        self.backups += 1;
+        if dot(b, &alpha) <= self.best_local(b).0 + 1e-9 {
+            return;
+        }
+        let k = self.len() as u32;
+        self.data.extend_from_slice(&alpha);
+        self.first.push(plan.action);
+        self.plan_of.push(self.plans.len() as u32);
+        self.plans.push(plan);
+        if !self.by_state.is_empty() {
+            // `k` is the largest index: pushing keeps every list sorted.
+            b.iter()
+                .for_each(|&(s, _)| self.by_state[s as usize].push(k));
+        }
+    }
+
+    /// The blind vectors: those whose plan is one of the first (blind) plan nodes.
+    fn blind_ids(&self) -> Vec<u32> {
+        let blind = self.action_list.len() as u32;
+        (0..self.len() as u32)
+            .filter(|&k| self.plan_of[k as usize] < blind)
+            .collect()
+    }
+
+    /// Keeps the blind vectors and, for every one of `beliefs`, its best vector by
+    /// [`Self::best_local`] (global without an index), and indexes them by state (see
+    /// [`Self::best_local`]); the plans stay, so every kept vector's plan still runs.
+    pub(super) fn keep_best_at(&mut self, beliefs: &[Belief]) {
+        let best: Vec<usize> = beliefs.iter().map(|b| self.best_local(b).1).collect();
+        let mut keep = vec![false; self.len()];
+        self.blind_ids()
+            .iter()
+            .for_each(|&k| keep[k as usize] = true);
+        best.iter().for_each(|&k| keep[k] = true);
+        let mut renumber = vec![u32::MAX; self.len()];
+        let mut data = Vec::with_capacity(self.data.len());
+        let (mut first, mut plan_of) = (Vec::new(), Vec::new());
+        for (k, _) in keep.iter().enumerate().filter(|(_, x)| **x) {
+            renumber[k] = first.len() as u32;
+            data.extend_from_slice(self.vector(k));
+            first.push(self.first[k]);
+            plan_of.push(self.plan_of[k]);
+        }
+        (self.data, self.first, self.plan_of) = (data, first, plan_of);
+        let mut by_state = vec![self.blind_ids(); self.n_states];
+        for (b, &k) in beliefs.iter().zip(&best) {
+            b.iter()
+                .for_each(|&(s, _)| by_state[s as usize].push(renumber[k]));
+        }
+        for list in &mut by_state {
+            list.sort_unstable();
+            list.dedup();
+        }
+        self.by_state = by_state;
+    }
+
+    /// Starts the index by state with the blind vectors only (see [`Self::best_local`]).
+    pub(super) fn start_index(&mut self) {
+        self.by_state = vec![self.blind_ids(); self.n_states];
+    }
+
+    /// The vectors to weigh at `points`: those indexed under its most common state (first
+    /// of equals), `None` for all of them (no index, or none under that state).
+    fn candidates(&self, points: &[(u32, f64)]) -> Option<&[u32]> {
+        points
+            .iter()
+            .fold(None, |m: Option<(u32, f64)>, &(s, w)| match m {
+                Some((_, mw)) if mw >= w => m,
+                _ => Some((s, w)),
+            })
+            .and_then(|(s, _)| self.by_state.get(s as usize))
+            .filter(|list| !list.is_empty())
+            .map(|list| list.as_slice())
+    }
+
+    /// Like [`Self::best_weighted`], over the vectors indexed under the most common state
+    /// of `points` only: the blind vectors and the best vector at every collected belief
+    /// that holds the state. A plan made for beliefs far from `points` seldom wins there,
+    /// and the maximum over fewer real plans is still a lower bound (just possibly looser).
+    /// Without the index every vector costs `distinct states` per DESPOT node and
+    /// `actions × observations × support` per backup, which with the thousands of vectors
+    /// of guided trials is several times the 0.1 s budget on RockSample.
+    pub fn best_local(&self, points: &[(u32, f64)]) -> (f64, usize) {
+        let Some(list) = self.candidates(points) else {
+            return self.best_weighted(points);
+        };
+        let mut best = (f64::NEG_INFINITY, 0);
+        for &k in list {
+            let x = dot(points, self.vector(k as usize));
+            if x > best.0 {
+                best = (x, k as usize);
+            }
+        }
+        best
     }
 
     /// Number of vectors.
@@ -369,9 +523,12 @@ impl<A: Clone + Eq + std::fmt::Debug> AlphaVectors<A> {
             .iter()
             .map(|a| legal.iter().position(|b| b == a))
             .collect();
+        let common = self.candidates(&points);
+        let n = common.map_or(self.len(), |list| list.len());
         let mut best: Option<(f64, usize)> = None;
-        for (k, &f) in self.first.iter().enumerate() {
-            let Some(j) = position[f as usize] else {
+        for i in 0..n {
+            let k = common.map_or(i, |list| list[i] as usize);
+            let Some(j) = position[self.first[k] as usize] else {
                 continue;
             };
             let x = dot(&points, self.vector(k));
@@ -461,7 +618,7 @@ impl<A: Clone + Eq + std::fmt::Debug> AlphaVectors<A> {
         gamma: f64,
         worst: f64,
     ) -> (Vec<f64>, PlanNode) {
-        let fallback = self.best_weighted(b).1;
+        let fallback = self.best_local(b).1;
         let mut best: Option<(f64, usize, Choices)> = None;
         let mut tau: Vec<(u32, u32, f64)> = Vec::new();
         for a in 0..model.n_actions {
@@ -489,7 +646,7 @@ impl<A: Clone + Eq + std::fmt::Debug> AlphaVectors<A> {
             let mut choice: Vec<(u32, usize)> = Vec::new();
             for group in tau.chunk_by(|x, y| x.0 == y.0) {
                 let points: Vec<(u32, f64)> = group.iter().map(|t| (t.1, t.2)).collect();
-                let (v, k) = self.best_weighted(&points);
+                let (v, k) = self.best_local(&points);
                 value += gamma * v;
                 choice.push((group[0].0, k));
             }
@@ -550,7 +707,7 @@ type Layer = (Vec<f64>, Vec<u32>, Vec<u32>);
 
 /// `Σ w·α(s)` over `(state index, weight)` pairs, in their order.
 #[inline]
-fn dot(points: &[(u32, f64)], alpha: &[f64]) -> f64 {
+pub(super) fn dot(points: &[(u32, f64)], alpha: &[f64]) -> f64 {
     points.iter().map(|&(s, w)| w * alpha[s as usize]).sum()
 }
 
@@ -608,7 +765,7 @@ fn start_belief<P: EnumerableStates>(
     .ok_or(PomdpError::EmptyBelief)
 }
 
-fn normalised(mut b: Belief) -> Option<Belief> {
+pub(super) fn normalised(mut b: Belief) -> Option<Belief> {
     let total: f64 = b.iter().map(|x| x.1).sum();
     if !(total > 0.0 && total.is_finite()) {
         return None;
