@@ -268,10 +268,10 @@ impl<A: Clone + Eq + std::fmt::Debug> AlphaVectors<A> {
                 depth: config.trial_depth.max(1),
                 gap: config.trial_gap,
             };
-            let (met, upper) =
+            let (met, upper, points) =
                 guided_beliefs(&mut set, &model, &b0, corner, budget, (limits.0, limits.1));
             beliefs.extend(met);
-            set.upper_start = Some(upper);
+            (set.upper_start, set.upper_points) = (Some(upper), points);
         }
         set.beliefs = beliefs.len();
         if config.max_rounds > 0 {
@@ -828,14 +828,19 @@ fn update(model: &ObservationModel, b: &Belief, a: usize, obs: u32) -> Option<Be
         );
     }
     next.sort_unstable_by_key(|x| x.0);
-    let mut merged: Belief = Vec::with_capacity(next.len());
-    for (s, w) in next {
+    normalised(summed_by_state(next))
+}
+
+/// Sums the weights of equal states in `sorted` (sorted by state), in order.
+pub(super) fn summed_by_state(sorted: impl IntoIterator<Item = (u32, f64)>) -> Belief {
+    let mut merged: Belief = Vec::new();
+    for (s, w) in sorted {
         match merged.last_mut() {
             Some(last) if last.0 == s => last.1 += w,
             _ => merged.push((s, w)),
         }
     }
-    normalised(merged)
+    merged
 }
 
 /// DESPOT's default policy from point-based vectors ([`AlphaVectors`]): in closed form, the

@@ -21,7 +21,9 @@
 //! to those that are best at some belief met; the trials are a budget of counts, so the
 //! result is a function of the seed and the problem only.
 
-use crate::pomdp::planner::point_based::{AlphaVectors, Belief, ObservationModel, dot, normalised};
+use crate::pomdp::planner::point_based::{
+    AlphaVectors, Belief, ObservationModel, dot, normalised, summed_by_state,
+};
 
 /// Trials between two prunings of the vectors to those best at some belief met.
 const PRUNE_EVERY: usize = 10;
@@ -115,13 +117,7 @@ fn branches(model: &ObservationModel, b: &Belief, a: usize) -> Option<(f64, Vec<
     tau.sort_unstable_by_key(|t| (t.0, t.1));
     let mut out = Vec::new();
     for group in tau.chunk_by(|x, y| x.0 == y.0) {
-        let mut merged: Belief = Vec::with_capacity(group.len());
-        for &(_, s, w) in group {
-            match merged.last_mut() {
-                Some(last) if last.0 == s => last.1 += w,
-                _ => merged.push((s, w)),
-            }
-        }
+        let merged = summed_by_state(group.iter().map(|&(_, s, w)| (s, w)));
         let p: f64 = merged.iter().map(|x| x.1).sum();
         if let Some(belief) = normalised(merged) {
             out.push(Branch { p, belief });
@@ -166,7 +162,8 @@ pub(super) struct TrialBudget {
 }
 
 /// Runs the trials from `b0`, improving `set` (the lower bound) as it goes, and returns the
-/// beliefs they met (for the Perseus rounds that follow) and the upper bound's value at `b0`.
+/// beliefs they met (for the Perseus rounds that follow), the upper bound's value at `b0`
+/// and its number of points.
 pub(super) fn guided_beliefs<A: Clone + Eq + std::fmt::Debug>(
     set: &mut AlphaVectors<A>,
     model: &ObservationModel,
@@ -174,7 +171,7 @@ pub(super) fn guided_beliefs<A: Clone + Eq + std::fmt::Debug>(
     corner: Vec<f64>,
     budget: TrialBudget,
     (gamma, worst): (f64, f64),
-) -> (Vec<Belief>, f64) {
+) -> (Vec<Belief>, f64, usize) {
     let mut upper = Sawtooth::new(corner);
     set.start_index();
     let mut met: Vec<Belief> = vec![b0.clone()];
@@ -196,8 +193,7 @@ pub(super) fn guided_beliefs<A: Clone + Eq + std::fmt::Debug>(
         }
     }
     set.keep_best_at(&met);
-    set.upper_points = upper.len();
-    (met, upper.value(b0))
+    (met, upper.value(b0), upper.len())
 }
 
 /// One trial: the beliefs from `b0` down the upper bound's best actions and the branches of
